@@ -40,6 +40,14 @@ pub use model::{
 /// Standard gravity, m/s² (CGPM 1901).
 pub const GRAVITY: f64 = 9.80665;
 
+/// Serialise a value by its `Display` text (for error fields of serialisable statuses).
+pub fn serialize_display<T: std::fmt::Display, S: serde::Serializer>(
+    value: &T,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    serializer.collect_str(value)
+}
+
 /// Items used by generated code; not part of the public API.
 #[doc(hidden)]
 pub mod __private {

@@ -109,6 +109,7 @@ pub(crate) fn eval_status(t: f64, e: OdeError) -> IntegrationStatus {
     match e {
         OdeError::Eval(error) => IntegrationStatus::EvalFailed { t, error },
         OdeError::SingularMass => IntegrationStatus::SingularMass { t },
+        OdeError::Inputs { error, .. } => IntegrationStatus::InputFailed { t, error },
     }
 }
 

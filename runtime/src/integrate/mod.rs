@@ -67,6 +67,14 @@ pub enum OdeError {
     /// The mass matrix is numerically singular.
     #[error("the mass matrix is singular")]
     SingularMass,
+    /// The inputs `u(t)` could not be computed.
+    #[error("inputs at t = {t} s: {error}")]
+    Inputs {
+        /// Time, s.
+        t: f64,
+        /// Why.
+        error: crate::track::TrackError,
+    },
 }
 
 /// A first-order system `ẋ = F(t, x)` with its Jacobian `∂F/∂x`.
@@ -208,7 +216,8 @@ pub enum Method {
 }
 
 /// How an integration ended.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum IntegrationStatus {
     /// Reached `t_end`.
     Completed,
@@ -222,7 +231,16 @@ pub enum IntegrationStatus {
         /// Time of the last accepted state, s.
         t: f64,
         /// The evaluation error.
+        #[serde(serialize_with = "crate::serialize_display")]
         error: EvalError,
+    },
+    /// The inputs `u(t)` could not be computed in the step starting at `t`.
+    InputFailed {
+        /// Time of the last accepted state, s.
+        t: f64,
+        /// Why.
+        #[serde(serialize_with = "crate::serialize_display")]
+        error: crate::track::TrackError,
     },
     /// The mass matrix was singular in the step starting at `t`.
     SingularMass {
@@ -242,6 +260,48 @@ pub enum IntegrationStatus {
     },
 }
 
+impl IntegrationStatus {
+    /// `true` when the integration reached `t_end`.
+    pub fn is_completed(&self) -> bool {
+        matches!(self, IntegrationStatus::Completed)
+    }
+}
+
+impl std::fmt::Display for IntegrationStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            IntegrationStatus::Completed => write!(f, "completed"),
+            IntegrationStatus::StepTooSmall { t } => {
+                write!(
+                    f,
+                    "stopped at t = {t} s: the step size fell below the minimum"
+                )
+            }
+            IntegrationStatus::EvalFailed { t, error } => {
+                write!(
+                    f,
+                    "stopped at t = {t} s: the model could not be evaluated ({error})"
+                )
+            }
+            IntegrationStatus::InputFailed { t, error } => {
+                write!(
+                    f,
+                    "stopped at t = {t} s: the track inputs could not be computed ({error})"
+                )
+            }
+            IntegrationStatus::SingularMass { t } => {
+                write!(f, "stopped at t = {t} s: the mass matrix is singular")
+            }
+            IntegrationStatus::NonFinite { t } => {
+                write!(f, "stopped at t = {t} s: a non-finite value appeared")
+            }
+            IntegrationStatus::MaxSteps { t } => {
+                write!(f, "stopped at t = {t} s: the step limit was reached")
+            }
+        }
+    }
+}
+
 /// Work done by an integration.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct IntegrationStatistics {
@@ -257,6 +317,21 @@ pub struct IntegrationStatistics {
     pub lu_factorisations: usize,
     /// LU factorisations of the mass matrix (reported by the system).
     pub mass_factorisations: usize,
+}
+
+impl std::fmt::Display for IntegrationStatistics {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} steps ({} rejected), {} right-hand-side and {} Jacobian evaluations, {} LU factorisations, {} mass-matrix factorisations",
+            self.steps,
+            self.rejected_steps,
+            self.rhs_evals,
+            self.jacobian_evals,
+            self.lu_factorisations,
+            self.mass_factorisations
+        )
+    }
 }
 
 /// Result of an integration.

@@ -1,6 +1,7 @@
 //! A [`Model`] in first-order form `x = (q, q̇)`, `ẋ = (q̇, M⁻¹ f(q, q̇, u(t)))`.
 
 use super::{OdeError, OdeSystem};
+use crate::track::TrackError;
 use crate::{EvalError, Model};
 use nalgebra::{DMatrix, Dyn, LU};
 
@@ -11,10 +12,13 @@ const MASS_SINGULAR_RATIO: f64 = 1e-14;
 
 /// A model driven by inputs `u(t)` from a closure, as an [`OdeSystem`] of dimension `2n`.
 ///
+/// The closure may fail (a body beyond the end of the route, an irregularity queried outside
+/// its range): the error ends the integration with [`super::IntegrationStatus::InputFailed`].
+///
 /// The mass matrix is recomputed at every evaluation and compared bit for bit with the last
 /// factorised one; the LU factors are reused when it is unchanged, so constant mass matrices are
 /// factorised once ([`OdeSystem::mass_factorisations`] counts factorisations).
-pub struct ModelOde<'m, M: Model + ?Sized, U: FnMut(f64, &mut [f64])> {
+pub struct ModelOde<'m, M: Model + ?Sized, U: FnMut(f64, &mut [f64]) -> Result<(), TrackError>> {
     model: &'m M,
     inputs: U,
     n: usize,
@@ -27,9 +31,11 @@ pub struct ModelOde<'m, M: Model + ?Sized, U: FnMut(f64, &mut [f64])> {
     dfdqd: Vec<f64>,
 }
 
-impl<'m, M: Model + ?Sized, U: FnMut(f64, &mut [f64])> ModelOde<'m, M, U> {
+impl<'m, M: Model + ?Sized, U: FnMut(f64, &mut [f64]) -> Result<(), TrackError>>
+    ModelOde<'m, M, U>
+{
     /// Wrap `model`; `inputs(t, u)` must fill the input vector `u` (length
-    /// `model.info().n_inputs()`) at time `t`.
+    /// `model.info().n_inputs()`) at time `t`, or say why it cannot.
     pub fn new(model: &'m M, inputs: U) -> Self {
         let n = model.info().n_dof();
         Self {
@@ -75,7 +81,7 @@ impl<'m, M: Model + ?Sized, U: FnMut(f64, &mut [f64])> ModelOde<'m, M, U> {
 
     /// Inputs at `t`, and the LU factors of `M(q, u(t))` (reused if `M` is unchanged).
     fn prepare(&mut self, t: f64, q: &[f64]) -> Result<(), OdeError> {
-        (self.inputs)(t, &mut self.u);
+        (self.inputs)(t, &mut self.u).map_err(|error| OdeError::Inputs { t, error })?;
         self.model.mass_matrix(q, &self.u, &mut self.mass)?;
         if let Some(index) = self.mass.iter().position(|v| !v.is_finite()) {
             return Err(EvalError::NotFinite {
@@ -108,7 +114,9 @@ impl<'m, M: Model + ?Sized, U: FnMut(f64, &mut [f64])> ModelOde<'m, M, U> {
     }
 }
 
-impl<M: Model + ?Sized, U: FnMut(f64, &mut [f64])> OdeSystem for ModelOde<'_, M, U> {
+impl<M: Model + ?Sized, U: FnMut(f64, &mut [f64]) -> Result<(), TrackError>> OdeSystem
+    for ModelOde<'_, M, U>
+{
     fn dim(&self) -> usize {
         2 * self.n
     }

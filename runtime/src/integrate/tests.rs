@@ -41,7 +41,10 @@ fn msd_error(sol: &Solution) -> f64 {
 
 fn run(method: &Method, output: &Output) -> Solution {
     let model = msd();
-    let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| u[0] = 0.0);
+    let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| {
+        u[0] = 0.0;
+        Ok(())
+    });
     let x0 = ode.state(&[X0], &[0.0]).unwrap();
     integrate(&mut ode, 0.0, 2.0, &x0, method, output).unwrap()
 }
@@ -103,7 +106,10 @@ fn rk4_dense_output_is_fourth_order_accurate() {
 fn rk4_has_fourth_order_convergence() {
     let err = |h: f64| {
         let model = msd();
-        let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| u[0] = 0.0);
+        let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| {
+            u[0] = 0.0;
+            Ok(())
+        });
         let x0 = ode.state(&[X0], &[0.0]).unwrap();
         let s = rk4(
             &mut ode,
@@ -193,7 +199,7 @@ fn coupled_oscillator_matches_modal_solution() {
         ),
     ];
     for (method, tol) in methods {
-        let mut ode = ModelOde::new(&model, |_, _: &mut [f64]| {});
+        let mut ode = ModelOde::new(&model, |_, _: &mut [f64]| Ok(()));
         let x0 = ode.state(&[X0, 0.0], &[0.0, 0.0]).unwrap();
         let sol = integrate(
             &mut ode,
@@ -231,7 +237,10 @@ fn rosenbrock_handles_stiff_contact_like_damping() {
     let disc = (c * c - 4.0 * k * m).sqrt();
     let (l1, l2) = ((-c - disc) / (2.0 * m), (-c + disc) / (2.0 * m));
     let exact = |t: f64| X0 * (l2 * (l1 * t).exp() - l1 * (l2 * t).exp()) / (l2 - l1);
-    let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| u[0] = 0.0);
+    let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| {
+        u[0] = 0.0;
+        Ok(())
+    });
     let x0 = ode.state(&[X0], &[0.0]).unwrap();
     let s = AdaptiveSettings {
         rtol: 1e-7,
@@ -271,7 +280,8 @@ fn time_varying_inputs_and_evaluation_failure() {
     let p = 8.0;
     let model = msd();
     let mut ode = ModelOde::new(&model, |t, u: &mut [f64]| {
-        u[0] = if t > 1.5 { f64::NAN } else { p }
+        u[0] = if t > 1.5 { f64::NAN } else { p };
+        Ok(())
     });
     let x0 = ode.state(&[0.0], &[0.0]).unwrap();
     let s = AdaptiveSettings {
@@ -298,6 +308,46 @@ fn time_varying_inputs_and_evaluation_failure() {
     }
 }
 
+/// An input closure that cannot compute the inputs (here: the vehicle beyond the end of the
+/// route after 1.5 s) ends the integration with `InputFailed` in the step that crosses 1.5 s,
+/// carrying the closure's error, for every method: the failure is reported, never swallowed.
+#[test]
+fn failing_inputs_stop_the_integration_with_their_error() {
+    let model = msd();
+    let fail = |t: f64, u: &mut [f64]| {
+        if t > 1.5 {
+            return Err(crate::track::TrackError::OutOfRange {
+                what: "vehicle position",
+                s: t,
+                start: 0.0,
+                end: 1.5,
+            });
+        }
+        u[0] = 1.0;
+        Ok(())
+    };
+    let s = AdaptiveSettings::default();
+    for method in [
+        Method::Rk4(Rk4Settings { step: 1e-2 }),
+        Method::DormandPrince(s.clone()),
+        Method::Rosenbrock(s.clone()),
+    ] {
+        let mut ode = ModelOde::new(&model, fail);
+        let x0 = ode.state(&[0.0], &[0.0]).unwrap();
+        let sol = integrate(&mut ode, 0.0, 2.0, &x0, &method, &Output::EveryStep(1)).unwrap();
+        match &sol.status {
+            IntegrationStatus::InputFailed { t, error } => {
+                assert!(*t <= 1.5 && *t > 1.3, "{method:?}: t = {t}");
+                assert!(
+                    error.to_string().contains("vehicle position"),
+                    "{method:?}: {error}"
+                );
+            }
+            other => panic!("{method:?}: expected InputFailed, got {other:?}"),
+        }
+    }
+}
+
 /// Settings are plain data: a method with its settings survives a JSON round trip unchanged.
 #[test]
 fn method_settings_round_trip_through_json() {
@@ -316,7 +366,10 @@ fn method_settings_round_trip_through_json() {
 #[test]
 fn invalid_input_is_rejected() {
     let model = msd();
-    let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| u[0] = 0.0);
+    let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| {
+        u[0] = 0.0;
+        Ok(())
+    });
     let out = Output::EveryStep(1);
     let rk = Rk4Settings { step: 1e-3 };
     assert_eq!(
@@ -469,7 +522,10 @@ fn model_ode_jacobian_matches_finite_differences() {
         (LinearModel::oscillator(M, 4.0, K, 4e6), vec![1.0]),
     ];
     for (model, u) in &models {
-        let mut ode = ModelOde::new(model, |_, uu: &mut [f64]| uu.copy_from_slice(u));
+        let mut ode = ModelOde::new(model, |_, uu: &mut [f64]| {
+            uu.copy_from_slice(u);
+            Ok(())
+        });
         let n = ode.dim();
         let x: Vec<f64> = (0..n).map(|i| 0.003 * (i as f64 + 1.0) - 0.004).collect();
         let mut f = vec![0.0; n];
@@ -505,7 +561,10 @@ fn rosenbrock_matches_reference_on_duffing_oscillator() {
     let model = LinearModel::oscillator(M, 4.0, K, 5.0 * K / (X0 * X0));
     let times = grid(1.0, 20);
     let solve_with = |method: &Method| {
-        let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| u[0] = 0.0);
+        let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| {
+            u[0] = 0.0;
+            Ok(())
+        });
         integrate(
             &mut ode,
             0.0,

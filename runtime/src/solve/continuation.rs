@@ -6,9 +6,12 @@
 //! `h = p_b − p_a` first; the initial guess is `x_a` (warm start) or, with
 //! [`Predictor::Secant`] and two converged points, the linear extrapolation
 //! `x_a + (x_a − x_prev) h / (p_a − p_prev)`. If Newton fails the step is halved and retried from
-//! `(p_a, x_a)`; after a success the step is doubled again (never beyond the target). When
-//! `|h|` falls below `min_step · max(1, |p_b|)` the sweep stops with
-//! [`ContinuationStatus::StepTooSmall`]. This is the simplest continuation (Allgower & Georg,
+//! `(p_a, x_a)`; after a success the step grows by `growth` again (never beyond the target, nor
+//! beyond `max_step`). The first step toward each target can be limited with `initial_step`
+//! (a homotopy from an easy problem at `p = 0` to the real one at `p = 1` takes a few short
+//! steps rather than trying the whole way at once). When `|h|` falls below
+//! `min_step · max(1, |p_b|)` the sweep stops with [`ContinuationStatus::StepTooSmall`]; after
+//! `max_failures` failed solves in all, with [`ContinuationStatus::FailureLimit`]. This is the simplest continuation (Allgower & Georg,
 //! *Introduction to Numerical Continuation Methods*, 2003, ch. 1); it cannot pass turning points,
 //! where the solution branch folds back in `p`.
 
@@ -38,6 +41,16 @@ pub struct ContinuationSettings {
     pub min_step: f64,
     /// Maximum number of Newton solves in the whole sweep. Default `10 000`.
     pub max_solves: usize,
+    /// Largest first step toward each target (absolute, in the parameter's units); `None` (the
+    /// default) tries the whole interval first.
+    pub initial_step: Option<f64>,
+    /// Largest step (absolute); `None` (the default): no limit.
+    pub max_step: Option<f64>,
+    /// Factor by which the step grows after a success, ≥ 1. Default `2`.
+    pub growth: f64,
+    /// Failed Newton solves (step halvings) allowed in the whole sweep before giving up.
+    /// Default `usize::MAX` (limited by `min_step` and `max_solves` only).
+    pub max_failures: usize,
 }
 
 impl Default for ContinuationSettings {
@@ -47,6 +60,10 @@ impl Default for ContinuationSettings {
             predictor: Predictor::Secant,
             min_step: 1e-10,
             max_solves: 10_000,
+            initial_step: None,
+            max_step: None,
+            growth: 2.0,
+            max_failures: usize::MAX,
         }
     }
 }
@@ -83,6 +100,15 @@ pub enum ContinuationStatus {
     SolveLimit {
         /// Last converged parameter value.
         parameter: f64,
+    },
+    /// `max_failures` Newton solves failed.
+    FailureLimit {
+        /// Last converged parameter value.
+        parameter: f64,
+        /// The target that could not be reached.
+        target: f64,
+        /// The report of the last failed solve.
+        last: Box<NewtonReport>,
     },
     /// The solution at the first parameter value (from the user's guess) did not converge.
     StartFailed {
@@ -137,6 +163,33 @@ where
             reason: "must lie in (0, 1)",
         });
     }
+    if !(settings.growth.is_finite() && settings.growth >= 1.0) {
+        return Err(SolveError::InvalidSetting {
+            name: "growth",
+            value: settings.growth,
+            reason: "must be finite and at least 1",
+        });
+    }
+    for (name, v) in [
+        ("initial_step", settings.initial_step),
+        ("max_step", settings.max_step),
+    ] {
+        if let Some(h) = v {
+            if !(h.is_finite() && h > 0.0) {
+                return Err(SolveError::InvalidSetting {
+                    name,
+                    value: h,
+                    reason: "must be positive and finite",
+                });
+            }
+        }
+    }
+    // The step toward `target` from `from`, limited to `limit` in magnitude.
+    let limited = |h: f64, limit: Option<f64>| match limit {
+        Some(l) if h.abs() > l => l.copysign(h),
+        _ => h,
+    };
+    let mut failures = 0usize;
     let mut stats = Statistics::default();
     let mut solves = 0usize;
     let mut points = Vec::with_capacity(targets.len());
@@ -166,7 +219,10 @@ where
     });
 
     for &target in &targets[1..] {
-        let mut h = target - pa;
+        let mut h = limited(
+            limited(target - pa, settings.initial_step),
+            settings.max_step,
+        );
         let mut substeps = 0;
         let mut halvings = 0;
         loop {
@@ -209,13 +265,27 @@ where
                 substeps += 1;
                 // Grow again after a success, without overshooting the target.
                 let remaining = target - pa;
-                h = if (2.0 * h).abs() >= remaining.abs() {
+                let grown = limited(settings.growth * h, settings.max_step);
+                h = if grown.abs() >= remaining.abs() {
                     remaining
                 } else {
-                    2.0 * h
+                    grown
                 };
             } else {
                 halvings += 1;
+                failures += 1;
+                if failures >= settings.max_failures {
+                    return Ok(ContinuationReport {
+                        status: ContinuationStatus::FailureLimit {
+                            parameter: pa,
+                            target,
+                            last: Box::new(rep),
+                        },
+                        points,
+                        statistics: stats,
+                        solves,
+                    });
+                }
                 h *= 0.5;
                 if h.abs() < settings.min_step * target.abs().max(1.0) {
                     return Ok(ContinuationReport {

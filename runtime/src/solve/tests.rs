@@ -439,3 +439,60 @@ fn continuation_stops_at_a_fold() {
         other => panic!("expected StepTooSmall, got {other:?}"),
     }
 }
+
+/// A homotopy with a limited first step and a step cap (the steady solver's curvature
+/// homotopy): on `x² + p − 1 = 0` from `p = 0` to the fold-free target `0.75`, a first step of
+/// 0.25 growing by 1.5 up to at most 0.3 visits exactly the parameters 0.25, 0.55 (0.25 + 0.3)
+/// and 0.75, i.e. two substeps; at the fold, the failure budget ends the sweep with
+/// `FailureLimit` (not `StepTooSmall`, which needs many more halvings), reporting the last
+/// converged parameter, below the fold.
+#[test]
+fn continuation_step_limits_and_failure_budget() {
+    let build = |p: f64| {
+        FnProblem::new(
+            1,
+            move |x: &DVector<f64>, r: &mut DVector<f64>| {
+                r[0] = x[0] * x[0] + p - 1.0;
+                Ok(())
+            },
+            move |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+                r[0] = x[0] * x[0] + p - 1.0;
+                j[(0, 0)] = 2.0 * x[0];
+                Ok(())
+            },
+        )
+    };
+    let settings = ContinuationSettings {
+        initial_step: Some(0.25),
+        max_step: Some(0.3),
+        growth: 1.5,
+        max_failures: 3,
+        ..Default::default()
+    };
+    let rep = continuation(build, &[0.0, 0.75], &[1.0], &settings).unwrap();
+    assert_eq!(rep.status, ContinuationStatus::Completed);
+    assert_eq!(rep.points[1].substeps, 2);
+    assert_eq!(rep.solves, 4, "p = 0, 0.25, 0.55, 0.75");
+    assert!((rep.points[1].report.x[0] - 0.5).abs() < 1e-10);
+
+    let rep = continuation(build, &[0.0, 2.0], &[1.0], &settings).unwrap();
+    match rep.status {
+        ContinuationStatus::FailureLimit {
+            parameter, target, ..
+        } => {
+            assert_eq!(target, 2.0);
+            assert!(parameter < 1.0 + 1e-9, "{parameter}");
+        }
+        other => panic!("expected FailureLimit, got {other:?}"),
+    }
+    for bad in [0.5, f64::NAN] {
+        let s = ContinuationSettings {
+            growth: bad,
+            ..Default::default()
+        };
+        assert!(matches!(
+            continuation(build, &[0.0, 1.0], &[1.0], &s),
+            Err(SolveError::InvalidSetting { name: "growth", .. })
+        ));
+    }
+}

@@ -47,6 +47,7 @@
 use super::modes::{
     describe_shape, eigenvalues, eigenvector, mac, refine_quadratic, EigenSettings, ModeComponent,
 };
+use super::tracking::{best_match, ModeTrack};
 use super::{LinearSystem, StabilityError};
 use nalgebra::{Complex, DVector};
 use serde::{Deserialize, Serialize};
@@ -97,37 +98,80 @@ pub struct ScanPoint {
     pub damping_ratio: Option<f64>,
 }
 
-/// Outcome of [`critical_speed`].
-#[derive(Debug, Clone, PartialEq)]
-pub enum CriticalSpeedStatus {
+/// Outcome of [`critical_speed`]. `E` is the error type of the caller's system closure (so that
+/// a caller's failure — an equilibrium that could not be solved, say — comes back as itself).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum CriticalSpeedStatus<E = StabilityError> {
     /// A crossing was found and refined.
     Found,
     /// All oscillatory modes are stable at every scan speed.
     StableThroughout,
     /// An oscillatory mode is already unstable at `v_min`.
     UnstableAtMinimum,
-    /// The closure or the state matrix failed at this speed.
-    EvalFailed {
+    /// The caller's closure failed at this speed.
+    SystemFailed {
         /// Speed, m/s.
-        speed: f64,
-        /// The error.
+        speed_mps: f64,
+        /// The closure's error.
+        error: E,
+    },
+    /// The state matrix of the closure's system could not be formed at this speed.
+    StateMatrixFailed {
+        /// Speed, m/s.
+        speed_mps: f64,
+        /// Why.
+        #[serde(serialize_with = "crate::serialize_display")]
         error: StabilityError,
     },
     /// The eigenvalue iteration did not converge at this speed.
     EigenFailed {
         /// Speed, m/s.
-        speed: f64,
+        speed_mps: f64,
     },
     /// Brent's method did not reach `speed_tol` in `max_brent_iterations`.
     NoConvergence {
         /// Best estimate, m/s.
-        speed: f64,
+        speed_mps: f64,
     },
     /// No oscillatory mode was left to track at this speed.
     TrackingLost {
         /// Speed, m/s.
-        speed: f64,
+        speed_mps: f64,
     },
+}
+
+impl<E> CriticalSpeedStatus<E> {
+    /// `true` for the outcomes that are results (`Found`, `StableThroughout`,
+    /// `UnstableAtMinimum`), `false` for failures.
+    pub fn is_result(&self) -> bool {
+        matches!(
+            self,
+            Self::Found | Self::StableThroughout | Self::UnstableAtMinimum
+        )
+    }
+
+    /// The same status with the closure's error mapped by `f`.
+    pub fn map_error<F, E2>(self, f: F) -> CriticalSpeedStatus<E2>
+    where
+        F: FnOnce(E) -> E2,
+    {
+        match self {
+            Self::Found => CriticalSpeedStatus::Found,
+            Self::StableThroughout => CriticalSpeedStatus::StableThroughout,
+            Self::UnstableAtMinimum => CriticalSpeedStatus::UnstableAtMinimum,
+            Self::SystemFailed { speed_mps, error } => CriticalSpeedStatus::SystemFailed {
+                speed_mps,
+                error: f(error),
+            },
+            Self::StateMatrixFailed { speed_mps, error } => {
+                CriticalSpeedStatus::StateMatrixFailed { speed_mps, error }
+            }
+            Self::EigenFailed { speed_mps } => CriticalSpeedStatus::EigenFailed { speed_mps },
+            Self::NoConvergence { speed_mps } => CriticalSpeedStatus::NoConvergence { speed_mps },
+            Self::TrackingLost { speed_mps } => CriticalSpeedStatus::TrackingLost { speed_mps },
+        }
+    }
 }
 
 /// Work done by [`critical_speed`].
@@ -148,9 +192,9 @@ pub struct StabilityStatistics {
 
 /// Result of [`critical_speed`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct CriticalSpeedReport {
+pub struct CriticalSpeedReport<E = StabilityError> {
     /// Outcome.
-    pub status: CriticalSpeedStatus,
+    pub status: CriticalSpeedStatus<E>,
     /// Lowest speed at which an oscillatory mode has `Re λ = 0`, m/s.
     pub critical_speed_mps: Option<f64>,
     /// Damped frequency of the crossing mode at the critical speed, Hz.
@@ -205,19 +249,21 @@ struct Analyser<'s, F> {
     names: Vec<String>,
 }
 
-impl<F> Analyser<'_, F>
+impl<F, E> Analyser<'_, F>
 where
-    F: FnMut(f64) -> Result<LinearSystem, StabilityError>,
+    F: FnMut(f64) -> Result<LinearSystem, E>,
 {
     fn wmin(&self) -> f64 {
         2.0 * std::f64::consts::PI * self.settings.min_frequency_hz
     }
 
     /// The linear system at speed `v`.
-    fn system(&mut self, v: f64) -> Result<LinearSystem, CriticalSpeedStatus> {
+    fn system(&mut self, v: f64) -> Result<LinearSystem, CriticalSpeedStatus<E>> {
         self.stats.system_evals += 1;
-        let sys =
-            (self.build)(v).map_err(|error| CriticalSpeedStatus::EvalFailed { speed: v, error })?;
+        let sys = (self.build)(v).map_err(|error| CriticalSpeedStatus::SystemFailed {
+            speed_mps: v,
+            error,
+        })?;
         if self.names.len() != sys.n_dof() {
             self.names = sys.dof_names.clone();
         }
@@ -225,20 +271,23 @@ where
     }
 
     /// Oscillatory eigenvalues (`Im λ > 2π f_min`) of `sys` (Schur form of its state matrix).
-    fn spectrum(&mut self, v: f64, sys: LinearSystem) -> Result<Sample, CriticalSpeedStatus> {
+    fn spectrum(&mut self, v: f64, sys: LinearSystem) -> Result<Sample, CriticalSpeedStatus<E>> {
         let a = sys
             .state_matrix()
-            .map_err(|error| CriticalSpeedStatus::EvalFailed { speed: v, error })?;
+            .map_err(|error| CriticalSpeedStatus::StateMatrixFailed {
+                speed_mps: v,
+                error,
+            })?;
         self.stats.eigen_solves += 1;
         let eig = eigenvalues(&a, &self.settings.eigen)
-            .ok_or(CriticalSpeedStatus::EigenFailed { speed: v })?;
+            .ok_or(CriticalSpeedStatus::EigenFailed { speed_mps: v })?;
         let wmin = self.wmin();
         let osc = eig.into_iter().filter(|z| z.im > wmin).collect();
         Ok(Sample { v, sys, osc })
     }
 
     /// System and oscillatory eigenvalues at speed `v`.
-    fn sample(&mut self, v: f64) -> Result<Sample, CriticalSpeedStatus> {
+    fn sample(&mut self, v: f64) -> Result<Sample, CriticalSpeedStatus<E>> {
         let sys = self.system(v)?;
         self.spectrum(v, sys)
     }
@@ -268,7 +317,8 @@ where
     }
 
     /// The member of `sample`'s spectrum continuing the tracked mode: shapes for the
-    /// candidates nearest `predicted`, then the best [`score`].
+    /// candidates nearest `predicted`, then the most similar one
+    /// ([`super::tracking::similarity`]).
     fn pick_from(
         &mut self,
         sample: &Sample,
@@ -278,15 +328,16 @@ where
         let mut cand = sample.osc.clone();
         cand.sort_by(|a, b| (a - predicted).norm().total_cmp(&(b - predicted).norm()));
         cand.truncate(FALLBACK_CANDIDATES);
-        let mut best: Option<(f64, Osc)> = None;
-        for lambda in cand {
-            let o = self.vector(sample, lambda);
-            let s = score(&o, reference, predicted);
-            if best.as_ref().is_none_or(|(b, _)| s > *b) {
-                best = Some((s, o));
-            }
-        }
-        best.map(|(_, o)| o)
+        let vectors: Vec<Osc> = cand
+            .into_iter()
+            .map(|lambda| self.vector(sample, lambda))
+            .collect();
+        let best = best_match(
+            &reference.phi,
+            predicted,
+            vectors.iter().map(|o| (o.lambda, &o.phi)),
+        )?;
+        vectors.into_iter().nth(best)
     }
 
     /// The tracked mode at speed `v`: the eigenpair refined from the prediction by Newton on
@@ -297,7 +348,7 @@ where
         v: f64,
         reference: &Osc,
         predicted: Complex<f64>,
-    ) -> Result<Osc, CriticalSpeedStatus> {
+    ) -> Result<Osc, CriticalSpeedStatus<E>> {
         let sys = self.system(v)?;
         self.stats.eigenvectors += 1;
         if let Some(r) = refine_quadratic(&sys, predicted, &reference.phi, REFINE_STEPS) {
@@ -315,15 +366,8 @@ where
         self.stats.tracking_fallbacks += 1;
         let sample = self.spectrum(v, sys)?;
         self.pick_from(&sample, reference, predicted)
-            .ok_or(CriticalSpeedStatus::TrackingLost { speed: v })
+            .ok_or(CriticalSpeedStatus::TrackingLost { speed_mps: v })
     }
-}
-
-/// How well `o` continues the tracked mode: `MAC(φ_ref, φ) − |λ − λ_pred| / (|λ| + |λ_pred|)`.
-fn score(o: &Osc, reference: &Osc, predicted: Complex<f64>) -> f64 {
-    mac(&reference.phi, &o.phi)
-        - (o.lambda - predicted).norm()
-            / (o.lambda.norm() + predicted.norm()).max(f64::MIN_POSITIVE)
 }
 
 /// The next scan step after `cur` (previous sample `prev`), adaptive variant: at most twice the
@@ -365,32 +409,16 @@ fn adaptive_step(prev: &Sample, cur: &Sample, h: f64, h_min: f64, h_max: f64) ->
     next.max(h_min)
 }
 
-/// A history of tracked points `(V, mode)` for prediction by linear interpolation.
-struct Track {
-    points: Vec<(f64, Osc)>,
-}
-
-impl Track {
-    fn reference(&self, v: f64) -> (Osc, Complex<f64>) {
-        let mut idx: Vec<usize> = (0..self.points.len()).collect();
-        idx.sort_by(|&i, &j| {
-            (self.points[i].0 - v)
-                .abs()
-                .total_cmp(&(self.points[j].0 - v).abs())
-        });
-        let (v0, o0) = &self.points[idx[0]];
-        let pred = if idx.len() > 1 {
-            let (v1, o1) = &self.points[idx[1]];
-            if v1 != v0 {
-                o0.lambda + (o1.lambda - o0.lambda) * ((v - v0) / (v1 - v0))
-            } else {
-                o0.lambda
-            }
-        } else {
-            o0.lambda
-        };
-        (o0.clone(), pred)
-    }
+/// The reference shape and predicted eigenvalue of `track` at speed `v`.
+fn reference(track: &ModeTrack, v: f64) -> (Osc, Complex<f64>) {
+    let (p, predicted) = track.reference(v);
+    (
+        Osc {
+            lambda: p.lambda,
+            phi: p.phi.clone(),
+        },
+        predicted,
+    )
 }
 
 /// Brent's root finder on `[a, b]` with `f(a)·f(b) ≤ 0` (Brent 1973, ch. 4, `zero`).
@@ -467,14 +495,14 @@ fn brent<E>(
 
 /// Lowest speed in `[v_min, v_max]` at which an oscillatory mode of `system_at(V)` becomes
 /// unstable (see the module docs). Returns `Err` only for invalid settings or speed range.
-pub fn critical_speed<F>(
+pub fn critical_speed<F, E>(
     system_at: F,
     v_min: f64,
     v_max: f64,
     settings: &CriticalSpeedSettings,
-) -> Result<CriticalSpeedReport, StabilityError>
+) -> Result<CriticalSpeedReport<E>, StabilityError>
 where
-    F: FnMut(f64) -> Result<LinearSystem, StabilityError>,
+    F: FnMut(f64) -> Result<LinearSystem, E>,
 {
     if !(v_min.is_finite() && v_max.is_finite() && v_min > 0.0 && v_max > v_min) {
         return Err(StabilityError::InvalidSetting {
@@ -606,17 +634,16 @@ where
         if oa.lambda.re >= 0.0 {
             continue;
         }
-        let mut track = Track {
-            points: vec![(va, oa.clone()), (vb, ob.clone())],
-        };
+        let mut track = ModeTrack::new(va, oa.lambda, oa.phi.clone());
+        track.push(vb, ob.lambda, ob.phi.clone());
         let result = brent(
             |v| {
-                let (reference, predicted) = track.reference(v);
+                let (reference, predicted) = reference(&track, v);
                 let o = an.track_at(v, &reference, predicted)?;
                 let re = o.lambda.re;
-                track.points.push((v, o));
+                track.push(v, o.lambda, o.phi);
                 an.stats.brent_iterations += 1;
-                Ok::<f64, CriticalSpeedStatus>(re)
+                Ok::<f64, CriticalSpeedStatus<E>>(re)
             },
             va,
             vb,
@@ -628,10 +655,16 @@ where
         match result {
             Ok(Some((root, other, _))) => {
                 let mode = track
-                    .points
+                    .points()
                     .iter()
-                    .min_by(|a, b| (a.0 - root).abs().total_cmp(&(b.0 - root).abs()))
-                    .map_or_else(|| ob.clone(), |p| p.1.clone());
+                    .min_by(|a, b| (a.speed - root).abs().total_cmp(&(b.speed - root).abs()))
+                    .map_or_else(
+                        || ob.clone(),
+                        |p| Osc {
+                            lambda: p.lambda,
+                            phi: p.phi.clone(),
+                        },
+                    );
                 let lower = match &best {
                     Some((r, _, _)) => root < *r,
                     None => true,
@@ -642,7 +675,8 @@ where
             }
             // Evaluation failures end the analysis; a lost track or a stalled Brent iteration
             // falls back to refining the indicator g below.
-            Err(status @ CriticalSpeedStatus::EvalFailed { .. })
+            Err(status @ CriticalSpeedStatus::SystemFailed { .. })
+            | Err(status @ CriticalSpeedStatus::StateMatrixFailed { .. })
             | Err(status @ CriticalSpeedStatus::EigenFailed { .. }) => bail!(status),
             Ok(None) | Err(_) => {}
         }
@@ -659,7 +693,7 @@ where
                 an.stats.brent_iterations += 1;
                 let g = s.top().map_or(f64::NEG_INFINITY, |z| z.re).max(-1e300);
                 last = Some(s);
-                Ok::<f64, CriticalSpeedStatus>(g)
+                Ok::<f64, CriticalSpeedStatus<E>>(g)
             },
             va,
             vb,
@@ -676,10 +710,10 @@ where
                         let mode = an.vector(&s, z);
                         best = Some((root, root.min(other), mode));
                     }
-                    None => bail!(CriticalSpeedStatus::TrackingLost { speed: root }),
+                    None => bail!(CriticalSpeedStatus::TrackingLost { speed_mps: root }),
                 }
             }
-            Ok(None) => bail!(CriticalSpeedStatus::NoConvergence { speed: vb }),
+            Ok(None) => bail!(CriticalSpeedStatus::NoConvergence { speed_mps: vb }),
             Err(status) => bail!(status),
         }
     }

@@ -31,7 +31,8 @@
 //! near-zero pairs into which a defective zero eigenvalue splits numerically), then refines the
 //! first sign change with Brent's method while tracking the crossing mode by eigenvalue and
 //! eigenvector continuity, so that the reported speed is the lowest Hopf crossing (hunting
-//! onset). The speed enters through a closure that returns the [`LinearSystem`] at speed `V`;
+//! onset). Modes are followed from speed to speed by one rule, [`tracking`] (shape first, then
+//! eigenvalue proximity), which root loci use as well. The speed enters through a closure that returns the [`LinearSystem`] at speed `V`;
 //! [`speed_closure`] builds it for a model whose input vector has an [`crate::InputSlot::Speed`]
 //! slot.
 //!
@@ -42,6 +43,7 @@
 pub mod critical;
 mod hqr;
 pub mod modes;
+pub mod tracking;
 
 pub use critical::{
     critical_speed, CriticalSpeedReport, CriticalSpeedSettings, CriticalSpeedStatus, ScanPoint,

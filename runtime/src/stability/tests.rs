@@ -69,7 +69,10 @@ fn eigenvalues_agree_with_integrated_response() {
     let sys = linearise(&model, &[0.0], &[0.0], &[0.0]).unwrap();
     let lambda = modes(&sys, &EigenSettings::default()).unwrap().modes[0].eigenvalue;
 
-    let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| u[0] = 0.0);
+    let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| {
+        u[0] = 0.0;
+        Ok(())
+    });
     let x0 = [0.01, 0.0];
     let tight = AdaptiveSettings {
         rtol: 1e-12,
