@@ -66,6 +66,31 @@ impl Dim {
     pub fn is_one(self) -> bool {
         self == Dim::ONE
     }
+    /// The SI unit in which railcurve states a value of this dimension, for display: a named
+    /// unit where one is usual (`N`, `N/m`, `N*m`, `Pa`, `W`, ...), else the base-unit product
+    /// (`kg*m^2`, `m/s`).
+    pub fn si_unit(self) -> String {
+        let named = match self.0 {
+            [0, 0, 0] => "1",
+            [1, 1, -2] => "N",
+            [1, 0, -2] => "N/m",
+            [1, 0, -1] => "N*s/m",
+            [1, 2, -2] => "N*m",
+            [1, 2, -1] => "N*m*s/rad",
+            [1, -1, -2] => "Pa",
+            [1, 2, -3] => "W",
+            _ => "",
+        };
+        if !named.is_empty() {
+            return named.to_string();
+        }
+        let s = self.to_string();
+        match s.split_once(' ') {
+            Some((u, _)) => u.to_string(),
+            None => s,
+        }
+    }
+
     /// A common name for the dimension, if it has one.
     pub fn name(self) -> Option<&'static str> {
         Some(match self.0 {
@@ -140,10 +165,18 @@ pub struct Unit {
     pub dim: Dim,
 }
 
-const LBF: f64 = 4.448_221_615_260_5; // exact by definition (0.45359237 kg × 9.80665 m/s²)
-const FT: f64 = 0.3048; // international foot, exact
-const INCH: f64 = 0.0254; // exact
-const LB: f64 = 0.453_592_37; // exact
+/// One pound-force, N: exact by definition (0.45359237 kg × 9.80665 m/s²).
+pub const LBF: f64 = 4.448_221_615_260_5;
+/// One international foot, m (exact, 1959).
+pub const FT: f64 = 0.3048;
+/// One inch, m (exact, 1959).
+pub const INCH: f64 = 0.0254;
+/// One pound (mass), kg (exact, 1959).
+pub const LB: f64 = 0.453_592_37;
+/// One statute mile, m (exact: 5280 ft).
+pub const MILE: f64 = 1609.344;
+/// One mile per hour, m/s (exact).
+pub const MPH: f64 = MILE / 3600.0;
 
 /// The unit table. Symbols are case-sensitive.
 pub const UNITS: &[Unit] = &[
@@ -179,7 +212,7 @@ pub const UNITS: &[Unit] = &[
     },
     Unit {
         symbol: "mi",
-        factor: 1609.344,
+        factor: MILE,
         dim: Dim::LENGTH,
     },
     Unit {
@@ -324,7 +357,7 @@ pub const UNITS: &[Unit] = &[
     },
     Unit {
         symbol: "mph",
-        factor: 1609.344 / 3600.0,
+        factor: MPH,
         dim: Dim::VELOCITY,
     },
     Unit {

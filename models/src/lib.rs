@@ -80,21 +80,21 @@ pub const BUILTINS: &[BuiltIn] = &[
         "self-steered",
         self_steered,
         "self_steered.rcm",
-        "transit-baseline",
+        "transit-self-steered",
         "self-steered radial truck (interaxle shear and bending) with half carbody"
     ),
     builtin!(
         "forced-steered-i",
         forced_steered_i,
         "forced_steered_i.rcm",
-        "transit-baseline",
+        "transit-forced-steered-i",
         "forced-steered radial truck FSR I (steering linkage per wheelset) with half carbody"
     ),
     builtin!(
         "forced-steered-ii",
         forced_steered_ii,
         "forced_steered_ii.rcm",
-        "transit-baseline",
+        "transit-forced-steered-ii",
         "forced-steered radial truck FSR II (steered interaxle bending) with half carbody"
     ),
     builtin!(
@@ -115,14 +115,14 @@ pub const BUILTINS: &[BuiltIn] = &[
         "vehicle-self-steered",
         vehicle_self_steered,
         "vehicle_self_steered.rcm",
-        "transit-baseline",
+        "transit-self-steered",
         "full vehicle with self-steered radial trucks"
     ),
     builtin!(
         "vehicle-forced-steered",
         vehicle_forced_steered,
         "vehicle_forced_steered.rcm",
-        "transit-baseline",
+        "transit-forced-steered-i",
         "full vehicle with forced-steered (FSR I) radial trucks"
     ),
     builtin!(
@@ -166,11 +166,24 @@ pub fn source(name: &str) -> Option<&'static str> {
     find(name).map(|b| b.source)
 }
 
-/// Built-in parameter decks (TOML), by name.
+/// Built-in parameter decks (TOML), by name. A deck may refine another (`base = "..."`): the
+/// design decks of the radial trucks refine `transit-baseline`.
 pub const DECKS: &[(&str, &str)] = &[
     (
         "transit-baseline",
         include_str!("../decks/transit-baseline.toml"),
+    ),
+    (
+        "transit-self-steered",
+        include_str!("../decks/transit-self-steered.toml"),
+    ),
+    (
+        "transit-forced-steered-i",
+        include_str!("../decks/transit-forced-steered-i.toml"),
+    ),
+    (
+        "transit-forced-steered-ii",
+        include_str!("../decks/transit-forced-steered-ii.toml"),
     ),
     (
         "manchester-vehicle-1",

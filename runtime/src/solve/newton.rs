@@ -159,7 +159,8 @@ impl NewtonSettings {
 }
 
 /// Outcome of [`solve`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum NewtonStatus {
     /// `‖D_r⁻¹ r‖_∞ ≤ residual_tol` at finite unknowns.
     Converged,
@@ -177,8 +178,22 @@ pub enum NewtonStatus {
     /// point of the last attempt).
     EvalFailed {
         /// The evaluation error.
+        #[serde(serialize_with = "crate::serialize_display")]
         error: EvalError,
     },
+}
+
+impl std::fmt::Display for NewtonStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NewtonStatus::Converged => write!(f, "converged"),
+            NewtonStatus::MaxIterations => write!(f, "iteration limit reached"),
+            NewtonStatus::Singular => write!(f, "singular Jacobian, no decrease possible"),
+            NewtonStatus::Stagnated => write!(f, "stagnated at a minimum of the residual that is not a root"),
+            NewtonStatus::Diverged => write!(f, "diverged"),
+            NewtonStatus::EvalFailed { error } => write!(f, "evaluation failed ({error})"),
+        }
+    }
 }
 
 impl NewtonStatus {

@@ -151,18 +151,20 @@ impl<E> CriticalSpeedStatus<E> {
         )
     }
 
-    /// The same status with the closure's error mapped by `f`.
-    pub fn map_error<F, E2>(self, f: F) -> CriticalSpeedStatus<E2>
+    /// The same status with the closure's error mapped by `f`, which may instead give up with
+    /// an error of its own (a caller whose closure error mixes bad input, to be returned as an
+    /// error, with solver outcomes, to be kept in the status).
+    pub fn try_map_error<F, E2, X>(self, f: F) -> Result<CriticalSpeedStatus<E2>, X>
     where
-        F: FnOnce(E) -> E2,
+        F: FnOnce(E) -> Result<E2, X>,
     {
-        match self {
+        Ok(match self {
             Self::Found => CriticalSpeedStatus::Found,
             Self::StableThroughout => CriticalSpeedStatus::StableThroughout,
             Self::UnstableAtMinimum => CriticalSpeedStatus::UnstableAtMinimum,
             Self::SystemFailed { speed_mps, error } => CriticalSpeedStatus::SystemFailed {
                 speed_mps,
-                error: f(error),
+                error: f(error)?,
             },
             Self::StateMatrixFailed { speed_mps, error } => {
                 CriticalSpeedStatus::StateMatrixFailed { speed_mps, error }
@@ -170,7 +172,7 @@ impl<E> CriticalSpeedStatus<E> {
             Self::EigenFailed { speed_mps } => CriticalSpeedStatus::EigenFailed { speed_mps },
             Self::NoConvergence { speed_mps } => CriticalSpeedStatus::NoConvergence { speed_mps },
             Self::TrackingLost { speed_mps } => CriticalSpeedStatus::TrackingLost { speed_mps },
-        }
+        })
     }
 }
 
