@@ -467,6 +467,11 @@ pub fn geometry(req: &GeometryRequest) -> Result<GeometryReport, ContactToolErro
     })
 }
 
+/// Poisson's ratio of [`creep`] when none is given (wheel and rail steel).
+pub const CREEP_DEFAULT_POISSON: f64 = 0.28;
+/// Combined shear modulus of [`creep`] when none is given, Pa (wheel and rail steel).
+pub const CREEP_DEFAULT_SHEAR_MODULUS: f64 = 8.2e10;
+
 /// One patch for [`creep`] (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CreepRequest {

@@ -44,10 +44,25 @@ impl Default for RampDown {
         Self {
             v_start: 80.0,
             v_end: 5.0,
-            deceleration: 1.0,
+            deceleration: 0.5,
             initial_y: 5e-3,
             threshold: 0.2e-3,
             max_window_s: 1.0,
+        }
+    }
+}
+
+impl RampDown {
+    /// The ramp-down that brackets a linear analysis's result: from 1.2 × the linear critical
+    /// speed (or `v_max` when none was found; never above `v_max`) down to `v_min` (or a fifth
+    /// of the start speed, if higher), at `deceleration` (m/s²).
+    pub fn around_linear(linear: Option<f64>, v_min: f64, v_max: f64, deceleration: f64) -> Self {
+        let v_start = linear.map_or(v_max, |v| (1.2 * v).min(v_max));
+        Self {
+            v_start,
+            v_end: v_min.max(0.2 * v_start),
+            deceleration,
+            ..Self::default()
         }
     }
 }

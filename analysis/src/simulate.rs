@@ -30,6 +30,24 @@ use railcurve_runtime::{DofKind, Model, ModelInfo};
 use serde::Serialize;
 use std::time::Instant;
 
+/// The seed's baseline curve entry (its chapter 5): a 10° curve (US degree of curve) with 6 in
+/// superelevation entered through a 150 ft spiral; with 10 m of tangent before and 60 m of curve
+/// after, sampled every 0.5 m.
+pub mod baseline {
+    /// Curve, degrees (chord definition).
+    pub const CURVE_DEG: f64 = 10.0;
+    /// Superelevation, in.
+    pub const SUPERELEVATION_IN: f64 = 6.0;
+    /// Entry spiral, ft.
+    pub const SPIRAL_FT: f64 = 150.0;
+    /// Tangent before the spiral, m.
+    pub const TANGENT_M: f64 = 10.0;
+    /// Constant curve after the spiral, m.
+    pub const CURVE_M: f64 = 60.0;
+    /// Output interval, m.
+    pub const OUTPUT_EVERY_M: f64 = 0.5;
+}
+
 /// A curve-entry run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CurveEntry {

@@ -11,6 +11,8 @@
 pub use railcurve_codegen::units::{parse_quantity, parse_unit, Dim, UnitError};
 use railcurve_codegen::units::{FT, INCH, LB, LBF, MPH};
 
+/// Metres per millimetre.
+pub const M_PER_MM: f64 = 1e-3;
 /// Metres per foot (exact).
 pub const M_PER_FT: f64 = FT;
 /// Metres per inch (exact).

@@ -397,6 +397,9 @@ pub fn equilibrium(
     })
 }
 
+/// The speed range of a critical-speed search or root locus when none is given, m/s.
+pub const DEFAULT_SPEED_RANGE: (f64, f64) = (1.0, 100.0);
+
 /// Settings of the linear analyses.
 #[derive(Debug, Clone)]
 pub struct LinearSettings {

@@ -206,6 +206,38 @@ impl TradeoffReport {
         self.findings.iter().find(|f| f.id == id)
     }
 
+    /// Analyses without a result: sweep points whose critical speed is undetermined or with a
+    /// curve without equilibrium, families that could not be tuned (other than by the target
+    /// lying outside their range), tuned designs or full vehicles without equilibrium, and
+    /// undetermined region-map designs.
+    pub fn failures(&self) -> usize {
+        let sweeps = self
+            .sweeps
+            .iter()
+            .flat_map(|s| &s.points)
+            .filter(|p| {
+                p.stability.effective_critical_speed().is_none() || p.work.iter().any(Option::is_none)
+            })
+            .count();
+        let untuned = self
+            .untuned
+            .iter()
+            .filter(|u| matches!(u.outcome, TuneOutcome::AnalysisFailed { .. }))
+            .count();
+        let tuned = self
+            .tuned
+            .iter()
+            .flat_map(|t| &t.curving)
+            .filter(|r| !r.converged)
+            .count();
+        let vehicles = self.front_rear.iter().filter(|f| !f.result.converged).count();
+        sweeps
+            + untuned
+            + tuned
+            + vehicles
+            + self.regions.count(crate::tradeoff::RegionClass::Undetermined)
+    }
+
     /// The tuned design of a family and wheel.
     pub fn tuned_design(&self, family: &str, wheel: &str) -> Option<&TunedDesign> {
         self.tuned
@@ -283,9 +315,10 @@ pub fn tradeoff_study(cache: &TableCache) -> Result<TradeoffReport, StudyError> 
         .iter()
         .map(|&d| balanced_case(d))
         .collect::<Result<Vec<_>, _>>()?;
-    let jobs: Vec<(DesignFamily, &'static str)> = WHEELS
-        .iter()
-        .flat_map(|w| families(w).into_iter().map(move |f| (f, *w)))
+    // Family-major order (each family with both wheels), as in the report's tables.
+    let n = families(WHEELS[0]).len();
+    let jobs: Vec<(DesignFamily, &'static str)> = (0..n)
+        .flat_map(|i| WHEELS.iter().map(move |w| (families(w).swap_remove(i), *w)))
         .collect();
     let mut sweeps = Vec::new();
     for r in jobs
@@ -508,12 +541,8 @@ fn findings(sweeps: &[SweepSeries], tuned: &[TunedDesign], trends: &[SweepTrend]
     }
     // 3. Single-point profile needs less work at equal critical speed.
     let (mut sp_ok, mut sp_n) = (0, 0);
-    let names: Vec<&str> = {
-        let mut v: Vec<&str> = tuned.iter().map(|t| t.family.as_str()).collect();
-        v.dedup();
-        v
-    };
-    for f in names {
+    for family in families(WHEELS[0]) {
+        let f = family.name.as_str();
         let w = |wheel: &str| {
             tuned
                 .iter()

@@ -1,19 +1,24 @@
-//! Command-line front end: argument parsing and dispatch. Each command lives in its own module.
+//! Command-line front end: argument parsing and dispatch, one module per command group. The
+//! commands parse their flags (units converted once, with the library's factors), call the
+//! analysis library, and print its typed reports or hand them to `railcurve-report`; they hold
+//! no numerics and no physics defaults of their own.
 
 use clap::{Args, Parser, Subcommand};
-use railcurve::deck::{Deck, DeckError};
-use railcurve::runtime::Model;
-use railcurve::InterpretedModel;
+use railcurve::setup::{DeckSource, ModelSource, SetupSpec};
 use std::fmt;
+use std::path::PathBuf;
 
 mod contact_cmds;
 mod inspect;
+mod out;
 mod simulate;
 mod stability;
 mod steady;
 mod study;
 mod sweep;
 mod tradeoff;
+
+pub use out::Out;
 
 /// railcurve: rail vehicle curving dynamics (steady curving, stability, dynamic curving) from
 /// models compiled to specialised Rust with exact Jacobians.
@@ -30,8 +35,8 @@ pub struct Cli {
 pub enum Command {
     /// List the built-in models with their bodies and DOF counts.
     Models,
-    /// Print a model's parameters with units, values and provenance.
-    Params(ModelArgs),
+    /// Print a model's parameters and contact settings with units, values and provenance.
+    Params(inspect::ParamsArgs),
     /// Print the generated Rust of a model, pretty-printed.
     Expand {
         #[command(flatten)]
@@ -47,7 +52,7 @@ pub enum Command {
     },
     /// Steady-state curving: equilibrium on a constant curve, contact forces and work.
     Steady(steady::SteadyArgs),
-    /// Studies: `baseline` (the default job) and more; writes a report folder.
+    /// Studies: `baseline` (the default job), `parametric`, `tradeoff`; writes a report folder.
     Study(study::StudyArgs),
     /// Dynamic curve entry: time integration through a spiral into a curve.
     Simulate(simulate::SimulateArgs),
@@ -76,7 +81,23 @@ pub struct ModelSel {
     pub model: Option<String>,
     /// A DSL model file (`.rcm`), compiled at run time and evaluated by the interpreter.
     #[arg(long, value_name = "FILE")]
-    pub model_file: Option<String>,
+    pub model_file: Option<PathBuf>,
+}
+
+impl ModelSel {
+    /// The model source.
+    pub fn source(&self) -> Result<ModelSource, CliError> {
+        match (&self.model, &self.model_file) {
+            (Some(_), Some(_)) => Err(CliError::input(
+                "give either a built-in model name or `--model-file`, not both",
+            )),
+            (None, None) => Err(CliError::input(
+                "which model? give a built-in name (see `railcurve models`) or `--model-file FILE`",
+            )),
+            (Some(name), None) => Ok(ModelSource::Builtin(name.clone())),
+            (None, Some(path)) => Ok(ModelSource::File(path.clone())),
+        }
+    }
 }
 
 /// A model with its parameter values.
@@ -84,149 +105,171 @@ pub struct ModelSel {
 pub struct ModelArgs {
     #[command(flatten)]
     pub sel: ModelSel,
-    /// Built-in parameter deck (`transit-baseline`, `manchester-vehicle-1`, `none`).
+    /// Parameter deck: a built-in deck (`transit-baseline`, `transit-self-steered`,
+    /// `transit-forced-steered-i`, `transit-forced-steered-ii`, `manchester-vehicle-1`, `none`);
+    /// default: the model's own.
     #[arg(long)]
     pub deck: Option<String>,
-    /// A parameter deck file (TOML); applied after `--deck`.
+    /// A parameter deck file (TOML), layered over `--deck` key by key, `[params]` and
+    /// `[contact]` alike.
     #[arg(long, value_name = "FILE")]
-    pub params: Option<String>,
+    pub params: Option<PathBuf>,
     /// Override a parameter: `--set k_px=5e5 lbf/ft` (value with or without a unit; SI if none).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
 }
 
-/// Errors reported with exit code 2.
+impl ModelArgs {
+    /// The set-up these arguments ask for (without contact overrides).
+    pub fn spec(&self) -> Result<SetupSpec, CliError> {
+        let mut s = SetupSpec::new(self.sel.source()?);
+        if let Some(d) = &self.deck {
+            s = s.deck(DeckSource::Builtin(d.clone()));
+        }
+        if let Some(p) = &self.params {
+            s = s.extra_deck(DeckSource::File(p.clone()));
+        }
+        Ok(s.set_all(&self.set)?)
+    }
+}
+
+/// Contact overrides of the analysis commands.
+#[derive(Debug, Clone, Args)]
+pub struct ContactArgs {
+    /// Wheel profile (`aar-1in20`, `heumann`, `s1002`, `cone:0.05`, a file, ...).
+    #[arg(long)]
+    pub wheel: Option<String>,
+    /// Rail profile (`worn-aar`, `uic60`, `knife-edge`, a file, ...).
+    #[arg(long)]
+    pub rail: Option<String>,
+    /// Creep law: `linear`, `she`, `polach`, `fastsim`.
+    #[arg(long)]
+    pub law: Option<String>,
+    /// Coefficient of friction.
+    #[arg(long)]
+    pub mu: Option<f64>,
+    /// Lateral range of the contact-geometry table, ±mm (the `[contact]` key
+    /// `table_y_max_mm`; default 15).
+    #[arg(long, value_name = "MM")]
+    pub table_y_max_mm: Option<f64>,
+}
+
+impl ContactArgs {
+    /// Add the overrides to a set-up.
+    pub fn apply(&self, mut s: SetupSpec) -> SetupSpec {
+        let pairs = [
+            ("wheel", self.wheel.clone()),
+            ("rail", self.rail.clone()),
+            ("law", self.law.clone()),
+            ("mu", self.mu.map(|m| m.to_string())),
+            ("table_y_max_mm", self.table_y_max_mm.map(|m| m.to_string())),
+        ];
+        for (k, v) in pairs {
+            if let Some(v) = v {
+                s = s.contact(k, &v);
+            }
+        }
+        s
+    }
+}
+
+/// Errors reported with exit code 2 (bad input) — every message names the field or flag and the
+/// fix.
 #[derive(Debug)]
 pub enum CliError {
-    /// A message.
-    Msg(String),
+    /// Bad input.
+    Input(String),
+}
+
+impl CliError {
+    /// A bad-input error.
+    pub fn input(m: impl Into<String>) -> Self {
+        CliError::Input(m.into())
+    }
 }
 
 impl fmt::Display for CliError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            CliError::Msg(m) => write!(f, "{m}"),
+            CliError::Input(m) => write!(f, "{m}"),
         }
     }
 }
 
-impl From<DeckError> for CliError {
-    fn from(e: DeckError) -> Self {
-        CliError::Msg(e.to_string())
-    }
-}
-
-impl From<std::io::Error> for CliError {
-    fn from(e: std::io::Error) -> Self {
-        CliError::Msg(e.to_string())
-    }
-}
-
-/// A resolved model: boxed, with its source and the deck name it ran on.
-pub struct Resolved {
-    pub model: Box<dyn Model>,
-    pub source: String,
-    pub file: String,
-    pub default_deck: &'static str,
-}
-
-impl ModelSel {
-    /// Build the selected model (generated code for built-ins, the interpreter for files).
-    pub fn resolve(&self) -> Result<Resolved, CliError> {
-        match (&self.model, &self.model_file) {
-            (Some(_), Some(_)) => Err(CliError::Msg(
-                "give either a built-in model name or `--model-file`, not both".into(),
-            )),
-            (None, None) => Err(CliError::Msg(
-                "which model? give a built-in name (see `railcurve models`) or `--model-file FILE`"
-                    .into(),
-            )),
-            (Some(name), None) => match railcurve::models::find(name) {
-                Some(b) => Ok(Resolved {
-                    model: (b.build)(),
-                    source: b.source.to_string(),
-                    file: format!("{}.rcm", b.name),
-                    default_deck: b.default_deck,
-                }),
-                None => {
-                    let names: Vec<&str> =
-                        railcurve::models::BUILTINS.iter().map(|b| b.name).collect();
-                    let hint = railcurve::codegen::diag::suggest(name, names.iter().copied())
-                        .map(|h| format!(" (did you mean `{h}`?)"))
-                        .unwrap_or_default();
-                    Err(CliError::Msg(format!("unknown model `{name}`{hint}; built-in models are: {}; or load a file with `--model-file`", names.join(", "))))
-                }
-            },
-            (None, Some(path)) => {
-                let src = std::fs::read_to_string(path)
-                    .map_err(|e| CliError::Msg(format!("cannot read model file `{path}`: {e}")))?;
-                let m = InterpretedModel::from_source(&src, path)
-                    .map_err(|e| CliError::Msg(format!("model file has errors:\n{e}")))?;
-                Ok(Resolved {
-                    model: Box::new(m),
-                    source: src,
-                    file: path.clone(),
-                    default_deck: "none",
-                })
+macro_rules! from_error {
+    ($($t:ty),*) => {$(
+        impl From<$t> for CliError {
+            fn from(e: $t) -> Self {
+                CliError::Input(e.to_string())
             }
         }
-    }
+    )*};
 }
 
-impl ModelArgs {
-    /// Build the model and apply the deck(s) and overrides. Returns the model, the deck and the
-    /// origin of each parameter value.
-    pub fn resolve(&self) -> Result<(Resolved, Deck, Vec<String>), CliError> {
-        let mut r = self.sel.resolve()?;
-        let deck_name = self
-            .deck
-            .clone()
-            .unwrap_or_else(|| r.default_deck.to_string());
-        let deck = Deck::builtin(&deck_name)?;
-        let mut origins = deck.apply(r.model.as_mut(), &[])?;
-        let deck = match &self.params {
-            Some(path) => {
-                let d = Deck::from_file(path)?;
-                let o2 = d.apply(r.model.as_mut(), &[])?;
-                for (o, n) in origins.iter_mut().zip(o2) {
-                    if n != "model default" {
-                        *o = n;
-                    }
-                }
-                d
-            }
-            None => deck,
-        };
-        if !self.set.is_empty() {
-            let o3 = Deck::empty().apply(r.model.as_mut(), &self.set)?;
-            for (o, n) in origins.iter_mut().zip(o3) {
-                if n == "--set" {
-                    *o = n;
-                }
-            }
-        }
-        Ok((r, deck, origins))
-    }
-}
+from_error!(
+    railcurve::Error,
+    railcurve::setup::SetupError,
+    railcurve::setup::DeckError,
+    railcurve::setup::ContactError,
+    railcurve::steady::SteadyError,
+    railcurve::linear::LinearError,
+    railcurve::simulate::SimulateError,
+    railcurve::hunting::HuntingError,
+    railcurve::sweep::SweepError,
+    railcurve::tradeoff::TradeoffError,
+    railcurve::studies::StudyError,
+    railcurve::runtime::track::TrackError,
+    railcurve_report::ReportError,
+    std::io::Error
+);
 
-/// Run a command; returns the exit code.
-pub fn run(cli: Cli) -> Result<i32, CliError> {
+/// Run a command; returns the exit code (0 success, 1 a solver did not converge).
+pub fn run(cli: Cli, out: &mut Out) -> Result<i32, CliError> {
     match cli.command {
-        None => study::run(&study::StudyArgs::default()),
-        Some(Command::Models) => inspect::models(),
-        Some(Command::Params(a)) => inspect::params(&a),
-        Some(Command::Expand { model, no_cse }) => inspect::expand(&model, no_cse),
-        Some(Command::Check { model }) => inspect::check(&model),
-        Some(Command::Steady(a)) => steady::run(&a),
-        Some(Command::Study(a)) => study::run(&a),
-        Some(Command::Sweep(a)) => sweep::run(&a),
-        Some(Command::Tradeoff(a)) => tradeoff::run(&a),
-        Some(Command::Simulate(a)) => simulate::run(&a),
-        Some(Command::Geometry(a)) => contact_cmds::geometry(&a),
-        Some(Command::Creep(a)) => contact_cmds::creep(&a),
-        Some(Command::Hertz(a)) => contact_cmds::hertz(&a),
-        Some(Command::CriticalSpeed(a)) => stability::critical_speed(&a),
-        Some(Command::Eigen(a)) => stability::eigen(&a),
-        Some(Command::RootLocus(a)) => stability::root_locus(&a),
+        None => study::run(&study::StudyArgs::default(), out),
+        Some(Command::Models) => inspect::models(out),
+        Some(Command::Params(a)) => inspect::params(&a, out),
+        Some(Command::Expand { model, no_cse }) => inspect::expand(&model, no_cse, out),
+        Some(Command::Check { model }) => inspect::check(&model, out),
+        Some(Command::Steady(a)) => steady::run(&a, out),
+        Some(Command::Study(a)) => study::run(&a, out),
+        Some(Command::Sweep(a)) => sweep::run(&a, out),
+        Some(Command::Tradeoff(a)) => tradeoff::run(&a, out),
+        Some(Command::Simulate(a)) => simulate::run(&a, out),
+        Some(Command::Geometry(a)) => contact_cmds::geometry(&a, out),
+        Some(Command::Creep(a)) => contact_cmds::creep(&a, out),
+        Some(Command::Hertz(a)) => contact_cmds::hertz(&a, out),
+        Some(Command::CriticalSpeed(a)) => stability::critical_speed(&a, out),
+        Some(Command::Eigen(a)) => stability::eigen(&a, out),
+        Some(Command::RootLocus(a)) => stability::root_locus(&a, out),
+    }
+}
+
+/// `v` if finite and > 0, else an error naming `--flag`.
+pub fn positive(flag: &str, v: f64) -> Result<f64, CliError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(CliError::input(format!(
+            "--{flag} must be a positive finite number, got {v}"
+        )))
+    }
+}
+
+/// `v` if finite, else an error naming `--flag`.
+pub fn finite(flag: &str, v: f64) -> Result<f64, CliError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(CliError::input(format!(
+            "--{flag} must be a finite number, got {v}"
+        )))
+    }
+}
+
+/// Print the set-up's notes (to stderr: they are remarks, not results).
+pub fn notes(notes: &[String]) {
+    for n in notes {
+        eprintln!("note: {n}");
     }
 }

@@ -1,11 +1,15 @@
 //! `railcurve simulate`: dynamic curve entry (tangent → spiral → curve) at constant speed.
 
-use super::steady::{prepare, ContactArgs};
-use super::{CliError, ModelArgs};
+use super::{positive, CliError, ContactArgs, ModelArgs, Out};
+use crate::outln;
 use clap::Args;
-use railcurve::report::{index_html, write_atomic};
+use railcurve::contracts::has_flexible_rails;
 use railcurve::runtime::track::geometry as tg;
-use railcurve::simulate::{write, CurveEntry};
+use railcurve::runtime::track::irregularity::{IrregularityTable, RailIrregularity};
+use railcurve::runtime::track::spectrum::{FraClass, SyntheticIrregularity};
+use railcurve::setup::TableCache;
+use railcurve::simulate::{baseline, curve_entry_on, CurveEntry};
+use railcurve::units::{fps, MPS_PER_FPS, M_PER_FT};
 use std::path::PathBuf;
 
 /// `simulate` arguments.
@@ -14,28 +18,28 @@ pub struct SimulateArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// Curve, US degree of curve (chord definition).
-    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = baseline::CURVE_DEG, allow_negative_numbers = true)]
     pub curve_deg: f64,
     /// Superelevation of the curve, in.
-    #[arg(long, default_value_t = 6.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = baseline::SUPERELEVATION_IN, allow_negative_numbers = true)]
     pub superelevation_in: f64,
     /// Rail-centre spacing, m.
     #[arg(long, default_value_t = tg::STANDARD_RAIL_SPACING)]
     pub rail_spacing_m: f64,
     /// Entry spiral length, ft (the seed's baseline is 150 ft).
-    #[arg(long, default_value_t = 150.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = baseline::SPIRAL_FT, allow_negative_numbers = true)]
     pub spiral_ft: f64,
     /// Tangent before the spiral, m.
-    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = baseline::TANGENT_M, allow_negative_numbers = true)]
     pub tangent_m: f64,
     /// Length of curve after the spiral, m.
-    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = baseline::CURVE_M, allow_negative_numbers = true)]
     pub curve_m: f64,
     /// Speed, ft/s (default: the balance speed of the curve).
     #[arg(long, allow_negative_numbers = true)]
     pub speed_fps: Option<f64>,
     /// Output interval, m of travel.
-    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = baseline::OUTPUT_EVERY_M, allow_negative_numbers = true)]
     pub every_m: f64,
     /// Lateral rail irregularities from a file (columns: distance m, left rail m, right rail m).
     #[arg(long, value_name = "FILE")]
@@ -54,54 +58,18 @@ pub struct SimulateArgs {
     pub out: PathBuf,
 }
 
-fn positive(flag: &str, v: f64) -> Result<f64, CliError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(CliError::Msg(format!(
-            "--{flag} must be a positive number, got {v}"
-        )))
-    }
-}
+/// Wavelength band and number of components of the synthetic FRA irregularity.
+const FRA_BAND_M: (f64, f64) = (1.5, 150.0);
+const FRA_COMPONENTS: usize = 200;
 
-pub fn run(a: &SimulateArgs) -> Result<i32, CliError> {
-    let k = tg::curvature_from_degree(
-        positive("curve-deg", a.curve_deg)?,
-        tg::DegreeDefinition::Chord,
-        tg::CurveDirection::Right,
-    )
-    .map_err(|e| CliError::Msg(format!("--curve-deg: {e}")))?;
-    let cant = tg::superelevation_from_inches(a.superelevation_in, a.rail_spacing_m)
-        .map_err(|e| CliError::Msg(format!("--superelevation-in: {e}")))?;
-    let speed = match a.speed_fps {
-        Some(v) => positive("speed-fps", v)? * 0.3048,
-        None => {
-            tg::balance_speed(k, cant).map_err(|e| CliError::Msg(format!("balance speed: {e}")))?
-        }
-    };
-    let entry = CurveEntry {
-        tangent_m: positive("tangent-m", a.tangent_m)?,
-        spiral_m: positive("spiral-ft", a.spiral_ft)? * 0.3048,
-        curve_m: positive("curve-m", a.curve_m)?,
-        curvature: k,
-        cant,
-        speed,
-        output_every_m: positive("every-m", a.every_m)?,
-    };
-    use railcurve::runtime::track::irregularity::{IrregularityTable, RailIrregularity};
-    use railcurve::runtime::track::spectrum::{FraClass, SyntheticIrregularity};
-    let irregularity: Option<Box<dyn RailIrregularity>> = match (&a.irregularity_file, a.fra_class)
-    {
-        (Some(_), Some(_)) => {
-            return Err(CliError::Msg(
-                "give either --irregularity-file or --fra-class, not both".into(),
-            ))
-        }
-        (Some(f), None) => {
-            Some(Box::new(IrregularityTable::from_file(f).map_err(|e| {
-                CliError::Msg(format!("--irregularity-file: {e}"))
-            })?))
-        }
+fn irregularity(a: &SimulateArgs) -> Result<Option<Box<dyn RailIrregularity>>, CliError> {
+    match (&a.irregularity_file, a.fra_class) {
+        (Some(_), Some(_)) => Err(CliError::input(
+            "give either --irregularity-file or --fra-class, not both",
+        )),
+        (Some(f), None) => Ok(Some(Box::new(IrregularityTable::from_file(f).map_err(
+            |e| CliError::input(format!("--irregularity-file: {e}")),
+        )?))),
         (None, Some(c)) => {
             let class = match c {
                 1 => FraClass::Class1,
@@ -111,7 +79,7 @@ pub fn run(a: &SimulateArgs) -> Result<i32, CliError> {
                 5 => FraClass::Class5,
                 6 => FraClass::Class6,
                 _ => {
-                    return Err(CliError::Msg(format!(
+                    return Err(CliError::input(format!(
                         "--fra-class {c}: FRA track classes are 1 to 6"
                     )))
                 }
@@ -123,74 +91,99 @@ pub fn run(a: &SimulateArgs) -> Result<i32, CliError> {
                      are); see the docs of railcurve_runtime::track::spectrum"
                 );
             }
-            Some(Box::new(
-                SyntheticIrregularity::fra_alignment(class, 1.5, 150.0, 200, a.irregularity_seed)
-                    .map_err(|e| CliError::Msg(format!("--fra-class: {e}")))?,
-            ))
+            Ok(Some(Box::new(
+                SyntheticIrregularity::fra_alignment(
+                    class,
+                    FRA_BAND_M.0,
+                    FRA_BAND_M.1,
+                    FRA_COMPONENTS,
+                    a.irregularity_seed,
+                )
+                .map_err(|e| CliError::input(format!("--fra-class: {e}")))?,
+            )))
         }
-        (None, None) => None,
+        (None, None) => Ok(None),
+    }
+}
+
+pub fn run(a: &SimulateArgs, out: &mut Out) -> Result<i32, CliError> {
+    let k = tg::curvature_from_degree(
+        positive("curve-deg", a.curve_deg)?,
+        tg::DegreeDefinition::Chord,
+        tg::CurveDirection::Right,
+    )
+    .map_err(|e| CliError::input(format!("--curve-deg: {e}")))?;
+    let cant = tg::superelevation_from_inches(a.superelevation_in, a.rail_spacing_m)
+        .map_err(|e| CliError::input(format!("--superelevation-in: {e}")))?;
+    let speed = match a.speed_fps {
+        Some(v) => positive("speed-fps", v)? * MPS_PER_FPS,
+        None => tg::balance_speed(k, cant)
+            .map_err(|e| CliError::input(format!("balance speed: {e}")))?,
     };
-    let (r, setup) = prepare(&a.model, &a.contact)?;
-    if irregularity.is_some() && r.model.info().body_index("rail_left").is_none() {
+    let entry = CurveEntry {
+        tangent_m: positive("tangent-m", a.tangent_m)?,
+        spiral_m: positive("spiral-ft", a.spiral_ft)? * M_PER_FT,
+        curve_m: positive("curve-m", a.curve_m)?,
+        curvature: k,
+        cant,
+        speed,
+        output_every_m: positive("every-m", a.every_m)?,
+    };
+    let irregularity = irregularity(a)?;
+    let asm = a.contact.apply(a.model.spec()?).build(&TableCache::new())?;
+    super::notes(&asm.notes);
+    if irregularity.is_some() && !has_flexible_rails(asm.model.as_ref()) {
         eprintln!(
             "note: `{}` runs on rigid rails: flange-contact force peaks over irregularities are \
              upper bounds (see `wheelset-flexible-rails` for lateral rail flexibility)",
-            r.model.info().name
+            asm.name()
         );
     }
-    let t = std::time::Instant::now();
-    let res = railcurve::simulate::curve_entry_on(
-        r.model.as_ref(),
-        &setup,
+    let res = curve_entry_on(
+        asm.model.as_ref(),
+        &asm.contact,
         &entry,
         irregularity.as_deref(),
-    )
-    .map_err(CliError::Msg)?;
-    std::fs::create_dir_all(&a.out)?;
+    )?;
     let what = format!(
         "{} entering a {}° curve through a {} ft spiral at {:.1} ft/s",
-        r.model.info().name,
+        asm.name(),
         a.curve_deg,
         a.spiral_ft,
-        speed / 0.3048
+        fps(speed)
     );
-    let figs = write(&res, &a.out, &what).map_err(CliError::Msg)?;
-    let html = index_html(
-        &format!("railcurve simulation: {what}"),
-        &format!("Rodas3 integration, status {}; SI units.", res.status),
-        &figs,
-        &[a.out.join("history.csv")],
-    );
-    write_atomic(&a.out.join("index.html"), html.as_bytes())?;
-    let peak_f = res
-        .samples
-        .iter()
-        .map(|s| s.lead_outer_force_n)
-        .fold(f64::NAN, f64::max);
-    let peak_w = res
-        .samples
-        .iter()
-        .map(|s| s.flanging_work_n)
-        .fold(f64::NAN, f64::max);
-    println!(
-        "{what}: status {} in {:.2} s ({})",
+    let history = railcurve_report::simulate::write(&a.out, &res, &what)?;
+    outln!(
+        out,
+        "{what}: {} in {:.2} s ({:.1} s simulated, {:.0}× real time)",
         res.status,
-        t.elapsed().as_secs_f64(),
-        res.statistics
+        res.elapsed_s,
+        res.simulated_s,
+        res.simulated_s / res.elapsed_s.max(1e-9)
     );
-    println!(
-        "peak leading outer wheel lateral force {:.2} kN, peak flanging-wheel work {:.1} N",
-        peak_f * 1e-3,
-        peak_w
+    outln!(out, "work: {}", res.statistics);
+    let kn = |f: Option<f64>| f.map_or_else(|| "—".into(), |f| format!("{:.2} kN", f * 1e-3));
+    let n = |w: Option<f64>| w.map_or_else(|| "—".into(), |w| format!("{w:.1} N"));
+    outln!(
+        out,
+        "peak leading outer wheel lateral force {}, peak flanging-wheel work {}",
+        kn(res.peak_lead_outer_force_n()),
+        n(res.peak_flanging_work_n())
     );
-    match res.steady {
-        Some((w, f)) => println!(
-            "steady state on the curve: force {:.2} kN, work {:.1} N",
-            f * 1e-3,
-            w
-        ),
-        None => println!("steady state on the curve: no equilibrium found"),
+    if res.steady.converged {
+        outln!(
+            out,
+            "steady state on the curve: force {}, work {}",
+            kn(res.steady.lead().map(|w| w.outer_wheel_lateral_n)),
+            n(res.steady.flanging_wheel_work_n)
+        );
+    } else {
+        outln!(
+            out,
+            "steady state on the curve: no equilibrium found ({})",
+            res.steady.status
+        );
     }
-    println!("history: {}", a.out.join("history.csv").display());
-    Ok(if res.completed { 0 } else { 1 })
+    outln!(out, "history: {}", history.display());
+    Ok(if res.completed() { 0 } else { 1 })
 }

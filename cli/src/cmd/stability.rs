@@ -1,15 +1,20 @@
-//! `critical-speed`, `eigen`: linear stability of a model with its contact blocks about the
-//! centred state on tangent track (or, with `--radius-m`, about the steady curving state),
-//! printed as a table or JSON. See [`railcurve::linear`] for the mathematics.
+//! `critical-speed`, `eigen`, `root-locus`: linear stability of a model with its contact blocks
+//! about the centred state on tangent track (or, with `--radius-m`, about the steady curving
+//! state), printed as a table or JSON. See [`railcurve::linear`] for the mathematics.
 
-use super::steady::ContactArgs;
-use super::{CliError, ModelArgs};
+use super::{positive, CliError, ContactArgs, ModelArgs, Out};
+use crate::outln;
 use clap::Args;
+use railcurve::hunting::{ramp_down, RampDown};
 use railcurve::linear::{
-    self, ContactLinearisation, CriticalSpeedResult, EigenResult, Equilibrium, LinearContact,
-    LinearSettings, LinearStatus, MPS_PER_MPH,
+    self, ContactLinearisation, CriticalSpeedResult, CriticalStatus, EigenResult, EigenStatus,
+    Equilibrium, LinearContact, LinearSettings, DEFAULT_SPEED_RANGE,
 };
+use railcurve::runtime::stability::CriticalSpeedStatus;
 use railcurve::runtime::track::geometry as tg;
+use railcurve::runtime::Model;
+use railcurve::setup::TableCache;
+use railcurve::units::{mph, M_PER_MM};
 use std::path::PathBuf;
 
 /// The equilibrium: tangent track unless a curve radius is given.
@@ -35,10 +40,10 @@ pub struct EquilibriumArgs {
 #[derive(Debug, Args)]
 pub struct SpeedRangeArgs {
     /// Lowest speed, m/s.
-    #[arg(long, value_name = "V", default_value_t = 1.0)]
+    #[arg(long, value_name = "V", default_value_t = DEFAULT_SPEED_RANGE.0)]
     pub v_min_mps: f64,
     /// Highest speed, m/s.
-    #[arg(long, value_name = "V", default_value_t = 100.0)]
+    #[arg(long, value_name = "V", default_value_t = DEFAULT_SPEED_RANGE.1)]
     pub v_max_mps: f64,
 }
 
@@ -48,7 +53,7 @@ impl SpeedRangeArgs {
         let v_min = positive("v-min-mps", self.v_min_mps)?;
         let v_max = positive("v-max-mps", self.v_max_mps)?;
         if v_max <= v_min {
-            return Err(CliError::Msg(format!(
+            return Err(CliError::input(format!(
                 "--v-max-mps ({v_max}) must exceed --v-min-mps ({v_min})"
             )));
         }
@@ -69,7 +74,7 @@ pub struct CriticalSpeedArgs {
     pub speeds: SpeedRangeArgs,
     /// Sets the largest scan step, (v_max − v_min)/(N − 1); steps shorten ahead of predicted
     /// crossings unless --uniform-scan.
-    #[arg(long, value_name = "N", default_value_t = 11)]
+    #[arg(long, value_name = "N", default_value_t = LinearSettings::default().critical.scan_points)]
     pub scan_points: usize,
     /// Scan exactly --scan-points equally spaced speeds (no adaptive step shortening).
     #[arg(long)]
@@ -79,7 +84,7 @@ pub struct CriticalSpeedArgs {
     #[arg(long)]
     pub nonlinear: bool,
     /// Deceleration of the ramp-down, m/s².
-    #[arg(long, value_name = "A", default_value_t = 0.5)]
+    #[arg(long, value_name = "A", default_value_t = RampDown::default().deceleration)]
     pub deceleration: f64,
     /// Print JSON instead of a table.
     #[arg(long)]
@@ -122,29 +127,33 @@ pub struct RootLocusArgs {
     pub out: PathBuf,
 }
 
+/// Largest number of speeds of a root locus.
+const MAX_LOCUS_POINTS: usize = 10_000;
+
 /// `railcurve root-locus`.
-pub fn root_locus(a: &RootLocusArgs) -> Result<i32, CliError> {
+pub fn root_locus(a: &RootLocusArgs, out: &mut Out) -> Result<i32, CliError> {
     let (v_min, v_max) = a.speeds.resolve()?;
-    if a.points < 2 {
-        return Err(CliError::Msg("--points must be at least 2".into()));
+    if !(2..=MAX_LOCUS_POINTS).contains(&a.points) {
+        return Err(CliError::input(format!(
+            "--points {}: choose 2 to {MAX_LOCUS_POINTS} speeds",
+            a.points
+        )));
     }
     let (eq, lin) = a.equilibrium.resolve()?;
-    let (r, lc) = prepare(&a.model, &a.contact, lin)?;
-    let speeds: Vec<f64> = (0..a.points)
-        .map(|k| v_min + (v_max - v_min) * k as f64 / (a.points - 1) as f64)
-        .collect();
+    let (model, lc) = prepare(&a.model, &a.contact, lin)?;
+    let speeds = railcurve::sweep::grid(v_min, v_max, a.points, false);
     let locus = railcurve::locus::root_locus(
-        r.model.as_ref(),
+        model.as_ref(),
         &lc,
         eq,
         &speeds,
         &LinearSettings::default(),
-    )
-    .map_err(msg)?;
-    let name = r.model.info().name.clone();
-    railcurve::locus::write_report(&a.out, &name, &locus).map_err(CliError::Msg)?;
-    let failed = locus.speeds.iter().filter(|s| s.failure.is_some()).count();
-    println!(
+    )?;
+    let name = model.info().name.clone();
+    let index = railcurve_report::locus::write(&a.out, &name, &locus)?;
+    let failed = locus.failures();
+    outln!(
+        out,
         "root locus of `{name}`: {} speeds {v_min}–{v_max} m/s, {} mode tracks; contact: {}",
         a.points,
         locus.tracks,
@@ -156,36 +165,29 @@ pub fn root_locus(a: &RootLocusArgs) -> Result<i32, CliError> {
         .flat_map(|s| s.modes.iter().map(move |m| (s.speed_mps, m)))
         .min_by(|x, y| x.1.damping_ratio.total_cmp(&y.1.damping_ratio));
     if let Some((v, m)) = least {
-        println!(
+        outln!(
+            out,
             "least damped: zeta = {:.4} at {v:.2} m/s, {:.3} Hz, {}",
-            m.damping_ratio, m.frequency_hz, m.dominant_dof
+            m.damping_ratio,
+            m.frequency_hz,
+            m.dominant_dof
         );
     }
     match locus.first_unstable_speed() {
-        Some(v) => println!(
+        Some(v) => outln!(
+            out,
             "first unstable speed on the grid: {v:.2} m/s (use `railcurve critical-speed` for the crossing)"
         ),
-        None => println!("all oscillatory modes stable at every grid speed"),
+        None => outln!(out, "all oscillatory modes stable at every grid speed"),
     }
     if failed > 0 {
-        println!("{failed} speeds failed (see the status column of locus.csv)");
+        outln!(
+            out,
+            "{failed} speeds failed (see the status column of locus.csv)"
+        );
     }
-    println!("→ {}", a.out.join("index.html").display());
+    outln!(out, "→ {}", index.display());
     Ok(if failed == 0 { 0 } else { 1 })
-}
-
-fn msg(e: impl std::fmt::Display) -> CliError {
-    CliError::Msg(e.to_string())
-}
-
-fn positive(flag: &str, v: f64) -> Result<f64, CliError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(CliError::Msg(format!(
-            "--{flag} must be a positive finite number, got {v}"
-        )))
-    }
 }
 
 impl EquilibriumArgs {
@@ -193,8 +195,8 @@ impl EquilibriumArgs {
         let eq = match self.radius_m.filter(|&r| r != 0.0) {
             None => {
                 if self.superelevation_mm.is_some() || self.left_hand {
-                    return Err(CliError::Msg(
-                        "--superelevation-mm and --left-hand need --radius-m (a curve)".into(),
+                    return Err(CliError::input(
+                        "--superelevation-mm and --left-hand need --radius-m (a curve)",
                     ));
                 }
                 Equilibrium::Tangent
@@ -207,15 +209,15 @@ impl EquilibriumArgs {
                     tg::CurveDirection::Right
                 };
                 let curvature = tg::curvature_from_radius(r, dir)
-                    .map_err(|e| CliError::Msg(format!("--radius-m: {e}")))?;
+                    .map_err(|e| CliError::input(format!("--radius-m: {e}")))?;
                 let cant = match self.superelevation_mm {
                     None => 0.0,
                     Some(h) if h.is_finite() => {
                         tg::superelevation_from_mm(h, tg::STANDARD_RAIL_SPACING)
-                            .map_err(|e| CliError::Msg(format!("--superelevation-mm: {e}")))?
+                            .map_err(|e| CliError::input(format!("--superelevation-mm: {e}")))?
                     }
                     Some(h) => {
-                        return Err(CliError::Msg(format!(
+                        return Err(CliError::input(format!(
                             "--superelevation-mm must be finite, got {h}"
                         )))
                     }
@@ -228,56 +230,56 @@ impl EquilibriumArgs {
         let lin = match self.conicity_amplitude_mm {
             None => ContactLinearisation::LocalGradients,
             Some(a) => ContactLinearisation::EquivalentConicity {
-                amplitude_m: positive("conicity-amplitude-mm", a)? * 1e-3,
+                amplitude_m: positive("conicity-amplitude-mm", a)? * M_PER_MM,
             },
         };
         Ok((eq, lin))
     }
 }
 
-/// Build the model with the deck(s), overrides and the contact blocks for the linearisation.
+/// The model with its decks and overrides, and the contact blocks for the linearisation
+/// installed.
 fn prepare(
     model: &ModelArgs,
     contact: &ContactArgs,
     lin: ContactLinearisation,
-) -> Result<(super::Resolved, LinearContact), CliError> {
-    let (mut r, deck, _) = model.resolve()?;
-    let r0 = r
-        .model
-        .info()
-        .param_index("r0")
-        .and_then(|i| r.model.param_values().get(i).copied());
-    let lc = LinearContact::new(&deck.contact, &contact.overrides(), r0, lin).map_err(
-        |e| match lin {
-            ContactLinearisation::EquivalentConicity { .. } => {
-                CliError::Msg(format!("--conicity-amplitude-mm: {e}"))
-            }
-            ContactLinearisation::LocalGradients => msg(e),
-        },
-    )?;
-    lc.install(r.model.as_mut()).map_err(msg)?;
-    Ok((r, lc))
+) -> Result<(Box<dyn Model>, LinearContact), CliError> {
+    let c = contact.apply(model.spec()?).configure()?;
+    super::notes(&c.notes);
+    let config = c.contact_config()?;
+    let lc = LinearContact::new(&config, &TableCache::new(), lin).map_err(|e| match lin {
+        ContactLinearisation::EquivalentConicity { .. } => {
+            CliError::input(format!("--conicity-amplitude-mm: {e}"))
+        }
+        ContactLinearisation::LocalGradients => e.into(),
+    })?;
+    let mut m = c.model;
+    lc.install(m.as_mut())?;
+    Ok((m, lc))
 }
 
 fn fmt_opt(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "-".into(), |x| format!("{x:.digits$}"))
 }
 
-fn status_line(s: &LinearStatus) -> String {
+fn status_line(s: &CriticalStatus) -> String {
     match s {
-        LinearStatus::Found => "found".into(),
-        LinearStatus::StableThroughout => "stable throughout the speed range".into(),
-        LinearStatus::UnstableAtMinimum => "already unstable at the lowest speed".into(),
-        LinearStatus::EquilibriumFailed { speed_mps, message } => {
-            format!("FAILED: equilibrium not solved at V = {speed_mps:.4} m/s ({message})")
+        CriticalSpeedStatus::Found => "found".into(),
+        CriticalSpeedStatus::StableThroughout => "stable throughout the speed range".into(),
+        CriticalSpeedStatus::UnstableAtMinimum => "already unstable at the lowest speed".into(),
+        CriticalSpeedStatus::SystemFailed { speed_mps, error } => {
+            format!("FAILED: equilibrium not solved at V = {speed_mps:.4} m/s ({error})")
         }
-        LinearStatus::EigenFailed { speed_mps, message } => {
-            format!("FAILED: eigen analysis at V = {speed_mps:.4} m/s ({message})")
+        CriticalSpeedStatus::StateMatrixFailed { speed_mps, error } => {
+            format!("FAILED: state matrix at V = {speed_mps:.4} m/s ({error})")
         }
-        LinearStatus::NoConvergence { speed_mps } => {
+        CriticalSpeedStatus::EigenFailed { speed_mps } => format!(
+            "FAILED: eigen analysis at V = {speed_mps:.4} m/s (the QR iteration did not converge)"
+        ),
+        CriticalSpeedStatus::NoConvergence { speed_mps } => {
             format!("FAILED: Brent iteration did not converge (best estimate {speed_mps:.4} m/s)")
         }
-        LinearStatus::TrackingLost { speed_mps } => {
+        CriticalSpeedStatus::TrackingLost { speed_mps } => {
             format!("FAILED: lost track of the crossing mode at V = {speed_mps:.4} m/s")
         }
     }
@@ -296,79 +298,90 @@ fn equilibrium_line(eq: &Equilibrium) -> String {
 }
 
 /// `railcurve critical-speed`.
-pub fn critical_speed(a: &CriticalSpeedArgs) -> Result<i32, CliError> {
+pub fn critical_speed(a: &CriticalSpeedArgs, out: &mut Out) -> Result<i32, CliError> {
     let (v_min, v_max) = a.speeds.resolve()?;
     if a.scan_points < 2 {
-        return Err(CliError::Msg("--scan-points must be at least 2".into()));
+        return Err(CliError::input("--scan-points must be at least 2"));
     }
     let (eq, lin) = a.equilibrium.resolve()?;
-    let (r, lc) = prepare(&a.model, &a.contact, lin)?;
+    let (model, lc) = prepare(&a.model, &a.contact, lin)?;
     let mut settings = LinearSettings::default();
     settings.critical.scan_points = a.scan_points;
     settings.critical.adaptive_scan = !a.uniform_scan;
-    let res =
-        linear::critical_speed(r.model.as_ref(), &lc, eq, v_min, v_max, &settings).map_err(msg)?;
+    let res = linear::critical_speed(model.as_ref(), &lc, eq, v_min, v_max, &settings)?;
     let nonlinear = if a.nonlinear {
-        let dec = positive("deceleration", a.deceleration)?;
-        let start = res
-            .critical_speed_mps
-            .map(|v| (1.2 * v).min(v_max))
-            .unwrap_or(v_max);
-        let ramp = railcurve::hunting::RampDown {
-            v_start: start,
-            v_end: v_min.max(0.2 * start),
-            deceleration: dec,
-            ..railcurve::hunting::RampDown::default()
-        };
-        Some(railcurve::hunting::ramp_down(r.model.as_ref(), &ramp).map_err(CliError::Msg)?)
+        let ramp = RampDown::around_linear(
+            res.critical_speed_mps,
+            v_min,
+            v_max,
+            positive("deceleration", a.deceleration)?,
+        );
+        Some(ramp_down(model.as_ref(), &ramp)?)
     } else {
         None
     };
     if a.json {
-        let mut v = serde_json::to_value(&res).map_err(msg)?;
+        let mut v = serde_json::to_value(&res).map_err(|e| CliError::input(e.to_string()))?;
         if let (Some(n), Some(obj)) = (&nonlinear, v.as_object_mut()) {
             obj.insert(
                 "nonlinear".into(),
                 serde_json::json!({"status": n.status, "critical_speed_mps": n.critical_speed_mps, "max_amplitude_m": n.max_amplitude_m}),
             );
         }
-        println!("{}", serde_json::to_string_pretty(&v).map_err(msg)?);
+        outln!(
+            out,
+            "{}",
+            serde_json::to_string_pretty(&v).map_err(|e| CliError::input(e.to_string()))?
+        );
     } else {
-        print_critical(&r.model.info().name, &res);
+        print_critical(&model.info().name, &res, out);
         if let Some(n) = &nonlinear {
             match n.critical_speed_mps {
-                Some(v) => println!("\nnonlinear critical speed (ramp-down, hunting stops): {v:.3} m/s ({:.2} mph); largest lateral amplitude {:.2} mm", v / MPS_PER_MPH, n.max_amplitude_m * 1e3),
-                None => println!("\nnonlinear critical speed (ramp-down): {} (largest lateral amplitude {:.2} mm)", n.status, n.max_amplitude_m * 1e3),
+                Some(v) => outln!(out, "\nnonlinear critical speed (ramp-down, hunting stops): {v:.3} m/s ({:.2} mph); largest lateral amplitude {:.2} mm", mph(v), n.max_amplitude_m * 1e3),
+                None => outln!(out, "\nnonlinear critical speed (ramp-down): {} (largest lateral amplitude {:.2} mm)", n.status, n.max_amplitude_m * 1e3),
             }
         }
     }
-    Ok(if res.status.is_result() { 0 } else { 1 })
+    let nonlinear_ok = nonlinear.as_ref().is_none_or(|n| {
+        !matches!(
+            n.status,
+            railcurve::hunting::RampDownStatus::IntegrationFailed { .. }
+        )
+    });
+    Ok(if res.status.is_result() && nonlinear_ok {
+        0
+    } else {
+        1
+    })
 }
 
-fn print_critical(model: &str, r: &CriticalSpeedResult) {
-    println!(
+fn print_critical(model: &str, r: &CriticalSpeedResult, out: &mut Out) {
+    outln!(
+        out,
         "linear critical speed of `{model}`, {}, scan {:.3}..{:.3} m/s",
         equilibrium_line(&r.equilibrium),
         r.speed_range_mps[0],
         r.speed_range_mps[1]
     );
-    println!("contact: {}", r.contact);
-    println!("status: {}", status_line(&r.status));
+    outln!(out, "contact: {}", r.contact);
+    outln!(out, "status: {}", status_line(&r.status));
     if let Some(v) = r.critical_speed_mps {
-        println!(
+        outln!(
+            out,
             "critical speed {v:.4} m/s ({:.3} mph), hunting frequency {} Hz",
-            v / MPS_PER_MPH,
+            mph(v),
             fmt_opt(r.frequency_hz, 4)
         );
     }
     if let Some(v) = r.stable_up_to_mps {
-        println!("stable up to {v:.4} m/s ({:.3} mph)", v / MPS_PER_MPH);
+        outln!(out, "stable up to {v:.4} m/s ({:.3} mph)", mph(v));
     }
     if !r.mode.is_empty() {
-        println!("\ncrossing mode (dominant DOFs):");
-        println!("{:<20} {:>10} {:>12}", "dof", "magnitude", "phase (deg)");
+        outln!(out, "\ncrossing mode (dominant DOFs):");
+        outln!(out, "{:<20} {:>10} {:>12}", "dof", "magnitude", "phase (deg)");
         for m in &r.mode {
-            println!(
+            outln!(
+                out,
                 "{:<20} {:>10.4} {:>12.2}",
                 m.dof,
                 m.magnitude,
@@ -376,12 +389,17 @@ fn print_critical(model: &str, r: &CriticalSpeedResult) {
             );
         }
     }
-    println!(
+    outln!(
+        out,
         "\n{:>10} {:>14} {:>12} {:>10}",
-        "V (m/s)", "max Re (1/s)", "f (Hz)", "zeta"
+        "V (m/s)",
+        "max Re (1/s)",
+        "f (Hz)",
+        "zeta"
     );
     for p in &r.scan {
-        println!(
+        outln!(
+            out,
             "{:>10.3} {:>14} {:>12} {:>10}",
             p.speed_mps,
             fmt_opt(p.max_real_part, 5),
@@ -390,7 +408,8 @@ fn print_critical(model: &str, r: &CriticalSpeedResult) {
         );
     }
     let s = &r.statistics;
-    println!(
+    outln!(
+        out,
         "\n{} linear systems, {} eigen solves, {} eigenvectors, {} Brent iterations, {} equilibrium solves ({} Newton iterations), {:.3} s",
         s.system_evals,
         s.eigen_solves,
@@ -403,41 +422,63 @@ fn print_critical(model: &str, r: &CriticalSpeedResult) {
 }
 
 /// `railcurve eigen`.
-pub fn eigen(a: &EigenArgs) -> Result<i32, CliError> {
+pub fn eigen(a: &EigenArgs, out: &mut Out) -> Result<i32, CliError> {
     let v = positive("speed-mps", a.speed_mps)?;
     let (eq, lin) = a.equilibrium.resolve()?;
-    let (r, lc) = prepare(&a.model, &a.contact, lin)?;
-    let res =
-        linear::eigen_at(r.model.as_ref(), &lc, eq, v, &LinearSettings::default()).map_err(msg)?;
+    let (model, lc) = prepare(&a.model, &a.contact, lin)?;
+    let res = linear::eigen_at(model.as_ref(), &lc, eq, v, &LinearSettings::default())?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&res).map_err(msg)?);
+        outln!(
+            out,
+            "{}",
+            serde_json::to_string_pretty(&res).map_err(|e| CliError::input(e.to_string()))?
+        );
     } else {
-        print_eigen(&r.model.info().name, &res);
+        print_eigen(&model.info().name, &res, out);
     }
-    Ok(if res.status.is_result() { 0 } else { 1 })
+    Ok(if res.status.is_found() { 0 } else { 1 })
 }
 
-fn print_eigen(model: &str, r: &EigenResult) {
-    println!(
+fn print_eigen(model: &str, r: &EigenResult, out: &mut Out) {
+    outln!(
+        out,
         "eigenvalues of `{model}` at V = {:.4} m/s ({:.3} mph), {}",
         r.speed_mps,
-        r.speed_mps / MPS_PER_MPH,
+        mph(r.speed_mps),
         equilibrium_line(&r.equilibrium)
     );
-    println!("contact: {}", r.contact);
-    if r.status != LinearStatus::Found {
-        println!("status: {}", status_line(&r.status));
-        return;
+    outln!(out, "contact: {}", r.contact);
+    match &r.status {
+        EigenStatus::Found => {}
+        EigenStatus::EquilibriumFailed { speed_mps, failure } => {
+            outln!(
+                out,
+                "status: FAILED: equilibrium not solved at V = {speed_mps:.4} m/s ({failure})"
+            );
+            return;
+        }
+        EigenStatus::EigenFailed { speed_mps, error } => {
+            outln!(
+                out,
+                "status: FAILED: eigen analysis at V = {speed_mps:.4} m/s ({error})"
+            );
+            return;
+        }
     }
     if let Some(g) = r.max_oscillatory_real_part {
-        println!(
+        outln!(
+            out,
             "largest real part of the oscillatory modes {g:.5} 1/s ({})",
             if g < 0.0 { "stable" } else { "UNSTABLE" }
         );
     }
-    println!(
+    outln!(
+        out,
         "\n{:>14} {:>14} {:>10} {:>10}  dominant DOFs (magnitude, phase deg)",
-        "Re (1/s)", "Im (rad/s)", "f (Hz)", "zeta"
+        "Re (1/s)",
+        "Im (rad/s)",
+        "f (Hz)",
+        "zeta"
     );
     for m in &r.modes {
         let dom: Vec<String> = m
@@ -452,7 +493,8 @@ fn print_eigen(model: &str, r: &EigenResult) {
                 )
             })
             .collect();
-        println!(
+        outln!(
+            out,
             "{:>14.6} {:>14.6} {:>10.4} {:>10}  {}",
             m.re,
             m.im,

@@ -1,10 +1,12 @@
 //! `railcurve steady`: one steady curving solve, printed as a table or JSON.
 
-use super::{CliError, ModelArgs};
+use super::{CliError, ContactArgs, ModelArgs, Out};
+use crate::outln;
 use clap::Args;
-use railcurve::contact::{ContactOverrides, ContactSetup};
 use railcurve::runtime::track::geometry as tg;
+use railcurve::setup::TableCache;
 use railcurve::steady::{solve, CurveCase, SteadyResult, SteadySettings};
+use railcurve::units::{fps, MPS_PER_FPS, MPS_PER_MPH};
 
 /// Curve, superelevation and speed of a case, in the units the seed uses or SI.
 #[derive(Debug, Clone, Args)]
@@ -41,34 +43,6 @@ pub struct CaseArgs {
     pub cant_deficiency_in: Option<f64>,
 }
 
-/// Contact overrides.
-#[derive(Debug, Clone, Args)]
-pub struct ContactArgs {
-    /// Wheel profile (`aar-1in20`, `heumann`, `s1002`, `cone:0.05`, a file, ...).
-    #[arg(long)]
-    pub wheel: Option<String>,
-    /// Rail profile (`worn-aar`, `uic60`, `knife-edge`, a file, ...).
-    #[arg(long)]
-    pub rail: Option<String>,
-    /// Creep law: `linear`, `she`, `polach`, `fastsim`.
-    #[arg(long)]
-    pub law: Option<String>,
-    /// Coefficient of friction.
-    #[arg(long)]
-    pub mu: Option<f64>,
-}
-
-impl ContactArgs {
-    pub fn overrides(&self) -> ContactOverrides {
-        ContactOverrides {
-            wheel: self.wheel.clone(),
-            rail: self.rail.clone(),
-            law: self.law.clone(),
-            mu: self.mu,
-        }
-    }
-}
-
 fn one<T: Copy>(what: &str, opts: &[(&str, Option<T>)]) -> Result<Option<(String, T)>, CliError> {
     let given: Vec<(String, T)> = opts
         .iter()
@@ -76,7 +50,7 @@ fn one<T: Copy>(what: &str, opts: &[(&str, Option<T>)]) -> Result<Option<(String
         .collect();
     if given.len() > 1 {
         let names: Vec<String> = given.iter().map(|(n, _)| format!("--{n}")).collect();
-        return Err(CliError::Msg(format!(
+        return Err(CliError::input(format!(
             "give only one {what}, not {}",
             names.join(" and ")
         )));
@@ -84,13 +58,7 @@ fn one<T: Copy>(what: &str, opts: &[(&str, Option<T>)]) -> Result<Option<(String
     Ok(given.into_iter().next())
 }
 
-fn finite(name: &str, v: f64) -> Result<f64, CliError> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(CliError::Msg(format!("--{name} must be a finite number")))
-    }
-}
+use super::finite;
 
 impl CaseArgs {
     /// Resolve to an SI case. `default_speed`: balance speed if none is given.
@@ -101,17 +69,17 @@ impl CaseArgs {
             tg::CurveDirection::Right
         };
         let curvature = match one("curve", &[("curve-deg", self.curve_deg), ("radius-m", self.radius_m)])? {
-            None => return Err(CliError::Msg("give the curve: --curve-deg D (US degree of curve) or --radius-m R (0 for tangent track)".into())),
+            None => return Err(CliError::input("give the curve: --curve-deg D (US degree of curve) or --radius-m R (0 for tangent track)")),
             Some((n, v)) => {
                 let v = finite(&n, v)?;
                 if v == 0.0 && n == "curve-deg" {
                     0.0
                 } else if n == "curve-deg" {
-                    tg::curvature_from_degree(v, tg::DegreeDefinition::Chord, dir).map_err(|e| CliError::Msg(format!("--curve-deg: {e}")))?
+                    tg::curvature_from_degree(v, tg::DegreeDefinition::Chord, dir).map_err(|e| CliError::input(format!("--curve-deg: {e}")))?
                 } else if v == 0.0 {
                     0.0
                 } else {
-                    tg::curvature_from_radius(v, dir).map_err(|e| CliError::Msg(format!("--radius-m: {e}")))?
+                    tg::curvature_from_radius(v, dir).map_err(|e| CliError::input(format!("--radius-m: {e}")))?
                 }
             }
         };
@@ -130,7 +98,7 @@ impl CaseArgs {
                 } else {
                     tg::superelevation_from_mm(v, self.rail_spacing_m)
                 };
-                r.map_err(|e| CliError::Msg(format!("--{n}: {e}")))?
+                r.map_err(|e| CliError::input(format!("--{n}: {e}")))?
             }
         };
         let speed =
@@ -143,25 +111,24 @@ impl CaseArgs {
                     ("cant-deficiency-in", self.cant_deficiency_in),
                 ],
             )? {
-                None => return Err(CliError::Msg(
+                None => return Err(CliError::input(
                     "give the speed: --speed-mps, --speed-fps, --speed-mph or --cant-deficiency-in"
-                        .into(),
                 )),
                 Some((n, v)) => {
                     let v = finite(&n, v)?;
                     let s = match n.as_str() {
                         "speed-mps" => v,
-                        "speed-fps" => v * 0.3048,
-                        "speed-mph" => v * 0.44704,
+                        "speed-fps" => v * MPS_PER_FPS,
+                        "speed-mph" => v * MPS_PER_MPH,
                         _ => {
                             let phi_d = tg::superelevation_from_inches(v, self.rail_spacing_m)
-                                .map_err(|e| CliError::Msg(format!("--cant-deficiency-in: {e}")))?;
+                                .map_err(|e| CliError::input(format!("--cant-deficiency-in: {e}")))?;
                             tg::speed_from_cant_deficiency(curvature.abs(), cant, phi_d)
-                                .map_err(|e| CliError::Msg(format!("--cant-deficiency-in: {e}")))?
+                                .map_err(|e| CliError::input(format!("--cant-deficiency-in: {e}")))?
                         }
                     };
                     if s.is_nan() || s <= 0.0 {
-                        return Err(CliError::Msg(format!(
+                        return Err(CliError::input(format!(
                             "--{n}: the speed must be positive (the creep model divides by V)"
                         )));
                     }
@@ -192,68 +159,57 @@ pub struct SteadyArgs {
     pub json: bool,
 }
 
-/// Build the model with its contact blocks.
-pub fn prepare(
-    model: &ModelArgs,
-    contact: &ContactArgs,
-) -> Result<(super::Resolved, ContactSetup), CliError> {
-    let (mut r, deck, _) = model.resolve()?;
-    let info = r.model.info().clone();
-    let r0 = info.param_index("r0").map(|i| r.model.param_values()[i]);
-    let setup = ContactSetup::new(&deck.contact, &contact.overrides(), r0)
-        .map_err(|e| CliError::Msg(e.to_string()))?;
-    setup
-        .install(r.model.as_mut())
-        .map_err(|e| CliError::Msg(e.to_string()))?;
-    Ok((r, setup))
-}
-
-pub fn run(a: &SteadyArgs) -> Result<i32, CliError> {
+pub fn run(a: &SteadyArgs, out: &mut Out) -> Result<i32, CliError> {
     let case = a.case.case()?;
-    let (r, setup) = prepare(&a.model, &a.contact)?;
+    let asm = a.contact.apply(a.model.spec()?).build(&TableCache::new())?;
+    super::notes(&asm.notes);
     let res = solve(
-        r.model.as_ref(),
-        &setup,
+        asm.model.as_ref(),
+        &asm.contact,
         &case,
         None,
         &SteadySettings::default(),
-    )
-    .map_err(|e| CliError::Msg(e.to_string()))?;
+    )?;
     if a.json {
-        println!(
+        outln!(
+            out,
             "{}",
-            serde_json::to_string_pretty(&res).map_err(|e| CliError::Msg(e.to_string()))?
+            serde_json::to_string_pretty(&res).map_err(|e| CliError::input(e.to_string()))?
         );
     } else {
-        print_table(&res);
+        print_table(&res, out);
     }
     Ok(if res.converged { 0 } else { 1 })
 }
 
-pub fn print_table(r: &SteadyResult) {
-    println!(
+pub fn print_table(r: &SteadyResult, out: &mut Out) {
+    outln!(
+        out,
         "steady curving: R = {}, V = {:.3} m/s ({:.2} ft/s), superelevation {:.5} rad, cant deficiency {:.5} rad",
         r.radius_m.map(|x| format!("{x:.2} m")).unwrap_or_else(|| "tangent".into()),
         r.speed_mps,
-        r.speed_mps / 0.3048,
+        fps(r.speed_mps),
         r.superelevation_rad,
         r.cant_deficiency_rad
     );
-    println!("contact: {}", r.contact);
+    outln!(out, "contact: {}", r.contact);
     if !r.converged {
-        println!("NOT CONVERGED: status {} after {} iterations (scaled residual {:.3e}); no results are reported.", r.status, r.iterations, r.residual_norm);
+        outln!(out, "NOT CONVERGED after {} iterations (scaled residual {:.3e}): {}; no results are reported.", r.iterations, r.residual_norm, r.status);
         return;
     }
-    println!(
+    outln!(
+        out,
         "converged in {} iterations ({} homotopy steps), scaled residual {:.2e}\n",
         r.iterations, r.continuation_steps, r.residual_norm
     );
-    println!(
+    outln!(
+        out,
         "{:<12} {:>12} {:>14} {:>10} {:>14} {:>12} {:>6}",
         "wheelset", "lateral mm", "AoA mrad", "L/V max", "outer L (kN)", "outer W (N)", "2-pt"
     );
     for w in &r.wheelsets {
-        println!(
+        outln!(
+        out,
             "{:<12} {:>12.3} {:>14.3} {:>10.3} {:>14.2} {:>12.1} {:>6}",
             w.name,
             w.lateral_m * 1e3,
@@ -264,17 +220,22 @@ pub fn print_table(r: &SteadyResult) {
             if w.two_point { "yes" } else { "no" }
         );
     }
-    println!(
+    outln!(
+        out,
         "\nwork at the flanging wheel {:.1} N, total work {:.1} N (J/m), power {:.1} W",
-        r.flanging_wheel_work_n, r.total_work_n, r.power_w
+        r.flanging_wheel_work_n.unwrap_or(f64::NAN),
+        r.total_work_n.unwrap_or(f64::NAN),
+        r.power_w.unwrap_or(f64::NAN)
     );
-    println!(
+    outln!(
+        out,
         "\n{:<12} {:<6} {:<7} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}",
         "wheelset", "wheel", "patch", "N (kN)", "Fx (kN)", "Fy (kN)", "xi", "eta", "W (N)"
     );
     for w in &r.wheelsets {
         for c in &w.contacts {
-            println!(
+            outln!(
+        out,
                 "{:<12} {:<6} {:<7} {:>10.2} {:>10.3} {:>10.3} {:>10.2e} {:>10.2e} {:>10.1}",
                 w.name,
                 c.wheel,

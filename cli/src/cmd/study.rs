@@ -1,7 +1,11 @@
-//! `railcurve study [baseline] [--out DIR]`: report folders of studies.
+//! `railcurve study [baseline|parametric|tradeoff] [--out DIR]`: report folders of studies.
+//! Exit code 1 when cases did not converge (the report is still written and says which).
 
-use super::CliError;
+use super::{CliError, Out};
+use crate::outln;
 use clap::{Args, ValueEnum};
+use railcurve::setup::TableCache;
+use railcurve::studies::{baseline, parametric, tradeoff};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -11,16 +15,18 @@ pub enum StudyKind {
     /// Three truck types × two profile families × four curves (the default job).
     #[default]
     Baseline,
-    /// The figure families of the seed's chapter 3 (steady-state curving studies).
-    Chapter3,
-    /// The seed's chapter 4: curving/stability tradeoff and designs tuned to 120 mph.
-    Chapter4,
+    /// The steady-curving parameter studies (the seed's chapter 3).
+    #[value(alias = "chapter3")]
+    Parametric,
+    /// The curving/stability tradeoff and designs tuned to 120 mph (the seed's chapter 4).
+    #[value(alias = "chapter4")]
+    Tradeoff,
 }
 
 /// `study` arguments.
 #[derive(Debug, Clone, Args)]
 pub struct StudyArgs {
-    /// Study to run.
+    /// Study to run (`chapter3` and `chapter4` are accepted for `parametric` and `tradeoff`).
     #[arg(value_enum, default_value_t = StudyKind::Baseline)]
     pub kind: StudyKind,
     /// Output folder.
@@ -37,65 +43,84 @@ impl Default for StudyArgs {
     }
 }
 
-pub fn run(a: &StudyArgs) -> Result<i32, CliError> {
+pub fn run(a: &StudyArgs, out: &mut Out) -> Result<i32, CliError> {
     let t = Instant::now();
-    match a.kind {
+    let cache = TableCache::new();
+    let failed = match a.kind {
         StudyKind::Baseline => {
             eprintln!("railcurve: baseline comparative study (3 trucks × 2 profiles × 4 curves, steady curving) → {}", a.out.display());
-            let rows = railcurve::study::baseline_study(&a.out)
-                .map_err(|e| CliError::Msg(e.to_string()))?;
-            let nc = rows.iter().filter(|r| !r.result.converged).count();
-            println!(
+            let r = baseline::baseline_study(&cache)?;
+            railcurve_report::studies::baseline::write(&a.out, &r)?;
+            outln!(
+                out,
                 "{:<16} {:<10} {:>6} {:>14} {:>12} {:>10}",
-                "design", "wheel", "curve", "flanging W (N)", "lead AoA mrad", "status"
+                "design",
+                "wheel",
+                "curve",
+                "flanging W (N)",
+                "lead AoA mrad",
+                "status"
             );
-            for r in &rows {
-                let s = &r.result;
-                if s.converged {
-                    println!(
+            for row in &r.rows {
+                let s = &row.result;
+                match (s.flanging_wheel_work_n, s.lead()) {
+                    (Some(w), Some(l)) if s.converged => outln!(
+                        out,
                         "{:<16} {:<10} {:>5}° {:>14.1} {:>12.3} {:>10}",
-                        r.design,
-                        r.wheel,
-                        r.curve_deg,
-                        s.flanging_wheel_work_n,
-                        s.wheelsets
-                            .first()
-                            .map(|w| w.angle_of_attack_rad * 1e3)
-                            .unwrap_or(f64::NAN),
+                        row.design,
+                        row.wheel,
+                        row.curve_deg,
+                        w,
+                        l.angle_of_attack_rad * 1e3,
                         "ok"
-                    );
-                } else {
-                    println!(
-                        "{:<16} {:<10} {:>5}° {:>14} {:>12} {:>10}",
-                        r.design, r.wheel, r.curve_deg, "—", "—", s.status
-                    );
+                    ),
+                    _ => outln!(
+                        out,
+                        "{:<16} {:<10} {:>5}° {:>14} {:>12} {}",
+                        row.design,
+                        row.wheel,
+                        row.curve_deg,
+                        "—",
+                        "—",
+                        s.status
+                    ),
                 }
             }
-            println!("\n{} cases ({} without equilibrium) in {:.2} s; report: {}/index.html, summary: {}/summary.md", rows.len(), nc, t.elapsed().as_secs_f64(), a.out.display(), a.out.display());
+            let nc = r.not_converged();
+            outln!(out, "\n{} cases ({} without equilibrium) in {:.2} s; report: {}/index.html, summary: {}/summary.md", r.rows.len(), nc, t.elapsed().as_secs_f64(), a.out.display(), a.out.display());
+            nc
         }
-        StudyKind::Chapter4 => {
+        StudyKind::Tradeoff => {
             eprintln!(
-                "railcurve: the seed's chapter 4 (curving/stability tradeoff) → {}",
+                "railcurve: the curving/stability tradeoff (the seed's chapter 4) → {}",
                 a.out.display()
             );
-            let summary =
-                railcurve::chapter4::chapter4(&a.out).map_err(|e| CliError::Msg(e.to_string()))?;
-            println!("{summary}");
-            println!(
-                "done in {:.2} s; report: {}/index.html",
+            let r = tradeoff::tradeoff_study(&cache)?;
+            railcurve_report::studies::tradeoff::write(&a.out, &r)?;
+            out.push(&railcurve_report::studies::tradeoff::summary(&r));
+            let failures = r.failures();
+            outln!(
+                out,
+                "\n{failures} analyses without a result (see summary.md); done in {:.2} s; report: {}/index.html",
                 t.elapsed().as_secs_f64(),
                 a.out.display()
             );
+            failures
         }
-        StudyKind::Chapter3 => {
+        StudyKind::Parametric => {
             eprintln!(
-                "railcurve: the seed's chapter 3 figure families → {}",
+                "railcurve: steady-curving parameter studies (the seed's chapter 3) → {}",
                 a.out.display()
             );
-            let (n, nc) =
-                railcurve::chapter3::chapter3(&a.out).map_err(|e| CliError::Msg(e.to_string()))?;
-            println!("{n} steady solves ({nc} without equilibrium) in {:.2} s; report: {}/index.html, summary: {}/summary.md", t.elapsed().as_secs_f64(), a.out.display(), a.out.display());
+            let r = parametric::parametric_study(&cache)?;
+            railcurve_report::studies::parametric::write(&a.out, &r)?;
+            let nc = r.not_converged();
+            outln!(out, "{} steady solves ({nc} without equilibrium) in {:.2} s; report: {}/index.html, summary: {}/summary.md", r.solves(), t.elapsed().as_secs_f64(), a.out.display(), a.out.display());
+            nc + r.misalignments.iter().filter(|m| !m.result.converged).count()
         }
+    };
+    if failed > 0 {
+        eprintln!("{failed} cases did not converge (reported in the summary, no numbers given for them)");
     }
-    Ok(0)
+    Ok(if failed == 0 { 0 } else { 1 })
 }

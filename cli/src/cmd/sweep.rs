@@ -1,13 +1,17 @@
-//! `railcurve sweep`: one parameter over a grid on several curves, CSV + SVG + index.html.
+//! `railcurve sweep`: one parameter over a grid on several curves, CSV + SVG + index.html,
+//! resumable from its checkpoint.
 
-use super::steady::{prepare, ContactArgs};
-use super::{CliError, ModelArgs};
+use super::{CliError, ContactArgs, ModelArgs, Out};
+use crate::outln;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use railcurve::report::{index_html, write_atomic};
+use railcurve::contracts::STEERING_PARAMS;
 use railcurve::runtime::track::geometry as tg;
+use railcurve::setup::TableCache;
 use railcurve::steady::CurveCase;
-use railcurve::sweep::{plots, run as run_sweep, SweepCurve, Vary};
+use railcurve::studies::{CURVES_DEG, SUPERELEVATION_IN};
+use railcurve::sweep::{fingerprint, run as run_sweep, SweepCurve, Vary};
+use railcurve_report::sweep::{Checkpoint, Resume};
 use std::path::PathBuf;
 
 /// `sweep` arguments.
@@ -22,10 +26,10 @@ pub struct SweepArgs {
     #[arg(long)]
     pub log: bool,
     /// Curves, US degrees of curve (chord definition), comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = [2.5, 5.0, 10.0, 20.0])]
+    #[arg(long, value_delimiter = ',', default_values_t = CURVES_DEG)]
     pub curve_deg: Vec<f64>,
     /// Superelevation, in (over --rail-spacing-m).
-    #[arg(long, default_value_t = 6.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = SUPERELEVATION_IN, allow_negative_numbers = true)]
     pub superelevation_in: f64,
     /// Rail-centre spacing for converting heights to angles, m.
     #[arg(long, default_value_t = tg::STANDARD_RAIL_SPACING)]
@@ -38,21 +42,27 @@ pub struct SweepArgs {
     pub speed_mps: Option<f64>,
     #[command(flatten)]
     pub contact: ContactArgs,
-    /// Output folder (a partial sweep there is resumed).
+    /// Output folder (a partial sweep of the same run there is resumed).
     #[arg(long, default_value = "railcurve-sweep")]
     pub out: PathBuf,
 }
 
 fn bad(flag: &str, e: impl std::fmt::Display) -> CliError {
-    CliError::Msg(format!("--{flag}: {e}"))
+    CliError::input(format!("--{flag}: {e}"))
 }
 
-pub fn run(a: &SweepArgs) -> Result<i32, CliError> {
-    let (probe, _) = prepare(&a.model, &a.contact)?;
-    let vary = Vary::parse(&a.vary, probe.model.as_ref(), a.log)
-        .map_err(|e| CliError::Msg(e.to_string()))?;
-    let pi = probe.model.info().param_index(&vary.key).unwrap_or(0);
-    let unit = railcurve::deck::si_unit(probe.model.info().params[pi].dim);
+pub fn run(a: &SweepArgs, out: &mut Out) -> Result<i32, CliError> {
+    let spec = a.contact.apply(a.model.spec()?);
+    let probe = spec.configure()?;
+    let vary = Vary::parse(&a.vary, probe.model.as_ref(), a.log)?;
+    if !STEERING_PARAMS.contains(&vary.key.as_str()) {
+        super::notes(&probe.notes);
+    }
+    let info = probe.model.info();
+    let unit = info
+        .param_index(&vary.key)
+        .map(|i| railcurve::units::si_unit(info.params[i].dim))
+        .unwrap_or_default();
     let cant = tg::superelevation_from_inches(a.superelevation_in, a.rail_spacing_m)
         .map_err(|e| bad("superelevation-in", e))?;
     let phi_d = tg::superelevation_from_inches(a.cant_deficiency_in, a.rail_spacing_m)
@@ -83,48 +93,60 @@ pub fn run(a: &SweepArgs) -> Result<i32, CliError> {
             },
         });
     }
+    let (checkpoint, done, resume) =
+        Checkpoint::open(&a.out, &fingerprint(&spec, &vary, &curves), &curves)?;
+    match &resume {
+        Resume::Fresh => {}
+        Resume::Resumed { points } => eprintln!(
+            "resuming the sweep in {}: {points} points already done",
+            a.out.display()
+        ),
+        Resume::Restarted { reason } => eprintln!(
+            "note: the partial sweep in {} is not this run's ({reason}): starting afresh",
+            a.out.display()
+        ),
+    }
     let total = (curves.len() * vary.values.len()) as u64;
     let bar = ProgressBar::new(total);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} points ({eta} left)")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let build = || {
-        prepare(&a.model, &a.contact)
-            .map(|(r, s)| (r.model, s))
-            .map_err(|e| e.to_string())
+    bar.inc(done.len() as u64);
+    let failed_writes = std::sync::atomic::AtomicUsize::new(0);
+    let on_point = |p: &railcurve::sweep::Point| {
+        if checkpoint.record(p).is_err() {
+            failed_writes.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+        bar.inc(1);
     };
-    let tick = || bar.inc(1);
-    let points = run_sweep(&build, &vary, &curves, &a.out, &tick)
-        .map_err(|e| CliError::Msg(e.to_string()))?;
+    let points = run_sweep(&spec, &TableCache::new(), &vary, &curves, &done, &on_point)?;
     bar.finish_and_clear();
-    let name = probe.model.info().name.clone();
-    let figs = plots(
+    let name = info.name.clone();
+    let csv = railcurve_report::sweep::write(
+        &a.out,
         &points,
         &vary,
         &unit,
         &curves,
-        &a.out,
+        &name,
         &format!(
             "— model `{name}`, {} in superelevation, cant deficiency {} in.",
             a.superelevation_in, a.cant_deficiency_in
         ),
-    )
-    .map_err(|e| CliError::Msg(e.to_string()))?;
-    let html = index_html(
-        &format!("railcurve sweep of {} ({name})", vary.key),
-        "Steady-state curving; SI units; work in N (J/m).",
-        &figs,
-        &[a.out.join("sweep.csv")],
-    );
-    let hp = a.out.join("index.html");
-    write_atomic(&hp, html.as_bytes()).map_err(|e| CliError::Msg(e.to_string()))?;
+    )?;
+    checkpoint.finish()?;
+    let lost = failed_writes.into_inner();
+    if lost > 0 {
+        eprintln!("note: {lost} points could not be written to the checkpoint (the sweep itself completed)");
+    }
     let nc = points.iter().filter(|p| !p.converged).count();
-    println!(
+    outln!(
+        out,
         "{} points ({} without equilibrium) → {}",
         points.len(),
         nc,
-        a.out.join("sweep.csv").display()
+        csv.display()
     );
     Ok(if nc == 0 { 0 } else { 1 })
 }
