@@ -15,17 +15,29 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use railcurve::runtime::contact::block::input;
 use railcurve::runtime::ExternalBlock;
+use railcurve::setup::{Assembly, SetupSpec, TableCache};
 use railcurve::steady::{solve, SteadySettings};
-use railcurve::study::{balanced_case, build};
+use railcurve::studies::balanced_case;
+
+/// A built-in model on its default deck with `wheel` on worn AAR rail.
+fn build(model: &str, wheel: &str, cache: &TableCache) -> Assembly {
+    SetupSpec::builtin(model)
+        .contact("wheel", wheel)
+        .contact("rail", "worn-aar")
+        .build(cache)
+        .unwrap()
+}
 
 fn bench(c: &mut Criterion) {
-    let (m, setup) = build("conventional", &[], "aar-1in20", "worn-aar").unwrap();
+    let cache = TableCache::new();
+    let a = build("conventional", "aar-1in20", &cache);
+    let (m, setup) = (&a.model, &a.contact);
     let case = balanced_case(10.0).unwrap();
-    let base = solve(m.as_ref(), &setup, &case, None, &SteadySettings::default()).unwrap();
+    let base = solve(m.as_ref(), setup, &case, None, &SteadySettings::default()).unwrap();
     assert!(base.converged && base.wheelsets[0].two_point);
-    let z: Vec<f64> = base.state.iter().map(|(_, v)| *v).collect();
+    let z: Vec<f64> = base.z();
 
-    let block = setup.block("bench").unwrap();
+    let block = setup.block_for(&m.info().externals[0]).unwrap();
     let mut x = [0.0; 13];
     x[input::Y] = 6.0e-3;
     x[input::YAW] = 8e-3;
@@ -65,7 +77,7 @@ fn bench(c: &mut Criterion) {
             eta: -1e-3,
             phi: 0.1,
         };
-        let table = setup.table.clone();
+        let table = setup.table().clone();
         let mut g = c.benchmark_group("contact_per_wheel");
         g.bench_function("geometry_lookup", |b| {
             b.iter(|| table.evaluate(black_box(5.3e-3)).unwrap())
@@ -86,16 +98,15 @@ fn bench(c: &mut Criterion) {
     // A warm start as a sweep has it: the previous point's solution, primary longitudinal
     // stiffness 5 % higher.
     let mut g = c.benchmark_group("steady");
-    let (mut m2, setup2) = build("conventional", &[], "aar-1in20", "worn-aar").unwrap();
-    let k = m2.info().param_index("k_px").unwrap();
-    let mut p = m2.param_values();
-    p[k] *= 1.05;
-    m2.set_param_values(&p).unwrap();
+    let mut a2 = build("conventional", "aar-1in20", &cache);
+    let k_px = railcurve::contracts::param(a2.model.as_ref(), "k_px").unwrap();
+    a2.set_param("k_px", 1.05 * k_px).unwrap();
+    let (m2, setup2) = (&a2.model, &a2.contact);
     g.bench_function("conventional_two_point_warm_start_sweep_step", |b| {
         b.iter(|| {
             solve(
                 m2.as_ref(),
-                &setup2,
+                setup2,
                 &case,
                 Some(black_box(&z)),
                 &SteadySettings::default(),
@@ -111,7 +122,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             solve(
                 m.as_ref(),
-                &setup,
+                setup,
                 &case,
                 Some(black_box(&near)),
                 &SteadySettings::default(),
@@ -123,27 +134,13 @@ fn bench(c: &mut Criterion) {
 
     // Linear critical speed on tangent track (scan, mode tracking, Brent), truck and full vehicle.
     {
-        use railcurve::contact::ContactOverrides;
-        use railcurve::deck::Deck;
-        use railcurve::linear::{
-            critical_speed, ContactLinearisation, Equilibrium, LinearContact, LinearSettings,
-        };
+        use railcurve::linear::{critical_speed, Equilibrium, LinearContact, LinearSettings};
         let mut g = c.benchmark_group("critical_speed");
         g.sample_size(10);
         for model in ["conventional", "vehicle-conventional"] {
-            let b = railcurve::models::find(model).unwrap();
-            let mut m = (b.build)();
-            let deck = Deck::builtin("transit-baseline").unwrap();
-            deck.apply(m.as_mut(), &[]).unwrap();
-            let r0 = m.info().param_index("r0").map(|i| m.param_values()[i]);
-            let lc = LinearContact::new(
-                &deck.contact,
-                &ContactOverrides::default(),
-                r0,
-                ContactLinearisation::LocalGradients,
-            )
-            .unwrap();
-            lc.install(m.as_mut()).unwrap();
+            let a = build(model, "aar-1in20", &cache);
+            let m = &a.model;
+            let lc = LinearContact::local(&a.contact);
             let settings = LinearSettings::default();
             // The eigenvalues of the state matrix at 50 m/s, railcurve's eigenvalue-only QR
             // against nalgebra's Schur form, measured in the same run.
@@ -185,7 +182,11 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             let mut n = 0;
             for wheel in ["aar-1in20", "heumann"] {
-                let (mut m, setup) = build("conventional", &[], wheel, "worn-aar").unwrap();
+                let Assembly {
+                    model: mut m,
+                    contact: setup,
+                    ..
+                } = build("conventional", wheel, &cache);
                 let k = m.info().param_index("k_px").unwrap();
                 for deg in [2.5, 5.0, 10.0, 20.0] {
                     let case = balanced_case(deg).unwrap();
@@ -203,7 +204,7 @@ fn bench(c: &mut Criterion) {
                         )
                         .unwrap();
                         if r.converged {
-                            warm = Some(r.state.iter().map(|(_, v)| *v).collect());
+                            warm = Some(r.z());
                             n += 1;
                         }
                     }

@@ -145,7 +145,7 @@ fn s1002_on_uic60_delta_r_is_odd() {
 /// solver: identical to 1e-12 m.
 #[test]
 fn rail_inclination_zero_uses_an_inclined_file_as_is() {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/runtime/data/profiles");
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../runtime/data/profiles");
     let wheel = format!("{dir}/MBench_S1002_v3.prw");
     let rail = format!("{dir}/MBench_UIC60_v3.prr");
     let files = json(&[

@@ -25,6 +25,7 @@ fn oscillator_free_response_matches_closed_form() {
         u.iter_mut().for_each(|x| *x = 0.0);
         u[0] = 10.0;
         assert_eq!(u.len(), n_in);
+        Ok(())
     });
     let times: Vec<f64> = (0..=40).map(|k| k as f64 * 0.05).collect();
     let settings = AdaptiveSettings {

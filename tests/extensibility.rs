@@ -2,20 +2,15 @@
 //! compiles through the macro, loads at run time, and is solved by the steady-state solver with
 //! identical results on both paths, with no change to codegen or runtime.
 
-use railcurve::contact::{ContactOverrides, ContactSetup};
-use railcurve::deck::ContactSettings;
 use railcurve::runtime::Model;
+use railcurve::setup::{ContactConfig, ContactSettings, ContactSetup, TableCache};
 use railcurve::steady::{solve, CurveCase, SteadySettings};
 use railcurve::InterpretedModel;
 
 fn solve_on(m: &mut dyn Model) -> railcurve::steady::SteadyResult {
     let r0 = m.param_values()[m.info().param_index("r0").unwrap()];
-    let setup = ContactSetup::new(
-        &ContactSettings::default(),
-        &ContactOverrides::default(),
-        Some(r0),
-    )
-    .unwrap();
+    let config = ContactConfig::resolve(&ContactSettings::default(), Some(r0)).unwrap();
+    let setup = ContactSetup::new(config, &TableCache::new()).unwrap();
     setup.install(m).unwrap();
     let case = CurveCase {
         curvature: 1.0 / 349.39,
@@ -33,7 +28,7 @@ fn three_axle_truck_solves_on_both_paths() {
     let mut generated = railcurve_models::three_axle::Model::default();
     let src = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/models/examples/three_axle.rcm"
+        "/../models/examples/three_axle.rcm"
     ))
     .unwrap();
     let mut interpreted = InterpretedModel::from_source(&src, "three_axle.rcm").unwrap();
@@ -47,8 +42,10 @@ fn three_axle_truck_solves_on_both_paths() {
     let lead = &a.wheelsets[0];
     assert_eq!(lead.name, "ws[front]");
     assert!(lead.lateral_m > 0.0 && lead.angle_of_attack_rad > 0.0);
-    assert!(a.flanging_wheel_work_n > 0.0);
-    assert!(
-        (a.flanging_wheel_work_n - b.flanging_wheel_work_n).abs() <= 1e-9 * a.flanging_wheel_work_n
+    let (wa, wb) = (
+        a.flanging_wheel_work_n.unwrap(),
+        b.flanging_wheel_work_n.unwrap(),
     );
+    assert!(wa > 0.0);
+    assert!((wa - wb).abs() <= 1e-9 * wa);
 }

@@ -4,34 +4,20 @@
 //! it, so a slow ramp-down loses its hunting just below the linear critical speed: within the
 //! lag of the decay (here 5 %) and never above it.
 
-use railcurve::contact::ContactOverrides;
-use railcurve::deck::ContactSettings;
-use railcurve::hunting::{ramp_down, RampDown};
+use railcurve::hunting::{ramp_down, RampDown, RampDownStatus};
 use railcurve::linear::{
     critical_speed, ContactLinearisation, Equilibrium, LinearContact, LinearSettings,
 };
+use railcurve::setup::TableCache;
+
+mod common;
 
 #[test]
 fn ramp_down_of_a_linear_wheelset_stops_hunting_at_the_linear_critical_speed() {
-    let mut s = ContactSettings::default();
-    for (k, v) in [
-        ("wheel", "cone:0.05"),
-        ("rail", "knife-edge"),
-        ("law", "linear"),
-        ("f11_n", "1e7"),
-        ("f33_n", "1e7"),
-        ("f12_n", "0"),
-        ("f22_n", "0"),
-        ("gravitational_stiffness", "false"),
-        ("spin", "false"),
-    ] {
-        s.entries.insert(k.into(), v.into());
-    }
     let mut m = railcurve::models::restrained_wheelset::Model::default();
     let lc = LinearContact::new(
-        &s,
-        &ContactOverrides::default(),
-        Some(m.params.r0),
+        &common::linear_config(1e7, 0.05, m.params.r0),
+        &TableCache::new(),
         ContactLinearisation::LocalGradients,
     )
     .unwrap();
@@ -54,10 +40,11 @@ fn ramp_down_of_a_linear_wheelset_stops_hunting_at_the_linear_critical_speed() {
             deceleration: 0.01 * v_lin,
             initial_y: 1e-4,
             threshold: 2e-5,
+            ..RampDown::default()
         },
     )
     .unwrap();
-    assert_eq!(r.status, "found", "{:?}", r.status);
+    assert_eq!(r.status, RampDownStatus::Found, "{:?}", r.status);
     let v_nl = r.critical_speed_mps.unwrap();
     assert!(
         v_nl <= v_lin * 1.01,

@@ -2,15 +2,29 @@
 //! integrated motion settles on the steady-state equilibrium of the curve (the seed's Table 5.1
 //! compares the two), and the integration reports its status.
 
+use railcurve::setup::{Assembly, SetupSpec, TableCache};
 use railcurve::simulate::{curve_entry, CurveEntry};
-use railcurve::study::{balanced_case, build};
+use railcurve::studies::balanced_case;
+
+/// A built-in model on its default deck with overrides, AAR 1:20 wheels on worn AAR rail.
+fn build(model: &str, overrides: &[&str]) -> Assembly {
+    let mut s = SetupSpec::builtin(model)
+        .contact("wheel", "aar-1in20")
+        .contact("rail", "worn-aar");
+    for o in overrides {
+        let (k, v) = o.split_once('=').unwrap();
+        s = s.set(k, v);
+    }
+    s.build(&TableCache::new()).unwrap()
+}
 
 /// Conventional truck with half carbody entering a 10° curve (6 in superelevation, balance
 /// speed) through a 150 ft spiral: at the end of 80 m of curve the leading outer wheel's lateral
 /// force and the flanging-wheel work equal the steady-state values within 2 %.
 #[test]
 fn curve_entry_settles_on_the_steady_state() {
-    let (m, setup) = build("conventional", &[], "aar-1in20", "worn-aar").unwrap();
+    let a = build("conventional", &[]);
+    let (m, setup) = (&a.model, &a.contact);
     let case = balanced_case(10.0).unwrap();
     let run = CurveEntry {
         tangent_m: 5.0,
@@ -21,38 +35,29 @@ fn curve_entry_settles_on_the_steady_state() {
         speed: case.speed,
         output_every_m: 1.0,
     };
-    let r = curve_entry(m.as_ref(), &setup, &run).unwrap();
-    assert!(r.completed, "{}", r.status);
-    let (w, f) = r.steady.expect("steady solve");
+    let r = curve_entry(m.as_ref(), setup, &run).unwrap();
+    assert!(r.completed(), "{}", r.status);
+    assert!(r.steady.converged, "{}", r.steady.status);
+    let w = r.steady.flanging_wheel_work_n.unwrap();
+    let f = r.steady.lead().unwrap().outer_wheel_lateral_n;
     let last = r.samples.last().unwrap();
-    assert!(
-        (last.lead_outer_force_n - f).abs() < 0.02 * f.abs(),
-        "{} vs steady {f}",
-        last.lead_outer_force_n
+    let (lf, lw) = (
+        last.lead_outer_force_n.unwrap(),
+        last.flanging_work_n.unwrap(),
     );
-    assert!(
-        (last.flanging_work_n - w).abs() < 0.02 * w.abs(),
-        "{} vs steady {w}",
-        last.flanging_work_n
-    );
+    assert!((lf - f).abs() < 0.02 * f.abs(), "{lf} vs steady {f}");
+    assert!((lw - w).abs() < 0.02 * w.abs(), "{lw} vs steady {w}");
     // On the tangent, before the spiral, the truck runs centred and does no work.
     assert!(
         r.samples[1].wheelsets[0].0.abs() < 1e-4,
         "{:?}",
         r.samples[1].wheelsets[0]
     );
-    assert!(
-        r.samples[1].flanging_work_n < 1.0,
-        "{}",
-        r.samples[1].flanging_work_n
-    );
+    let w1 = r.samples[1].flanging_work_n.unwrap();
+    assert!(w1 < 1.0, "{w1}");
     // Curve entry loads the flange more than the steady state does, or at least as much (the
     // seed's chapter 5: dynamic forces exceed steady ones).
-    let peak = r
-        .samples
-        .iter()
-        .map(|s| s.lead_outer_force_n)
-        .fold(f64::NAN, f64::max);
+    let peak = r.peak_lead_outer_force_n().unwrap();
     assert!(peak >= 0.99 * f, "peak {peak} vs steady {f}");
 }
 
@@ -90,17 +95,17 @@ fn alignment_offset_moves_the_single_wheelset_with_the_rails() {
     let table = offset_rails(d);
     let run = tangent_run();
     for model in ["wheelset", "wheelset-flexible-rails"] {
-        let (m, setup) = build(model, &["k_yaw=5e6".into()], "aar-1in20", "worn-aar").unwrap();
-        let r =
-            railcurve::simulate::curve_entry_on(m.as_ref(), &setup, &run, Some(&table)).unwrap();
-        assert!(r.completed, "{model}: {}", r.status);
+        let a = build(model, &["k_yaw=5e6"]);
+        let (m, setup) = (&a.model, &a.contact);
+        let r = railcurve::simulate::curve_entry_on(m.as_ref(), setup, &run, Some(&table)).unwrap();
+        assert!(r.completed(), "{model}: {}", r.status);
         let (y, _) = r.samples.last().unwrap().wheelsets[0];
         assert!(
             (y - d).abs() < 0.01 * d,
             "{model}: wheelset at {y}, rails at {d}"
         );
         // Without the irregularity it stays centred.
-        let r0 = railcurve::simulate::curve_entry_on(m.as_ref(), &setup, &run, None).unwrap();
+        let r0 = railcurve::simulate::curve_entry_on(m.as_ref(), setup, &run, None).unwrap();
         let (y0, _) = r0.samples.last().unwrap().wheelsets[0];
         assert!(y0.abs() < 1e-6, "{model}: {y0}");
     }
@@ -111,12 +116,13 @@ fn alignment_offset_moves_the_single_wheelset_with_the_rails() {
 /// settles centred on the shifted rails, its wheelsets at y = d within 1 %.
 #[test]
 fn alignment_offset_moves_the_wheelsets_with_the_rails() {
-    let (m, setup) = build("conventional", &[], "aar-1in20", "worn-aar").unwrap();
+    let a = build("conventional", &[]);
     let d = 2e-3;
     let table = offset_rails(d);
     let run = tangent_run();
-    let r = railcurve::simulate::curve_entry_on(m.as_ref(), &setup, &run, Some(&table)).unwrap();
-    assert!(r.completed, "{}", r.status);
+    let r = railcurve::simulate::curve_entry_on(a.model.as_ref(), &a.contact, &run, Some(&table))
+        .unwrap();
+    assert!(r.completed(), "{}", r.status);
     let last = r.samples.last().unwrap();
     for (y, _) in &last.wheelsets {
         assert!((y - d).abs() < 0.01 * d, "wheelset at {y}, rails at {d}");

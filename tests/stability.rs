@@ -9,14 +9,14 @@
 //! creep. The knife edges sit under the taping lines, l0 = 1.360 m / 2 + 0.070 m = 0.75 m, and
 //! the block's nominal radius is the model's `r0`.
 
-use railcurve::contact::ContactOverrides;
-use railcurve::deck::{ContactSettings, Deck};
 use railcurve::linear::{
-    self, ContactLinearisation, CriticalSpeedResult, EigenEntry, Equilibrium, LinearContact,
-    LinearSettings, LinearStatus, ModeKind,
+    self, ContactLinearisation, CriticalSpeedResult, EigenEntry, EigenStatus, Equilibrium,
+    LinearContact, LinearSettings, ModeKind,
 };
 use railcurve::runtime::integrate::{integrate, AdaptiveSettings, Method, ModelOde, Output};
+use railcurve::runtime::stability::CriticalSpeedStatus;
 use railcurve::runtime::Model;
+use railcurve::setup::TableCache;
 use std::f64::consts::PI;
 
 mod common;
@@ -26,33 +26,32 @@ use common::linear_truck;
 const LAMBDA: f64 = 0.05;
 const L0: f64 = 0.75;
 
-fn linear_settings(f: f64) -> ContactSettings {
-    let mut s = ContactSettings::default();
-    let f = format!("{f:e}");
-    for (k, v) in [
-        ("wheel", format!("cone:{LAMBDA}")),
-        ("rail", "knife-edge".into()),
-        ("law", "linear".into()),
-        ("f11_n", f.clone()),
-        ("f33_n", f),
-        ("f12_n", "0".into()),
-        ("f22_n", "0".into()),
-        ("gravitational_stiffness", "false".into()),
-        ("spin", "false".into()),
-    ] {
-        s.entries.insert(k.into(), v);
-    }
-    s
-}
-
 fn linear_contact(f: f64, r0: f64) -> LinearContact {
     LinearContact::new(
-        &linear_settings(f),
-        &ContactOverrides::default(),
-        Some(r0),
+        &common::linear_config(f, LAMBDA, r0),
+        &TableCache::new(),
         ContactLinearisation::LocalGradients,
     )
     .unwrap()
+}
+
+/// A built-in model on its default deck with overrides and contact overrides, with the
+/// local-gradient contact installed.
+fn on_deck(
+    model: &str,
+    overrides: &[&str],
+    contact: &[(&str, &str)],
+) -> (Box<dyn Model>, LinearContact) {
+    let c = common::configured(model, overrides, contact);
+    let lc = LinearContact::new(
+        &c.contact_config().unwrap(),
+        &TableCache::new(),
+        ContactLinearisation::LocalGradients,
+    )
+    .unwrap();
+    let mut m = c.model;
+    lc.install(m.as_mut()).unwrap();
+    (m, lc)
 }
 
 fn restrained(f: f64) -> (railcurve::models::restrained_wheelset::Model, LinearContact) {
@@ -72,7 +71,7 @@ fn crit(m: &dyn Model, lc: &LinearContact, v_max: f64) -> CriticalSpeedResult {
         &LinearSettings::default(),
     )
     .unwrap();
-    assert_eq!(r.status, LinearStatus::Found, "{r:?}");
+    assert_eq!(r.status, CriticalSpeedStatus::Found, "{r:?}");
     r
 }
 
@@ -238,7 +237,7 @@ fn spin_dof_does_not_disturb_critical_speed() {
         &LinearSettings::default(),
     )
     .unwrap();
-    assert_eq!(e.status, LinearStatus::Found);
+    assert_eq!(e.status, EigenStatus::Found);
     let spin_rate = -2.0 * f * p.r0 * p.r0 / (p.i_wy * speed);
     let real: Vec<&EigenEntry> = e.modes.iter().filter(|x| x.im == 0.0).collect();
     assert!(
@@ -298,7 +297,7 @@ fn free_wheelset_kinematic_frequency_is_klingel() {
         &LinearSettings::default(),
     )
     .unwrap();
-    assert_eq!(r.status, LinearStatus::UnstableAtMinimum);
+    assert_eq!(r.status, CriticalSpeedStatus::UnstableAtMinimum);
     assert_eq!(r.critical_speed_mps, None);
 }
 
@@ -395,7 +394,10 @@ fn eigenvalues_match_integrated_response() {
             },
         )
         .unwrap();
-        let mut ode = ModelOde::new(&m, |_t, uu: &mut [f64]| uu.copy_from_slice(&u));
+        let mut ode = ModelOde::new(&m, |_t, uu: &mut [f64]| {
+            uu.copy_from_slice(&u);
+            Ok(())
+        });
         let period = 2.0 * PI / li;
         let t_end = 6.0 * period;
         let samples = 2400;
@@ -448,9 +450,8 @@ fn equivalent_conicity_of_a_cone_reproduces_local_gradients() {
     let v0 = crit(&m0, &lc0, 300.0).critical_speed_mps.unwrap();
     let mut m = railcurve::models::restrained_wheelset::Model::default();
     let lc = LinearContact::new(
-        &linear_settings(f),
-        &ContactOverrides::default(),
-        Some(m.params.r0),
+        &common::linear_config(f, LAMBDA, m.params.r0),
+        &TableCache::new(),
         ContactLinearisation::EquivalentConicity { amplitude_m: 3e-3 },
     )
     .unwrap();
@@ -462,20 +463,11 @@ fn equivalent_conicity_of_a_cone_reproduces_local_gradients() {
 }
 
 fn conventional_critical(k_py_lbf_ft: f64) -> f64 {
-    let b = railcurve::models::find("conventional").unwrap();
-    let mut m = (b.build)();
-    let deck = Deck::builtin("transit-baseline").unwrap();
-    deck.apply(m.as_mut(), &[format!("k_py={k_py_lbf_ft} lbf/ft")])
-        .unwrap();
-    let r0 = m.info().param_index("r0").map(|i| m.param_values()[i]);
-    let lc = LinearContact::new(
-        &deck.contact,
-        &ContactOverrides::default(),
-        r0,
-        ContactLinearisation::LocalGradients,
-    )
-    .unwrap();
-    lc.install(m.as_mut()).unwrap();
+    let (m, lc) = on_deck(
+        "conventional",
+        &[&format!("k_py={k_py_lbf_ft} lbf/ft")],
+        &[],
+    );
     crit(m.as_ref(), &lc, 200.0).critical_speed_mps.unwrap()
 }
 
@@ -513,28 +505,16 @@ fn primary_lateral_stiffness_raises_conventional_critical_speed() {
 /// edges quoted here were measured with `railcurve eigen`; they are not asserted).
 #[test]
 fn adaptive_scan_finds_a_narrow_band_of_the_fsr_truck() {
-    let b = railcurve::models::find("forced-steered-ii").unwrap();
-    let mut m = (b.build)();
-    let deck = Deck::builtin(b.default_deck).unwrap();
-    let overrides: Vec<String> = [
-        "k_px=5e4 lbf/ft",
-        "k_s2=5e5 lbf/ft",
-        "g_b=0.14",
-        "k_b2=3.727594e7",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    deck.apply(m.as_mut(), &overrides).unwrap();
-    let r0 = m.info().param_index("r0").map(|i| m.param_values()[i]);
-    let ov = ContactOverrides {
-        wheel: Some("heumann".into()),
-        rail: Some("worn-aar".into()),
-        ..ContactOverrides::default()
-    };
-    let lc =
-        LinearContact::new(&deck.contact, &ov, r0, ContactLinearisation::LocalGradients).unwrap();
-    lc.install(m.as_mut()).unwrap();
+    let (m, lc) = on_deck(
+        "forced-steered-ii",
+        &[
+            "k_px=5e4 lbf/ft",
+            "k_s2=5e5 lbf/ft",
+            "g_b=0.14",
+            "k_b2=3.727594e7",
+        ],
+        &[("wheel", "heumann"), ("rail", "worn-aar")],
+    );
     let run = |v_max: f64, points: usize, adaptive: bool| {
         let mut s = LinearSettings::default();
         s.critical.scan_points = points;
@@ -562,7 +542,7 @@ fn adaptive_scan_finds_a_narrow_band_of_the_fsr_truck() {
         "dense-scan reference {vd}: no re-stabilisation within 10 m/s"
     );
     let adaptive = run(150.0, 11, true);
-    assert_eq!(adaptive.status, LinearStatus::Found);
+    assert_eq!(adaptive.status, CriticalSpeedStatus::Found);
     let va = adaptive.critical_speed_mps.unwrap();
     assert!((va / vd - 1.0).abs() < 1e-6, "adaptive {va} vs dense {vd}");
     let (fa, fd) = (adaptive.frequency_hz.unwrap(), dense.frequency_hz.unwrap());
@@ -608,19 +588,7 @@ fn critical_speed_cli_json_and_errors() {
     assert_eq!(mode[0]["magnitude"].as_f64().unwrap(), 1.0);
     assert!(mode[0]["phase_rad"].as_f64().is_some());
 
-    let b = railcurve::models::find("restrained-wheelset").unwrap();
-    let mut m = (b.build)();
-    let deck = Deck::builtin(b.default_deck).unwrap();
-    deck.apply(m.as_mut(), &[]).unwrap();
-    let r0 = m.info().param_index("r0").map(|i| m.param_values()[i]);
-    let lc = LinearContact::new(
-        &deck.contact,
-        &ContactOverrides::default(),
-        r0,
-        ContactLinearisation::LocalGradients,
-    )
-    .unwrap();
-    lc.install(m.as_mut()).unwrap();
+    let (m, lc) = on_deck("restrained-wheelset", &[], &[]);
     let lib = crit(m.as_ref(), &lc, 300.0).critical_speed_mps.unwrap();
     assert!((lib - v).abs() < 1e-9 * v, "{lib} vs {v}");
 
@@ -703,7 +671,8 @@ fn eigen_cli_json() {
 /// 100 mm superelevation, scanned to 200 m/s, unloads its inner wheels (the quasi-static load
 /// transfer, about 1e5 N per rad of cant deficiency per wheel against a 55.6 kN static wheel
 /// load, exceeds the load beyond roughly 55–58 m/s), so the steady solve fails there.
-/// `critical-speed` exits with 1, reports `equilibrium_failed` at a speed above 40 m/s (where
+/// `critical-speed` exits with 1, reports `system_failed` (the equilibrium, with the steady
+/// solver's status) at a speed above 40 m/s (where
 /// the transfer is still well below the wheel load), no critical speed or frequency, and the
 /// scanned speeds below the failure as stable.
 #[test]
@@ -721,9 +690,10 @@ fn failed_equilibrium_is_a_status() {
     ]);
     assert_eq!(code, 1, "{err}");
     let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(j["status"]["kind"].as_str(), Some("system_failed"), "{j}");
     assert_eq!(
-        j["status"]["kind"].as_str(),
-        Some("equilibrium_failed"),
+        j["status"]["error"]["kind"].as_str(),
+        Some("not_converged"),
         "{j}"
     );
     let at = j["status"]["speed_mps"].as_f64().unwrap();
@@ -756,7 +726,7 @@ fn curving_equilibrium_is_even_in_curvature() {
             &LinearSettings::default(),
         )
         .unwrap();
-        assert_eq!(r.status, LinearStatus::Found, "{r:?}");
+        assert_eq!(r.status, CriticalSpeedStatus::Found, "{r:?}");
         assert!(r.equilibrium_solves >= r.scan.len());
         r.critical_speed_mps.unwrap()
     };
@@ -872,7 +842,7 @@ fn root_locus_brackets_the_routh_hurwitz_speed() {
     let settings = LinearSettings::default();
     let locus =
         railcurve::locus::root_locus(&m, &lc, Equilibrium::Tangent, &speeds, &settings).unwrap();
-    assert!(locus.speeds.iter().all(|s| s.failure.is_none()));
+    assert!(locus.speeds.iter().all(|s| s.status.is_found()));
     // The track that becomes unstable.
     let k = locus
         .speeds

@@ -2,9 +2,8 @@
 //! Kalker's linear law with fixed coefficients, no gravitational stiffness, no spin), plus the
 //! seed's balance speeds and left/right mirror symmetry of the nonlinear solution.
 
-use railcurve::contact::{ContactOverrides, ContactSetup};
-use railcurve::deck::ContactSettings;
 use railcurve::runtime::Model;
+use railcurve::setup::{ContactSetup, TableCache};
 use railcurve::steady::{solve, CurveCase, SteadySettings};
 
 mod common;
@@ -19,21 +18,7 @@ const R0: f64 = 0.46;
 const L0: f64 = 0.75;
 
 fn linear_contact() -> ContactSetup {
-    let mut s = ContactSettings::default();
-    for (k, v) in [
-        ("wheel", "cone:0.05"),
-        ("rail", "knife-edge"),
-        ("law", "linear"),
-        ("f11_n", "1e7"),
-        ("f33_n", "1e7"),
-        ("f12_n", "0"),
-        ("f22_n", "0"),
-        ("gravitational_stiffness", "false"),
-        ("spin", "false"),
-    ] {
-        s.entries.insert(k.into(), v.into());
-    }
-    ContactSetup::new(&s, &ContactOverrides::default(), Some(R0)).unwrap()
+    ContactSetup::new(common::linear_config(F, LAMBDA, R0), &TableCache::new()).unwrap()
 }
 
 fn truck(k_px: f64, k_py: f64) -> linear_truck::linear_truck::Model {
@@ -211,21 +196,15 @@ fn rigid_truck_runs_at_angle_of_attack_a_kappa() {
     assert!((state(&m, &r, "ws[trail].yaw") + a * k).abs() < flex * a * k);
 }
 
-fn transit(name: &str) -> Box<dyn Model> {
-    let mut m = (railcurve::models::find(name).unwrap().build)();
-    let deck = railcurve::deck::Deck::builtin("transit-baseline").unwrap();
-    deck.apply(m.as_mut(), &[]).unwrap();
-    m
-}
-
-fn transit_contact(m: &dyn Model, wheel: &str) -> ContactSetup {
-    let deck = railcurve::deck::Deck::builtin("transit-baseline").unwrap();
-    let r0 = m.param_values()[m.info().param_index("r0").unwrap()];
-    let ov = ContactOverrides {
-        wheel: Some(wheel.into()),
-        ..ContactOverrides::default()
-    };
-    ContactSetup::new(&deck.contact, &ov, Some(r0)).unwrap()
+/// A built-in model on the transit-baseline deck with `wheel`, contact installed.
+fn transit(name: &str, wheel: &str) -> railcurve::setup::Assembly {
+    railcurve::setup::SetupSpec::builtin(name)
+        .deck(railcurve::setup::DeckSource::Builtin(
+            "transit-baseline".into(),
+        ))
+        .contact("wheel", wheel)
+        .build(&TableCache::new())
+        .unwrap()
 }
 
 /// A left-hand curve is the mirror image of a right-hand one (the profiles are symmetric and
@@ -235,15 +214,14 @@ fn transit_contact(m: &dyn Model, wheel: &str) -> ContactSetup {
 /// deficiency.
 #[test]
 fn left_hand_curve_mirrors_right_hand_curve() {
-    let mut m = transit("conventional");
-    let setup = transit_contact(m.as_ref(), "aar-1in20");
-    setup.install(m.as_mut()).unwrap();
+    let a = transit("conventional", "aar-1in20");
+    let (m, setup) = (&a.model, &a.contact);
     let k = 1.0 / 174.8623;
     let cant = (0.1524f64 / 1.5).asin();
     let speed = 15.0;
     let right = solve(
         m.as_ref(),
-        &setup,
+        setup,
         &CurveCase {
             curvature: k,
             cant,
@@ -255,7 +233,7 @@ fn left_hand_curve_mirrors_right_hand_curve() {
     .unwrap();
     let left = solve(
         m.as_ref(),
-        &setup,
+        setup,
         &CurveCase {
             curvature: -k,
             cant: -cant,
@@ -280,9 +258,12 @@ fn left_hand_curve_mirrors_right_hand_curve() {
         );
     }
     let rel = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0);
-    assert!(rel(right.flanging_wheel_work_n, left.flanging_wheel_work_n));
-    assert!(rel(right.total_work_n, left.total_work_n));
-    assert!(right.flanging_wheel_work_n > 0.0);
+    let w = |r: &railcurve::steady::SteadyResult| {
+        (r.flanging_wheel_work_n.unwrap(), r.total_work_n.unwrap())
+    };
+    let (wr, wl) = (w(&right), w(&left));
+    assert!(rel(wr.0, wl.0) && rel(wr.1, wl.1), "{wr:?} vs {wl:?}");
+    assert!(wr.0 > 0.0);
     for (wr, wl) in right.wheelsets.iter().zip(&left.wheelsets) {
         assert!(rel(wr.outer_wheel_lateral_n, wl.outer_wheel_lateral_n));
         assert!(rel(wr.l_over_v_max, wl.l_over_v_max));
@@ -341,15 +322,14 @@ fn seed_balance_speeds() {
 fn single_point_profile_needs_less_flanging_work_than_two_point() {
     let mut works = Vec::new();
     for wheel in ["aar-1in20", "heumann"] {
-        let mut m = transit("conventional");
-        let setup = transit_contact(m.as_ref(), wheel);
-        setup.install(m.as_mut()).unwrap();
+        let a = transit("conventional", wheel);
+        let (m, setup) = (&a.model, &a.contact);
         let k = 1.0 / 174.8623;
         let cant = (0.1524f64 / 1.5).asin();
         let v = railcurve::runtime::track::geometry::balance_speed(k, cant).unwrap();
         let r = solve(
             m.as_ref(),
-            &setup,
+            setup,
             &CurveCase {
                 curvature: k,
                 cant,
@@ -360,7 +340,11 @@ fn single_point_profile_needs_less_flanging_work_than_two_point() {
         )
         .unwrap();
         assert!(r.converged, "{wheel}: {}", r.status);
-        works.push((wheel, r.flanging_wheel_work_n, r.wheelsets[0].two_point));
+        works.push((
+            wheel,
+            r.flanging_wheel_work_n.unwrap(),
+            r.wheelsets[0].two_point,
+        ));
     }
     assert!(
         works[0].2,
@@ -378,9 +362,8 @@ fn single_point_profile_needs_less_flanging_work_than_two_point() {
 /// the wheelset's excursion relative to the rails is what the contact sees.
 #[test]
 fn flexible_rail_deflects_by_force_over_stiffness() {
-    let mut m = transit("wheelset-flexible-rails");
-    let setup = transit_contact(m.as_ref(), "aar-1in20");
-    setup.install(m.as_mut()).unwrap();
+    let a = transit("wheelset-flexible-rails", "aar-1in20");
+    let (mut m, setup) = (a.model, a.contact);
     let vals = m.param_values();
     let mut v2 = vals.clone();
     v2[m.info().param_index("f_y").unwrap()] = 30e3;

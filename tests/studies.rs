@@ -1,87 +1,122 @@
-//! The study commands write complete report folders, state their agreement with the seed, and
-//! sweeps resume from the rows an interrupted run finished.
+//! The studies reach the seed's conclusions (checked on their typed reports: the findings'
+//! verdicts and the numbers behind them), and sweeps resume from the points an interrupted run
+//! finished.
 
+use railcurve::setup::{SetupSpec, TableCache};
 use railcurve::steady::CurveCase;
-use railcurve::sweep::{run, SweepCurve, Vary};
-use std::path::PathBuf;
+use railcurve::studies::{baseline, parametric, tradeoff, Verdict};
+use railcurve::sweep::{run, Point, SweepCurve, Vary};
+use railcurve::tradeoff::{RegionClass, RegionMap, TARGET_CRITICAL_SPEED};
 
-fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("railcurve-test-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-/// The main job writes CSV, SVG, summary.md and index.html, every case converges, and the
-/// seed's profile conclusion (single-point needs less flanging work than two-point) is found.
+/// The main job: every case converges, the soft-primary cases are there, and the seed's
+/// conclusions on profiles (single-point needs less flanging work than two-point: seed §3.2.1)
+/// and on the softer primary suspension (seed §3.3.1) are found in every comparison; the radial
+/// designs are the design decks' (their steering elements are not zero).
 #[test]
-fn baseline_study_writes_a_complete_report() {
-    let out = temp("baseline");
-    let rows = railcurve::study::baseline_study(&out).unwrap();
-    assert_eq!(rows.len(), 3 * 2 * 4);
-    assert!(
-        rows.iter().all(|r| r.result.converged),
+fn baseline_study_reaches_the_seed_conclusions() {
+    let r = baseline::baseline_study(&TableCache::new()).unwrap();
+    assert_eq!(r.rows.len(), 3 * 2 * 4);
+    assert_eq!(r.soft_rows.len(), 2);
+    assert_eq!(
+        r.not_converged(),
+        0,
         "{:?}",
-        rows.iter()
-            .filter(|r| !r.result.converged)
-            .map(|r| (r.design, r.wheel, r.curve_deg))
+        r.rows
+            .iter()
+            .filter(|x| !x.result.converged)
+            .map(|x| (&x.design, &x.wheel, x.curve_deg))
             .collect::<Vec<_>>()
     );
-    for f in [
-        "baseline.csv",
-        "summary.md",
-        "index.html",
-        "flanging_work_aar-1in20.svg",
-        "flanging_work_heumann.svg",
-    ] {
-        assert!(out.join(f).is_file(), "{f} missing");
-    }
-    let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
-    assert!(
-        summary.contains("profile** (seed §3.2.1, tables 3.2–3.6): agrees"),
-        "{summary}"
+    let f = r.finding("single_point_profile").unwrap();
+    assert_eq!(
+        (f.verdict, f.agree, f.of),
+        (Verdict::Agrees, 12, 12),
+        "{f:?}"
     );
-    let csv = std::fs::read_to_string(out.join("baseline.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 24 + 2);
-    let _ = std::fs::remove_dir_all(&out);
+    let f = r.finding("soft_primary_less_work").unwrap();
+    assert_eq!(f.verdict, Verdict::Agrees, "{f:?}");
+    let f = r.finding("radial_less_work").unwrap();
+    assert_eq!((f.verdict, f.of), (Verdict::Agrees, 16), "{f:?}");
+    // The forced-steered design's linkage acts: its 10° work differs from the conventional
+    // truck's by far more than solver noise.
+    let w = |d: &str| {
+        r.find(d, "aar-1in20", 10.0)
+            .and_then(|x| x.flanging_wheel_work_n)
+            .unwrap()
+    };
+    assert!(w("forced-steered") < 0.8 * w("conventional"));
 }
 
-/// A sweep started over a folder that holds a partial run keeps the finished rows (here a row
-/// with a marker value that a real solve would not give) and computes only the rest.
-#[test]
-fn interrupted_sweep_resumes() {
-    let out = temp("sweep");
-    std::fs::create_dir_all(&out).unwrap();
-    let model = (railcurve::models::find("conventional").unwrap().build)();
-    let vary = Vary::parse("k_px=1e6:4e6:4", model.as_ref(), false).unwrap();
-    let curves = vec![SweepCurve {
+fn ten_degrees() -> Vec<SweepCurve> {
+    vec![SweepCurve {
         label: "10°".into(),
         case: CurveCase {
             curvature: 1.0 / 174.86,
             cant: 0.1,
             speed: 13.2,
         },
-    }];
-    let header = "curve,index,value_si,converged,status,flanging_wheel_work_n,total_work_n,lead_angle_of_attack_rad,lead_outer_wheel_lateral_force_n,lead_l_over_v";
-    std::fs::write(
-        out.join("sweep.partial.csv"),
-        format!("{header}\n10°,0,1.000000e6,true,converged,1.234500e3,1.0e3,1.0e-3,1.0e4,5.0e-1\n"),
+    }]
+}
+
+/// A sweep given the points of an interrupted run keeps them (here a point with a marker value
+/// that a real solve would not give) and computes only the rest; the fingerprint of a run
+/// changes with the swept grid, the overrides and the model, so that a checkpoint of another
+/// run is recognised.
+#[test]
+fn interrupted_sweep_resumes_and_runs_are_fingerprinted() {
+    let spec = SetupSpec::builtin("conventional");
+    let model = spec.configure().unwrap().model;
+    let vary = Vary::parse("k_px=1e6:4e6:4", model.as_ref(), false).unwrap();
+    let curves = ten_degrees();
+    let marker = Point {
+        curve: 0,
+        index: 0,
+        value: 1e6,
+        converged: true,
+        status: "converged".into(),
+        flanging_work_n: Some(1234.5),
+        total_work_n: Some(1e3),
+        lead_aoa_rad: Some(1e-3),
+        lead_outer_force_n: Some(1e4),
+        lead_l_over_v: Some(0.5),
+    };
+    let seen = std::sync::Mutex::new(0usize);
+    let points = run(
+        &spec,
+        &TableCache::new(),
+        &vary,
+        &curves,
+        std::slice::from_ref(&marker),
+        &|_| *seen.lock().unwrap() += 1,
     )
     .unwrap();
-    let build = || {
-        railcurve::study::build("conventional", &[], "aar-1in20", "worn-aar")
-            .map_err(|e| e.to_string())
-    };
-    let points = run(&build, &vary, &curves, &out, &|| {}).unwrap();
     assert_eq!(points.len(), 4);
+    assert_eq!(points[0], marker, "the finished point must be kept");
     assert_eq!(
-        points[0].flanging_work_n, 1234.5,
-        "the finished row must be kept, not recomputed"
+        *seen.lock().unwrap(),
+        3,
+        "only the other three are computed"
     );
     assert!(points[1..]
         .iter()
-        .all(|p| p.converged && p.flanging_work_n != 1234.5));
-    assert!(out.join("sweep.csv").is_file() && !out.join("sweep.partial.csv").exists());
-    let _ = std::fs::remove_dir_all(&out);
+        .all(|p| p.converged && p.flanging_work_n != Some(1234.5)));
+    use railcurve::sweep::fingerprint;
+    let f = fingerprint(&spec, &vary, &curves);
+    assert_eq!(f, fingerprint(&spec, &vary, &curves));
+    let other_grid = Vary::parse("k_px=1e6:4e6:5", model.as_ref(), false).unwrap();
+    assert_ne!(f, fingerprint(&spec, &other_grid, &curves));
+    assert_ne!(
+        f,
+        fingerprint(&spec.clone().set("k_py", "1e6"), &vary, &curves)
+    );
+    assert_ne!(
+        f,
+        fingerprint(&SetupSpec::builtin("self-steered"), &vary, &curves)
+    );
+    assert_ne!(
+        f,
+        fingerprint(&spec.clone().contact("mu", "0.3"), &vary, &curves)
+    );
 }
 
 /// Bad sweep specifications name the problem.
@@ -102,69 +137,91 @@ fn bad_vary_is_rejected_with_the_key_named() {
     assert!(e.contains("--log"), "{e}");
 }
 
-/// The chapter-3 study reproduces the seed's two profile and stiffness conclusions and writes
-/// its figure families (each caption naming a seed figure) and the misalignment tables.
+/// The parametric study reproduces the seed's profile and stiffness conclusions, covers the
+/// figure families it names, and the single-wheelset maps and misalignment tables.
 #[test]
-fn chapter3_study_states_the_seed_conclusions() {
-    let out = temp("ch3");
-    let (n, nc) = railcurve::chapter3::chapter3(&out).unwrap();
+fn parametric_study_reaches_the_seed_conclusions() {
+    let r = parametric::parametric_study(&TableCache::new()).unwrap();
+    let (n, nc) = (r.solves(), r.not_converged());
     assert!(
         n > 500 && nc * 100 < n,
         "{n} solves, {nc} without equilibrium"
     );
-    let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
-    assert!(
-        summary.contains(
-            "two-point (new AAR 1:20) profile** (seed §3.2.1, §3.3.7, tables 3.2–3.6): agrees"
-        ),
-        "{summary}"
-    );
-    assert!(summary.contains("seed tables 3.7, 3.8"));
-    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    let f = r.finding("single_point_profile").unwrap();
+    assert_eq!(f.verdict, Verdict::Agrees, "{f:?}");
+    assert!(f.of > 150 && f.agree * 10 >= f.of * 9, "{f:?}");
+    let f = r.finding("soft_primary_less_work").unwrap();
+    assert!(f.agree >= 7 && f.of == 8, "{f:?}");
+    for id in [
+        "forced_steered_least_work_aar",
+        "forced_steered_least_work_heumann",
+    ] {
+        assert_eq!(r.finding(id).unwrap().verdict, Verdict::Agrees);
+    }
     for fig in [
-        "fig 3.6",
         "figs 3.9, 3.11, 3.13",
         "fig 3.16",
         "fig 3.20",
         "figs 3.30, 3.31",
     ] {
-        assert!(html.contains(fig), "no caption names {fig}");
+        assert!(
+            r.families.iter().any(|f| f.seed.contains(fig)),
+            "no family for {fig}"
+        );
     }
-    let _ = std::fs::remove_dir_all(&out);
+    assert_eq!(
+        r.maps.len(),
+        4,
+        "force/moment maps: 2 wheels × curve and tangent"
+    );
+    assert_eq!(r.misalignments.len(), 3 * 5 * 2);
+    assert!(r.misalignments.iter().all(|m| m.result.converged));
+    // A softer kpx lowers the 10° work of the conventional truck with AAR wheels: the first
+    // grid point (1e4 lbf/ft) needs less than the seed's baseline 5e5 lbf/ft.
+    let s = r
+        .series_of("fig3_09_conventional_kpx", 10.0, "aar-1in20")
+        .unwrap()
+        .work();
+    let near = |x: f64| {
+        s.iter()
+            .min_by(|a, b| {
+                (a.0.ln() - x.ln())
+                    .abs()
+                    .total_cmp(&(b.0.ln() - x.ln()).abs())
+            })
+            .unwrap()
+            .1
+    };
+    assert!(near(1e4) < 0.8 * near(5e5), "{s:?}");
 }
 
-/// The chapter-4 study: the conventional truck's stiffness/stability tradeoff is found, designs
-/// are tuned to 120 mph within 0.1 %, and the single-point profile needs less work at equal
-/// stability.
+/// The tradeoff study: the conventional truck's stiffness/stability tradeoff is found, every
+/// family is tuned to 120 mph within 0.1 %, the single-point profile needs less work at equal
+/// stability, and both design-region boundaries cross the 13×13 grid (a boundary spanning the
+/// plane crosses at least 12 cells); no region design is undetermined.
 #[test]
-fn chapter4_study_tunes_designs_and_finds_the_tradeoff() {
-    let out = temp("ch4");
-    let summary = railcurve::chapter4::chapter4(&out).unwrap();
-    assert!(summary.contains("raises the critical speed and the work at the flanging wheel together** (seed §4.2, figs 4.3–4.4): agrees"), "{summary}");
-    assert!(
-        summary.contains("| conventional | aar-1in20 | k_px"),
-        "{summary}"
-    );
-    assert!(summary.contains("| 120.0 |"));
-    assert!(
-        summary.contains("equal stability** (seed abstract, §4.5): agrees"),
-        "{summary}"
-    );
-    assert!(out.join("tradeoff.csv").is_file() && out.join("design_plane_aar-1in20.svg").is_file());
-    // The design-region boundaries are drawn: both contours cross the 13×13 grid (a boundary
-    // spanning the plane crosses at least 12 cells).
-    let segments = |key: &str| -> usize {
-        let rest = &summary[summary.find(key).expect(key) + key.len()..];
-        rest.split_whitespace().next().unwrap().parse().unwrap()
-    };
-    assert!(segments("V_cr − 120 mph (") >= 12, "{summary}");
-    assert!(segments("of the work margin (") >= 6, "{summary}");
-    assert!(out.join("design_regions.svg").is_file());
-    // The forced-steered designs stay above 120 mph over part of their sweeps; the seed's
-    // comparison is then made at equal or higher stability, against the least-work one.
-    assert!(
-        summary.contains("at equal or higher stability"),
-        "{summary}"
-    );
-    let _ = std::fs::remove_dir_all(&out);
+fn tradeoff_study_tunes_designs_and_finds_the_tradeoff() {
+    let r = tradeoff::tradeoff_study(&TableCache::new()).unwrap();
+    let f = r.finding("conventional_tradeoff").unwrap();
+    assert_eq!((f.verdict, f.of), (Verdict::Agrees, 2), "{f:?}");
+    let f = r.finding("single_point_equal_stability").unwrap();
+    assert_eq!(f.verdict, Verdict::Agrees, "{f:?}");
+    let conv = r.tuned_design("conventional", "aar-1in20").unwrap();
+    assert_eq!(conv.key, "k_px");
+    for t in &r.tuned {
+        assert!(
+            (t.critical_speed_mps / TARGET_CRITICAL_SPEED - 1.0).abs() < 1e-3,
+            "{} {}: {}",
+            t.family,
+            t.wheel,
+            t.critical_speed_mps
+        );
+    }
+    assert!(r.tuned.len() >= 6, "{:?}", r.untuned);
+    let m = &r.regions;
+    assert!(RegionMap::segments(&m.stability_boundary) >= 12);
+    assert!(RegionMap::segments(&m.curving_boundary) >= 6);
+    assert_eq!(m.count(RegionClass::Undetermined), 0);
+    assert!(m.count(RegionClass::StableAndCurvesWell) > 0);
+    assert_eq!(r.failures(), 0);
 }

@@ -309,7 +309,11 @@ impl GeometryReport {
 
     /// Every sample.
     pub fn samples(&self) -> Vec<GeometrySample> {
-        self.table.samples().iter().map(GeometrySample::of).collect()
+        self.table
+            .samples()
+            .iter()
+            .map(GeometrySample::of)
+            .collect()
     }
 
     /// The report as one document.
@@ -364,7 +368,9 @@ pub fn geometry(req: &GeometryRequest) -> Result<GeometryReport, ContactToolErro
         return Err(ContactToolError::Invalid {
             field: "step_m",
             value: step,
-            reason: format!("is larger than the table half-range {y_max} m: give a finer step (default 5e-5 m)"),
+            reason: format!(
+                "is larger than the table half-range {y_max} m: give a finer step (default 5e-5 m)"
+            ),
         });
     }
     if y_max / step > 0.5 * MAX_TABLE_POINTS {
@@ -762,13 +768,12 @@ pub fn hertz(req: &HertzRequest) -> Result<HertzReport, ContactToolError> {
         value: e,
         reason: err.to_string(),
     })?;
-    let h = hertz_solve(ca, cb, req.normal_n, &material).map_err(|err| {
-        ContactToolError::Invalid {
+    let h =
+        hertz_solve(ca, cb, req.normal_n, &material).map_err(|err| ContactToolError::Invalid {
             field: "curvatures/normal_n",
             value: req.normal_n,
             reason: err.to_string(),
-        }
-    })?;
+        })?;
     let g = material.shear_modulus();
     let kalker = if h.a > 0.0 && h.b > 0.0 {
         let invalid = |err: String| ContactToolError::Invalid {

@@ -96,7 +96,12 @@ pub fn idle_steering(model: &dyn Model) -> Option<Vec<&'static str>> {
 pub fn shear_bending(model: &dyn Model) -> Option<(f64, f64)> {
     let p = |k: &str| param(model, k);
     let opt = |k: &str| p(k).unwrap_or(0.0);
-    let (k_px, d_p, k_py, a) = (p(truck::K_PX)?, p(truck::D_P)?, p(truck::K_PY)?, p(truck::A)?);
+    let (k_px, d_p, k_py, a) = (
+        p(truck::K_PX)?,
+        p(truck::D_P)?,
+        p(truck::K_PY)?,
+        p(truck::A)?,
+    );
     let k_psi = 2.0 * k_px * d_p.powi(2) + opt(truck::K_FS);
     let kb = opt(truck::K_B2) + 0.5 * k_psi;
     let ks = opt(truck::K_S2) + k_py * 0.5 * k_psi / (k_py * a.powi(2) + 0.5 * k_psi);
@@ -217,7 +222,9 @@ mod tests {
     /// `ws[trail]`, the single wheelset's untagged ones to `ws`.
     #[test]
     fn irregularity_inputs_find_their_wheelsets() {
-        let m = (railcurve_models::find("vehicle-conventional").unwrap().build)();
+        let m = (railcurve_models::find("vehicle-conventional")
+            .unwrap()
+            .build)();
         let info = m.info();
         let irr = irregularity_inputs(info).unwrap();
         assert_eq!(irr.len(), 8);

@@ -172,9 +172,11 @@ fn envelope(samples: &[(f64, f64, f64)], max_window: f64) -> Vec<EnvelopePoint> 
         let last = k + 1 == samples.len();
         if crossings >= 2 || t - samples[start].0 >= max_window || last {
             let w = &samples[start..=k];
-            let (lo, hi) = w.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
-                (a.min(s.2), b.max(s.2))
-            });
+            let (lo, hi) = w
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+                    (a.min(s.2), b.max(s.2))
+                });
             let mid = w[w.len() / 2];
             out.push(EnvelopePoint {
                 time_s: mid.0,
@@ -307,13 +309,19 @@ mod tests {
             })
             .collect();
         let e = envelope(&s, 0.4);
-        let full: Vec<_> = e.iter().filter(|p| p.time_s > 0.7 && p.time_s < 1.6).collect();
+        let full: Vec<_> = e
+            .iter()
+            .filter(|p| p.time_s > 0.7 && p.time_s < 1.6)
+            .collect();
         assert!(!full.is_empty());
         for p in full {
             assert!((p.window_s - 2.0 / f).abs() < 2e-3, "{p:?}");
             assert!((p.amplitude_m - 2e-3).abs() < 1e-5, "{p:?}");
         }
         let tail = e.last().unwrap();
-        assert!(tail.window_s <= 0.4 + 1e-9 && tail.amplitude_m < 1e-9, "{tail:?}");
+        assert!(
+            tail.window_s <= 0.4 + 1e-9 && tail.amplitude_m < 1e-9,
+            "{tail:?}"
+        );
     }
 }

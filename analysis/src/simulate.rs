@@ -246,7 +246,8 @@ pub fn curve_entry_on(
     let t_end = (run.tangent_m + run.spiral_m + run.curve_m) / run.speed;
     let n = info.n_dof();
     let speed = run.speed;
-    let fill = |t: f64, u: &mut [f64]| track_inputs(&route, &info, &x_body, &irr, speed * t, speed, u);
+    let fill =
+        |t: f64, u: &mut [f64]| track_inputs(&route, &info, &x_body, &irr, speed * t, speed, u);
     let mut ode = ModelOde::new(model, fill);
     // Centred at rest relative to the track, spin perturbations zero.
     let x0 = vec![0.0; 2 * n];
@@ -364,7 +365,9 @@ mod tests {
     /// all sampled at the car centre when the body lookup missed `ws[front, lead]`).
     #[test]
     fn each_axle_sees_the_irregularity_at_its_own_position() {
-        let m = (railcurve_models::find("vehicle-conventional").unwrap().build)();
+        let m = (railcurve_models::find("vehicle-conventional")
+            .unwrap()
+            .build)();
         let info = m.info().clone();
         let x = m.body_positions();
         let route = Route::builder()

@@ -23,6 +23,7 @@
 //! Units: all results SI (m, rad, N, N·m, W); contact work `W` in N (= J per metre run).
 
 use crate::setup::ContactSetup;
+use nalgebra::{DMatrix, DVector};
 use railcurve_runtime::contact::block::{ContactReport, PatchKind, KIND};
 use railcurve_runtime::contact::creep::Side;
 use railcurve_runtime::solve::{
@@ -32,7 +33,6 @@ use railcurve_runtime::solve::{
 use railcurve_runtime::track::inputs::fill_inputs_steady;
 use railcurve_runtime::track::TrackError;
 use railcurve_runtime::{DofKind, EvalError, Model};
-use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 use std::fmt;
 
@@ -207,7 +207,10 @@ impl fmt::Display for SteadyStatus {
                 Ok(())
             }
             SteadyStatus::ContactReportFailed { message } => {
-                write!(f, "equilibrium found, but its contact report failed: {message}")
+                write!(
+                    f,
+                    "equilibrium found, but its contact report failed: {message}"
+                )
             }
         }
     }
@@ -572,7 +575,10 @@ fn table_hint(
         matches!(
             s,
             NewtonStatus::EvalFailed {
-                error: EvalError::Block(railcurve_runtime::BlockError::OutOfRange { input: "y", .. })
+                error: EvalError::Block(railcurve_runtime::BlockError::OutOfRange {
+                    input: "y",
+                    ..
+                })
             }
         )
     });

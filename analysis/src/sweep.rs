@@ -245,11 +245,12 @@ pub fn run(
                     pts.push((*p).clone());
                     continue;
                 }
-                a.set_param(&vary.key, v).map_err(|e| SweepError::NonPhysical {
-                    key: vary.key.clone(),
-                    value: v,
-                    reason: e.to_string(),
-                })?;
+                a.set_param(&vary.key, v)
+                    .map_err(|e| SweepError::NonPhysical {
+                        key: vary.key.clone(),
+                        value: v,
+                        reason: e.to_string(),
+                    })?;
                 let r = solve_warm(
                     a.model.as_ref(),
                     &a.contact,

@@ -454,7 +454,8 @@ pub fn region_map(
             a.set_param(&x.key, x.values[i])?;
             a.set_param(&y.key, y.values[j])?;
             let stability = stability(&a)?;
-            let work_n = curving(&a, std::slice::from_ref(&criteria.curve))?[0].flanging_wheel_work_n;
+            let work_n =
+                curving(&a, std::slice::from_ref(&criteria.curve))?[0].flanging_wheel_work_n;
             let stable = stability.stable_at(target);
             let curves = match criteria.work_limit_n {
                 Some(l) => work_n.map(|w| w <= l),
@@ -493,8 +494,12 @@ pub fn region_map(
                 })
             };
             (
-                (0..nx).map(|i| sb(i, 0).map(|s| s.1)).collect::<Result<_, _>>()?,
-                (0..ny).map(|j| sb(0, j).map(|s| s.0)).collect::<Result<_, _>>()?,
+                (0..nx)
+                    .map(|i| sb(i, 0).map(|s| s.1))
+                    .collect::<Result<_, _>>()?,
+                (0..ny)
+                    .map(|j| sb(0, j).map(|s| s.0))
+                    .collect::<Result<_, _>>()?,
             )
         }
     };

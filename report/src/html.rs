@@ -20,13 +20,7 @@ pub fn index_html(
     tables: &[PathBuf],
     summary: Option<&str>,
 ) -> String {
-    let name = |p: &PathBuf| {
-        escape(
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .unwrap_or_default(),
-        )
-    };
+    let name = |p: &PathBuf| escape(p.file_name().and_then(|n| n.to_str()).unwrap_or_default());
     let mut s = String::new();
     let (title, intro) = (escape(title), escape(intro));
     let _ = write!(s, "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{title}</title>\n<style>body{{font-family:sans-serif;max-width:1000px;margin:2em auto}} figure{{margin:2em 0}} figcaption{{color:#333}}</style></head><body>\n<h1>{title}</h1>\n<p>{intro}</p>\n");

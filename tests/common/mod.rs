@@ -105,3 +105,43 @@ pub mod linear_truck {
         }
     }
 }
+
+/// The `[contact]` settings of the linear-theory checks: a cone of conicity `lambda` on
+/// knife-edge rails (textbook kinematics, Δr = 2λy exactly), Kalker's linear law with fixed
+/// coefficients f11 = f33 = `f` (f12 = f22 = 0), no gravitational stiffness, no spin creep.
+pub fn linear_settings(f: f64, lambda: f64) -> railcurve::setup::ContactSettings {
+    let (f, cone) = (format!("{f:e}"), format!("cone:{lambda}"));
+    railcurve::setup::ContactSettings::from_pairs(&[
+        ("wheel", cone.as_str()),
+        ("rail", "knife-edge"),
+        ("law", "linear"),
+        ("f11_n", f.as_str()),
+        ("f33_n", f.as_str()),
+        ("f12_nm", "0"),
+        ("f22_nm2", "0"),
+        ("gravitational_stiffness", "false"),
+        ("spin", "false"),
+    ])
+    .unwrap()
+}
+
+/// [`linear_settings`] resolved for a model of nominal radius `r0`.
+pub fn linear_config(f: f64, lambda: f64, r0: f64) -> railcurve::setup::ContactConfig {
+    railcurve::setup::ContactConfig::resolve(&linear_settings(f, lambda), Some(r0)).unwrap()
+}
+
+/// A built-in model on its default deck with `--set`-style overrides and contact overrides,
+/// configured (contact not yet installed).
+pub fn configured(
+    model: &str,
+    overrides: &[&str],
+    contact: &[(&str, &str)],
+) -> railcurve::setup::Configured {
+    let mut s = railcurve::setup::SetupSpec::builtin(model)
+        .set_all(&overrides.iter().map(|s| s.to_string()).collect::<Vec<_>>())
+        .unwrap();
+    for (k, v) in contact {
+        s = s.contact(k, v);
+    }
+    s.configure().unwrap()
+}

@@ -216,16 +216,18 @@ impl LinearContact {
             ContactLinearisation::EquivalentConicity { amplitude_m } => {
                 let lambda = equivalent_conicity_of(&actual, amplitude_m)?;
                 let parse = |s: &str| -> Result<ProfileSpec, LinearError> {
-                    s.parse().map_err(|e: railcurve_runtime::contact::profile::ProfileError| {
-                        LinearError::Conicity {
-                            wheel: main.wheel.to_string(),
-                            rail: main.rail.to_string(),
-                            amplitude_m,
-                            message: e.to_string(),
-                        }
-                    })
+                    s.parse()
+                        .map_err(|e: railcurve_runtime::contact::profile::ProfileError| {
+                            LinearError::Conicity {
+                                wheel: main.wheel.to_string(),
+                                rail: main.rail.to_string(),
+                                amplitude_m,
+                                message: e.to_string(),
+                            }
+                        })
                 };
-                let cone = config.with_profiles(parse(&format!("cone:{lambda}"))?, parse("knife-edge")?);
+                let cone =
+                    config.with_profiles(parse(&format!("cone:{lambda}"))?, parse("knife-edge")?);
                 let setup = ContactSetup::new(cone, cache)?;
                 Ok(Self {
                     setup,
@@ -470,8 +472,7 @@ pub fn system_at(
     settings: &LinearSettings,
 ) -> Result<(LinearSystem, EquilibriumState), SystemFailure> {
     let st = equilibrium(model, &contact.setup, eq, speed, warm, &settings.steady)?;
-    let sys = linearise(model, &st.q, &st.qd, &st.u)
-        .map_err(|error| {
+    let sys = linearise(model, &st.q, &st.qd, &st.u).map_err(|error| {
         SystemFailure::Failed(Box::new(EquilibriumFailure::Linearisation { error }))
     })?;
     Ok((sys, st))

@@ -76,10 +76,7 @@ pub const CONTACT_KEYS: &[ContactKey] = &[
 ];
 
 /// Keys that were renamed, with their new names.
-const RENAMED: &[(&str, &str)] = &[
-    ("f12_n", "f12_nm"),
-    ("f22_n", "f22_nm2"),
-];
+const RENAMED: &[(&str, &str)] = &[("f12_n", "f12_nm"), ("f22_n", "f22_nm2")];
 
 /// `Ok` for a known `[contact]` key; otherwise `(hint, list of keys)` for the message.
 pub(crate) fn check_contact_key(key: &str) -> Result<(), (String, String)> {
@@ -322,7 +319,10 @@ impl ContactConfig {
                 Some(v) => Err(setting_error(key, v, "expected true or false")),
             }
         };
-        let spec = |key: &str, text: &str, kind: ProfileKind| -> Result<ProfileSpec, ContactError> {
+        let spec = |key: &str,
+                    text: &str,
+                    kind: ProfileKind|
+         -> Result<ProfileSpec, ContactError> {
             let s = text
                 .parse::<ProfileSpec>()
                 .map_err(|e| setting_error(key, text, e.to_string()))?;
@@ -398,7 +398,11 @@ impl ContactConfig {
         let mut options = WheelRailOptions::default();
         if let Some(l) = settings.get("law") {
             options.creep_law = l.parse::<CreepLaw>().map_err(|e| {
-                setting_error("law", l, format!("{e}; choose linear, she, polach or fastsim"))
+                setting_error(
+                    "law",
+                    l,
+                    format!("{e}; choose linear, she, polach or fastsim"),
+                )
             })?;
         }
         if let Some(m) = get_f64("mu")? {

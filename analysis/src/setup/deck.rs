@@ -93,7 +93,9 @@ pub enum DeckError {
         expected: &'static str,
     },
     /// A parameter has no value after the decks and overrides.
-    #[error("parameter `{key}` has no value; give it in a deck's [params] or with `--set {key}=VALUE`")]
+    #[error(
+        "parameter `{key}` has no value; give it in a deck's [params] or with `--set {key}=VALUE`"
+    )]
     Missing {
         /// Key.
         key: String,

@@ -530,8 +530,7 @@ impl SetupSpec {
             .unwrap_or_else(|| DeckSource::Builtin(loaded.default_deck.clone()))];
         sources.extend(self.extra_decks.iter().cloned());
         let decks = DeckStack::resolve(&sources)?;
-        let (params, unused_deck_keys) =
-            apply_params(loaded.model.as_mut(), &decks, &self.set)?;
+        let (params, unused_deck_keys) = apply_params(loaded.model.as_mut(), &decks, &self.set)?;
         let mut contact_settings = decks.contact_settings();
         for (k, v) in &self.contact {
             if let Some(rest) = k.strip_prefix("pairs.") {

@@ -287,7 +287,9 @@ fn findings(designs: &[Design], rows: &[Row], soft_rows: &[Row]) -> Vec<Finding>
     }
     out.push(Finding {
         id: "radial_less_work",
-        claim: "Radial (self- and forced-steered) trucks need less work than the conventional truck".into(),
+        claim:
+            "Radial (self- and forced-steered) trucks need less work than the conventional truck"
+                .into(),
         seed: "seed abstract, ch. 4".into(),
         verdict: Verdict::count(rad, radn, Verdict::PartlyAgrees),
         agree: rad,
@@ -331,10 +333,7 @@ fn findings(designs: &[Design], rows: &[Row], soft_rows: &[Row]) -> Vec<Finding>
         },
         agree: ok,
         of: n,
-        detail: format!(
-            "conventional truck on the 10° curve: {}",
-            lines.join("; ")
-        ),
+        detail: format!("conventional truck on the 10° curve: {}", lines.join("; ")),
     });
     out
 }

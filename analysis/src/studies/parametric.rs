@@ -6,8 +6,7 @@
 //! agrees with the seed's conclusions.
 
 use super::{
-    balanced_case, design_setup, Finding, ProfileFamily, StudyError, Verdict, CURVES_DEG,
-    PROFILES,
+    balanced_case, design_setup, Finding, ProfileFamily, StudyError, Verdict, CURVES_DEG, PROFILES,
 };
 use crate::contracts::{DRIVE_TORQUE_PARAMS, MISALIGNMENT_PARAMS};
 use crate::setup::{SetupSpec, TableCache};
@@ -81,19 +80,21 @@ const BOTH: [&str; 2] = ["aar-1in20", "heumann"];
 pub fn families() -> Vec<Family> {
     let lbf_ft = N_PER_M_PER_LBF_PER_FT;
     let kpx = logspace(1e4 * lbf_ft, 1e7 * lbf_ft, 16);
-    let f = |id, seed, title, model, deck, knob, x_label, values, x_factor, log, curves, wheels| Family {
-        id,
-        seed,
-        title,
-        model,
-        deck,
-        knob,
-        x_label,
-        values,
-        x_factor,
-        log,
-        curves,
-        wheels,
+    let f = |id, seed, title, model, deck, knob, x_label, values, x_factor, log, curves, wheels| {
+        Family {
+            id,
+            seed,
+            title,
+            model,
+            deck,
+            knob,
+            x_label,
+            values,
+            x_factor,
+            log,
+            curves,
+            wheels,
+        }
     };
     let params = |keys: &[&'static str]| Knob::Params {
         keys: keys.to_vec(),
@@ -246,16 +247,13 @@ fn wheelset_maps(cache: &TableCache) -> Result<(Vec<WheelsetMap>, Vec<LvCurve>),
     let mut maps = Vec::new();
     let mut lv = Vec::new();
     for wheel in BOTH {
-        let a = design_setup("wheelset", "transit-baseline", &[], wheel, "worn-aar").build(cache)?;
-        let slot = a
-            .model
-            .info()
-            .externals
-            .first()
-            .cloned()
-            .ok_or_else(|| StudyError::Tradeoff(crate::tradeoff::TradeoffError::Invalid(
+        let a =
+            design_setup("wheelset", "transit-baseline", &[], wheel, "worn-aar").build(cache)?;
+        let slot = a.model.info().externals.first().cloned().ok_or_else(|| {
+            StudyError::Tradeoff(crate::tradeoff::TradeoffError::Invalid(
                 "the wheelset model has no contact".into(),
-            )))?;
+            ))
+        })?;
         let block = a
             .contact
             .block_for(&slot)
@@ -537,7 +535,11 @@ fn findings(fams: &[Family], all: &[FamilySeries]) -> Vec<Finding> {
                     "{}° {}: {}",
                     s.curve_deg.unwrap_or(f64::NAN),
                     s.wheel,
-                    if m { "work rises with kpx" } else { "not monotone" }
+                    if m {
+                        "work rises with kpx"
+                    } else {
+                        "not monotone"
+                    }
                 ));
             }
         }
@@ -549,7 +551,10 @@ fn findings(fams: &[Family], all: &[FamilySeries]) -> Vec<Finding> {
             verdict: Verdict::count(agree, tot, Verdict::PartlyAgrees),
             agree,
             of: tot,
-            detail: format!("{agree} of {tot} curve/profile series: {}", lines.join("; ")),
+            detail: format!(
+                "{agree} of {tot} curve/profile series: {}",
+                lines.join("; ")
+            ),
         });
     }
     // 2. Single-point needs less work than two-point (tables 3.2, 3.3, 3.5, 3.6).
@@ -560,9 +565,10 @@ fn findings(fams: &[Family], all: &[FamilySeries]) -> Vec<Finding> {
             .find(|o| o.family == s.family && o.curve_deg == s.curve_deg && o.wheel == "aar-1in20")
         {
             for (p, q) in s.points.iter().zip(&o.points) {
-                if let (Some(h), Some(a)) =
-                    (p.result.flanging_wheel_work_n, q.result.flanging_wheel_work_n)
-                {
+                if let (Some(h), Some(a)) = (
+                    p.result.flanging_wheel_work_n,
+                    q.result.flanging_wheel_work_n,
+                ) {
                     tot += 1;
                     if h < a {
                         agree += 1;

@@ -216,7 +216,8 @@ impl TradeoffReport {
             .iter()
             .flat_map(|s| &s.points)
             .filter(|p| {
-                p.stability.effective_critical_speed().is_none() || p.work.iter().any(Option::is_none)
+                p.stability.effective_critical_speed().is_none()
+                    || p.work.iter().any(Option::is_none)
             })
             .count();
         let untuned = self
@@ -230,12 +231,18 @@ impl TradeoffReport {
             .flat_map(|t| &t.curving)
             .filter(|r| !r.converged)
             .count();
-        let vehicles = self.front_rear.iter().filter(|f| !f.result.converged).count();
+        let vehicles = self
+            .front_rear
+            .iter()
+            .filter(|f| !f.result.converged)
+            .count();
         sweeps
             + untuned
             + tuned
             + vehicles
-            + self.regions.count(crate::tradeoff::RegionClass::Undetermined)
+            + self
+                .regions
+                .count(crate::tradeoff::RegionClass::Undetermined)
     }
 
     /// The tuned design of a family and wheel.
@@ -256,9 +263,10 @@ fn tune_design(
     let fallback = {
         let mut f = family.clone();
         f.setup.set.retain(|(k, _)| k != "k_px");
-        f.setup
-            .set
-            .push((family.key.clone(), format!("{}", (family.range.0 * family.range.1).sqrt())));
+        f.setup.set.push((
+            family.key.clone(),
+            format!("{}", (family.range.0 * family.range.1).sqrt()),
+        ));
         f.key = "k_px".into();
         f.range = (lbf_ft(1e3), lbf_ft(2e6));
         f
@@ -452,7 +460,10 @@ fn mph(v: f64) -> f64 {
 fn findings(sweeps: &[SweepSeries], tuned: &[TunedDesign], trends: &[SweepTrend]) -> Vec<Finding> {
     let mut out = Vec::new();
     // 1. Stiffer → higher critical speed, more work (the tradeoff exists).
-    let conv: Vec<&SweepTrend> = trends.iter().filter(|t| t.family == "conventional").collect();
+    let conv: Vec<&SweepTrend> = trends
+        .iter()
+        .filter(|t| t.family == "conventional")
+        .collect();
     let ok = conv.iter().filter(|t| t.tradeoff).count();
     out.push(Finding {
         id: "conventional_tradeoff",
@@ -558,7 +569,9 @@ fn findings(sweeps: &[SweepSeries], tuned: &[TunedDesign], trends: &[SweepTrend]
     }
     out.push(Finding {
         id: "single_point_equal_stability",
-        claim: "Single-point contact profiles need less work than two-point ones at equal stability".into(),
+        claim:
+            "Single-point contact profiles need less work than two-point ones at equal stability"
+                .into(),
         seed: "seed abstract, §4.5".into(),
         verdict: Verdict::count(sp_ok, sp_n, Verdict::PartlyAgrees),
         agree: sp_ok,

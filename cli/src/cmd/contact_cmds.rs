@@ -92,7 +92,9 @@ fn tool_error(e: ContactToolError) -> CliError {
             msg(format!("--{flag}: {e}"))
         }
         ContactToolError::Law { .. } => msg(format!("--law: {e}")),
-        ContactToolError::Geometry(_) => msg(format!("{e} (--wheel, --rail, --gauge-mm, --flange-back-mm, --rail-inclination, --y-max-mm)")),
+        ContactToolError::Geometry(_) => msg(format!(
+            "{e} (--wheel, --rail, --gauge-mm, --flange-back-mm, --rail-inclination, --y-max-mm)"
+        )),
     }
 }
 
@@ -201,7 +203,11 @@ fn geometry_request(a: &GeometryArgs) -> Result<GeometryRequest, CliError> {
         wheel: a.wheel.clone(),
         rail: a.rail.clone(),
         gauge_m: mm("gauge-mm", a.gauge_mm, "the track gauge")?,
-        flange_back_m: mm("flange-back-mm", a.flange_back_mm, "the flange-back spacing")?,
+        flange_back_m: mm(
+            "flange-back-mm",
+            a.flange_back_mm,
+            "the flange-back spacing",
+        )?,
         r0_m: mm("r0-mm", a.r0_mm, "the nominal rolling radius")?,
         rail_rotation,
         kinematics,
@@ -349,8 +355,7 @@ pub fn geometry(a: &GeometryArgs, out: &mut Out) -> Result<i32, CliError> {
         );
     }
     if let Some(dir) = &a.out {
-        railcurve_report::geometry::write(dir, &g)
-            .map_err(|e| msg(format!("--out: {e}")))?;
+        railcurve_report::geometry::write(dir, &g).map_err(|e| msg(format!("--out: {e}")))?;
     }
     if a.json {
         out.push(&format!("{}\n", to_json(&g.document())?));
@@ -572,7 +577,10 @@ fn hertz_request(a: &HertzArgs) -> Result<HertzRequest, CliError> {
 /// `railcurve hertz`: Hertz contact ellipse from curvatures and normal force.
 pub fn hertz(a: &HertzArgs, out: &mut Out) -> Result<i32, CliError> {
     let h = ct::hertz(&hertz_request(a)?).map_err(|e| match e {
-        ContactToolError::Invalid { field: "curvatures", .. } => msg(format!("--curvatures: {e}")),
+        ContactToolError::Invalid {
+            field: "curvatures",
+            ..
+        } => msg(format!("--curvatures: {e}")),
         e => tool_error(e),
     })?;
     if a.json {

@@ -67,9 +67,10 @@ fn irregularity(a: &SimulateArgs) -> Result<Option<Box<dyn RailIrregularity>>, C
         (Some(_), Some(_)) => Err(CliError::input(
             "give either --irregularity-file or --fra-class, not both",
         )),
-        (Some(f), None) => Ok(Some(Box::new(IrregularityTable::from_file(f).map_err(
-            |e| CliError::input(format!("--irregularity-file: {e}")),
-        )?))),
+        (Some(f), None) => Ok(Some(Box::new(
+            IrregularityTable::from_file(f)
+                .map_err(|e| CliError::input(format!("--irregularity-file: {e}")))?,
+        ))),
         (None, Some(c)) => {
             let class = match c {
                 1 => FraClass::Class1,

@@ -142,13 +142,8 @@ pub fn root_locus(a: &RootLocusArgs, out: &mut Out) -> Result<i32, CliError> {
     let (eq, lin) = a.equilibrium.resolve()?;
     let (model, lc) = prepare(&a.model, &a.contact, lin)?;
     let speeds = railcurve::sweep::grid(v_min, v_max, a.points, false);
-    let locus = railcurve::locus::root_locus(
-        model.as_ref(),
-        &lc,
-        eq,
-        &speeds,
-        &LinearSettings::default(),
-    )?;
+    let locus =
+        railcurve::locus::root_locus(model.as_ref(), &lc, eq, &speeds, &LinearSettings::default())?;
     let name = model.info().name.clone();
     let index = railcurve_report::locus::write(&a.out, &name, &locus)?;
     let failed = locus.failures();
@@ -378,7 +373,13 @@ fn print_critical(model: &str, r: &CriticalSpeedResult, out: &mut Out) {
     }
     if !r.mode.is_empty() {
         outln!(out, "\ncrossing mode (dominant DOFs):");
-        outln!(out, "{:<20} {:>10} {:>12}", "dof", "magnitude", "phase (deg)");
+        outln!(
+            out,
+            "{:<20} {:>10} {:>12}",
+            "dof",
+            "magnitude",
+            "phase (deg)"
+        );
         for m in &r.mode {
             outln!(
                 out,

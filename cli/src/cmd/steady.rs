@@ -101,40 +101,41 @@ impl CaseArgs {
                 r.map_err(|e| CliError::input(format!("--{n}: {e}")))?
             }
         };
-        let speed =
-            match one(
-                "speed",
-                &[
-                    ("speed-mps", self.speed_mps),
-                    ("speed-fps", self.speed_fps),
-                    ("speed-mph", self.speed_mph),
-                    ("cant-deficiency-in", self.cant_deficiency_in),
-                ],
-            )? {
-                None => return Err(CliError::input(
-                    "give the speed: --speed-mps, --speed-fps, --speed-mph or --cant-deficiency-in"
-                )),
-                Some((n, v)) => {
-                    let v = finite(&n, v)?;
-                    let s = match n.as_str() {
-                        "speed-mps" => v,
-                        "speed-fps" => v * MPS_PER_FPS,
-                        "speed-mph" => v * MPS_PER_MPH,
-                        _ => {
-                            let phi_d = tg::superelevation_from_inches(v, self.rail_spacing_m)
-                                .map_err(|e| CliError::input(format!("--cant-deficiency-in: {e}")))?;
-                            tg::speed_from_cant_deficiency(curvature.abs(), cant, phi_d)
-                                .map_err(|e| CliError::input(format!("--cant-deficiency-in: {e}")))?
-                        }
-                    };
-                    if s.is_nan() || s <= 0.0 {
-                        return Err(CliError::input(format!(
-                            "--{n}: the speed must be positive (the creep model divides by V)"
-                        )));
+        let speed = match one(
+            "speed",
+            &[
+                ("speed-mps", self.speed_mps),
+                ("speed-fps", self.speed_fps),
+                ("speed-mph", self.speed_mph),
+                ("cant-deficiency-in", self.cant_deficiency_in),
+            ],
+        )? {
+            None => {
+                return Err(CliError::input(
+                    "give the speed: --speed-mps, --speed-fps, --speed-mph or --cant-deficiency-in",
+                ))
+            }
+            Some((n, v)) => {
+                let v = finite(&n, v)?;
+                let s = match n.as_str() {
+                    "speed-mps" => v,
+                    "speed-fps" => v * MPS_PER_FPS,
+                    "speed-mph" => v * MPS_PER_MPH,
+                    _ => {
+                        let phi_d = tg::superelevation_from_inches(v, self.rail_spacing_m)
+                            .map_err(|e| CliError::input(format!("--cant-deficiency-in: {e}")))?;
+                        tg::speed_from_cant_deficiency(curvature.abs(), cant, phi_d)
+                            .map_err(|e| CliError::input(format!("--cant-deficiency-in: {e}")))?
                     }
-                    s
+                };
+                if s.is_nan() || s <= 0.0 {
+                    return Err(CliError::input(format!(
+                        "--{n}: the speed must be positive (the creep model divides by V)"
+                    )));
                 }
-            };
+                s
+            }
+        };
         // Superelevation raises the outer rail: the left one on a right-hand curve.
         let cant = if self.left_hand { -cant } else { cant };
         Ok(CurveCase {
@@ -200,16 +201,24 @@ pub fn print_table(r: &SteadyResult, out: &mut Out) {
     outln!(
         out,
         "converged in {} iterations ({} homotopy steps), scaled residual {:.2e}\n",
-        r.iterations, r.continuation_steps, r.residual_norm
+        r.iterations,
+        r.continuation_steps,
+        r.residual_norm
     );
     outln!(
         out,
         "{:<12} {:>12} {:>14} {:>10} {:>14} {:>12} {:>6}",
-        "wheelset", "lateral mm", "AoA mrad", "L/V max", "outer L (kN)", "outer W (N)", "2-pt"
+        "wheelset",
+        "lateral mm",
+        "AoA mrad",
+        "L/V max",
+        "outer L (kN)",
+        "outer W (N)",
+        "2-pt"
     );
     for w in &r.wheelsets {
         outln!(
-        out,
+            out,
             "{:<12} {:>12.3} {:>14.3} {:>10.3} {:>14.2} {:>12.1} {:>6}",
             w.name,
             w.lateral_m * 1e3,
@@ -230,12 +239,20 @@ pub fn print_table(r: &SteadyResult, out: &mut Out) {
     outln!(
         out,
         "\n{:<12} {:<6} {:<7} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}",
-        "wheelset", "wheel", "patch", "N (kN)", "Fx (kN)", "Fy (kN)", "xi", "eta", "W (N)"
+        "wheelset",
+        "wheel",
+        "patch",
+        "N (kN)",
+        "Fx (kN)",
+        "Fy (kN)",
+        "xi",
+        "eta",
+        "W (N)"
     );
     for w in &r.wheelsets {
         for c in &w.contacts {
             outln!(
-        out,
+                out,
                 "{:<12} {:<6} {:<7} {:>10.2} {:>10.3} {:>10.3} {:>10.2e} {:>10.2e} {:>10.1}",
                 w.name,
                 c.wheel,

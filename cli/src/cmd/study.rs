@@ -116,11 +116,17 @@ pub fn run(a: &StudyArgs, out: &mut Out) -> Result<i32, CliError> {
             railcurve_report::studies::parametric::write(&a.out, &r)?;
             let nc = r.not_converged();
             outln!(out, "{} steady solves ({nc} without equilibrium) in {:.2} s; report: {}/index.html, summary: {}/summary.md", r.solves(), t.elapsed().as_secs_f64(), a.out.display(), a.out.display());
-            nc + r.misalignments.iter().filter(|m| !m.result.converged).count()
+            nc + r
+                .misalignments
+                .iter()
+                .filter(|m| !m.result.converged)
+                .count()
         }
     };
     if failed > 0 {
-        eprintln!("{failed} cases did not converge (reported in the summary, no numbers given for them)");
+        eprintln!(
+            "{failed} cases did not converge (reported in the summary, no numbers given for them)"
+        );
     }
     Ok(if failed == 0 { 0 } else { 1 })
 }

@@ -4,13 +4,13 @@
 use super::{CliError, ContactArgs, ModelArgs, Out};
 use crate::outln;
 use clap::Args;
+use railcurve::setup::TableCache;
 use railcurve::studies::{balanced_case, CURVES_DEG};
 use railcurve::sweep::Vary;
 use railcurve::tradeoff::{
     region_map, tradeoff, DesignFamily, RegionAxis, RegionClass, RegionCriteria, RegionPlane,
     TARGET_CRITICAL_SPEED,
 };
-use railcurve::setup::TableCache;
 use railcurve::units::{mph, MPS_PER_MPH};
 use railcurve_report::tradeoff::critical_cell;
 use std::path::PathBuf;

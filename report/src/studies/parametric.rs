@@ -165,8 +165,18 @@ pub fn write(out: &Path, r: &ParametricReport) -> Result<PathBuf, ReportError> {
     let load_lbf = MAP_AXLE_LOAD_N / N_PER_LBF;
     for m in &r.maps {
         for (what, values, ylab, scale) in [
-            ("force", &m.force_n, "wheelset lateral force from the rails (kN)", 1e-3),
-            ("moment", &m.moment_nm, "wheelset yaw moment from the rails (kN·m)", 1e-3),
+            (
+                "force",
+                &m.force_n,
+                "wheelset lateral force from the rails (kN)",
+                1e-3,
+            ),
+            (
+                "moment",
+                &m.moment_nm,
+                "wheelset yaw moment from the rails (kN·m)",
+                1e-3,
+            ),
         ] {
             let series = m
                 .yaw_mrad

@@ -4,7 +4,9 @@
 
 use super::findings;
 use crate::csv::opt;
-use crate::tradeoff::{critical_cell, regions_plot, regions_table, stability_text, tradeoff_series};
+use crate::tradeoff::{
+    critical_cell, regions_plot, regions_table, stability_text, tradeoff_series,
+};
 use crate::{num, Csv, Plot, ReportDir, ReportError, Series};
 use railcurve::steady::SteadyResult;
 use railcurve::studies::tradeoff::{TradeoffReport, WHEELS};

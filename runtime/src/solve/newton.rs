@@ -189,7 +189,10 @@ impl std::fmt::Display for NewtonStatus {
             NewtonStatus::Converged => write!(f, "converged"),
             NewtonStatus::MaxIterations => write!(f, "iteration limit reached"),
             NewtonStatus::Singular => write!(f, "singular Jacobian, no decrease possible"),
-            NewtonStatus::Stagnated => write!(f, "stagnated at a minimum of the residual that is not a root"),
+            NewtonStatus::Stagnated => write!(
+                f,
+                "stagnated at a minimum of the residual that is not a root"
+            ),
             NewtonStatus::Diverged => write!(f, "diverged"),
             NewtonStatus::EvalFailed { error } => write!(f, "evaluation failed ({error})"),
         }
