@@ -773,21 +773,29 @@ fn tradeoff_region_map_cli() {
     assert_eq!(code, 0, "{stdout}{stderr}");
     assert!(stdout.contains("12 designs"), "{stdout}");
     let csv = std::fs::read_to_string(out.join("regions.csv")).unwrap();
-    let rows: Vec<Vec<String>> = csv
-        .lines()
-        .filter(|l| !l.starts_with('#'))
-        .skip(1)
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<String>> = lines
         .map(|l| l.split(',').map(str::to_string).collect())
         .collect();
     assert_eq!(rows.len(), 12, "{csv}");
     let target = 120.0 * 0.44704;
     let (mut stable, mut unstable) = (0, 0);
     for r in &rows {
-        let v: f64 = r[2].parse().unwrap_or(f64::NAN);
-        let w: f64 = r[3].parse().unwrap_or(f64::NAN);
-        let is_stable = v.is_nan() || v >= target;
-        assert_eq!(r[4], is_stable.to_string(), "{r:?}");
-        assert_eq!(r[5], (w <= 558.0).to_string(), "{r:?}");
+        assert_eq!(r.len(), header.len(), "{r:?}");
+        let v: f64 = r[col("critical_speed_mps")].parse().unwrap_or(f64::NAN);
+        let w: f64 = r[col("work_n")].parse().unwrap_or(f64::NAN);
+        // No crossing in the range (stable throughout) counts as stable; a failed analysis
+        // would be undetermined (an empty `stable` cell) and fail this check.
+        let is_stable = if v.is_nan() {
+            assert_eq!(r[col("stability")], "stable throughout", "{r:?}");
+            true
+        } else {
+            v >= target
+        };
+        assert_eq!(r[col("stable")], is_stable.to_string(), "{r:?}");
+        assert_eq!(r[col("curves_well")], (w <= 558.0).to_string(), "{r:?}");
         if is_stable {
             stable += 1;
         } else {

@@ -227,13 +227,15 @@ mod tests {
             .build)();
         let info = m.info();
         let irr = irregularity_inputs(info).unwrap();
-        assert_eq!(irr.len(), 8);
+        assert_eq!(irr.len(), 16, "8 offsets and their 8 rates");
+        assert_eq!(irr.iter().filter(|i| i.rate).count(), 8);
         for i in &irr {
             let InputSlot::User { name, .. } = &info.inputs[i.slot] else {
                 panic!()
             };
             let body = &info.bodies[i.body].name;
             let tag = name
+                .trim_end_matches("_rate")
                 .trim_start_matches("irr_left_")
                 .trim_start_matches("irr_right_");
             assert_eq!(body_tag(body), tag, "{name} at {body}");
@@ -247,7 +249,8 @@ mod tests {
             .iter()
             .map(|i| m.info().bodies[i.body].name.as_str())
             .collect();
-        assert_eq!(names, ["ws[lead]", "ws[lead]", "ws[trail]", "ws[trail]"]);
+        assert_eq!(names.len(), 8, "{names:?}");
+        assert_eq!(names.iter().filter(|n| **n == "ws[lead]").count(), 4);
         let m = (railcurve_models::find("wheelset").unwrap().build)();
         let irr = irregularity_inputs(m.info()).unwrap();
         assert!(irr.iter().all(|i| m.info().bodies[i.body].name == "ws"));

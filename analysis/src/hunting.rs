@@ -293,7 +293,8 @@ mod tests {
     use super::envelope;
 
     /// A sine of frequency 3 Hz and amplitude 2 mm gives windows of two periods (2/3 s) and
-    /// amplitude 2 mm; a signal that stops crossing zero is cut after the longest window.
+    /// amplitude 2 mm; a signal that stops crossing zero is cut after the longest window
+    /// (here 1 s).
     #[test]
     fn envelope_windows_span_two_periods() {
         let f = 3.0;
@@ -308,7 +309,7 @@ mod tests {
                 (t, 10.0, y)
             })
             .collect();
-        let e = envelope(&s, 0.4);
+        let e = envelope(&s, 1.0);
         let full: Vec<_> = e
             .iter()
             .filter(|p| p.time_s > 0.7 && p.time_s < 1.6)

@@ -92,7 +92,12 @@ fn regions_markdown(r: &TradeoffReport) -> String {
         .iter()
         .map(|&k| format!("{}: {}", k.label(), m.count(k)))
         .collect();
-    let _ = writeln!(md, "\nCounts — {}. The seed's qualitative picture is a low-bending, high-shear region where both hold.", counts.join("; "));
+    let both = if m.count(RegionClass::StableAndCurvesWell) == 0 {
+        " With these representative data no grid design meets both criteria."
+    } else {
+        ""
+    };
+    let _ = writeln!(md, "\nCounts — {}.{both} The seed's qualitative picture is a low-bending, high-shear region where both hold.", counts.join("; "));
     md
 }
 
