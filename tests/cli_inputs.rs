@@ -242,3 +242,195 @@ fn both_decks_load() {
         }
     }
 }
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("railcurve-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// Every row of a CSV parses (RFC 4180) into as many fields as its header.
+fn assert_rectangular(path: &std::path::Path) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let n = fields(lines.next().unwrap()).len();
+    for l in lines {
+        assert_eq!(fields(l).len(), n, "{}: {l}", path.display());
+    }
+}
+
+/// Minimal RFC 4180 field splitter (quoted fields may hold commas and doubled quotes).
+fn fields(line: &str) -> Vec<String> {
+    let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            (c, _) => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+/// The full vehicle's history has one field per header name although its wheelset names hold
+/// commas (`ws[front, lead]`): once the header had 20 fields and the rows 12. The summary is in
+/// plain words, never Rust debug output (`IntegrationStatistics { steps: … }`).
+#[test]
+fn simulate_output_is_plain_and_its_csv_rectangular() {
+    let out = temp_dir("sim");
+    let o = rc(&[
+        "simulate",
+        "vehicle-conventional",
+        "--tangent-m",
+        "1",
+        "--spiral-ft",
+        "10",
+        "--curve-m",
+        "2",
+        "--every-m",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        !stdout.contains('{') && !stdout.contains("Statistics"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("completed") && stdout.contains("steps ("),
+        "{stdout}"
+    );
+    let csv = out.join("history.csv");
+    assert!(std::fs::read_to_string(&csv)
+        .unwrap()
+        .starts_with("t_s,s_m,\"ws[front, lead].y_m\""));
+    assert_rectangular(&csv);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// A study with cases that do not converge writes its report and exits with 1, saying how many
+/// (the parametric study has one case without equilibrium); once it exited with 0.
+#[test]
+fn study_with_failed_cases_exits_with_one() {
+    let out = temp_dir("study");
+    let o = rc(&["study", "chapter3", "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("1 cases did not converge"), "{err}");
+    assert!(out.join("summary.md").is_file() && out.join("index.html").is_file());
+    for f in std::fs::read_dir(&out).unwrap() {
+        let p = f.unwrap().path();
+        if p.extension().is_some_and(|e| e == "csv") {
+            assert_rectangular(&p);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// `params` lists the contact keys with unit and meaning, states both creep-coefficient index
+/// conventions, aligns its columns on long names, and `--json` gives every parameter and
+/// contact setting with value, unit, meaning and source.
+#[test]
+fn params_lists_contact_keys_and_json() {
+    let o = rc(&["params", "forced-steered-i", "--mu", "0.3"]);
+    assert_eq!(o.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&o.stdout);
+    for needle in [
+        "table_y_max_mm",
+        "f12_nm",
+        "N*m^2",
+        "Kalker's C11 is longitudinal",
+        "deck `transit-forced-steered-i`",
+    ] {
+        assert!(text.contains(needle), "missing {needle}: {text}");
+    }
+    // Alignment: every parameter row ends its (right-aligned) value where the header's
+    // `value (SI)` ends, however long the names (once a 13-character name shifted its row).
+    let header = text.lines().find(|l| l.starts_with("parameter")).unwrap();
+    let end = header.find("value (SI)").unwrap() + "value (SI)".len();
+    let rows: Vec<&str> = text
+        .lines()
+        .skip_while(|l| !l.starts_with("parameter"))
+        .skip(1)
+        .take_while(|l| !l.is_empty())
+        .collect();
+    assert!(rows.len() > 30);
+    for r in &rows {
+        let b = r.as_bytes();
+        assert!(
+            b[end - 1].is_ascii_digit() && b[end] == b' ',
+            "misaligned: {r}"
+        );
+    }
+    let o = rc(&["params", "forced-steered-i", "--mu", "0.3", "--json"]);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let params = j["params"].as_array().unwrap();
+    let k_fs = params.iter().find(|p| p["name"] == "k_fs").unwrap();
+    assert_eq!(k_fs["unit"], "N*m");
+    assert!(k_fs["value"].as_f64().unwrap() > 0.0);
+    assert_eq!(k_fs["origin"]["deck"], "transit-forced-steered-i");
+    let mu = j["contact"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["key"] == "mu")
+        .unwrap();
+    assert_eq!(
+        (mu["value"].as_str(), mu["source"].as_str()),
+        (Some("0.3"), Some("override"))
+    );
+}
+
+/// A radial truck on the transit-baseline deck has its steering elements at zero: the command
+/// says so (it once gave the conventional truck's answer silently).
+#[test]
+fn idle_steering_is_reported() {
+    let o = rc(&["params", "forced-steered-i", "--deck", "transit-baseline"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("behaves as a conventional truck") && err.contains("transit-forced-steered-i"),
+        "{err}"
+    );
+}
+
+/// The full vehicle's root locus names its modes by DOFs such as `ws[front, lead].y`: every row
+/// of `locus.csv` still has as many fields as the header (once 10 under a 9-field header).
+#[test]
+fn locus_csv_of_a_vehicle_is_rectangular() {
+    let out = temp_dir("locus");
+    let o = rc(&[
+        "root-locus",
+        "vehicle-conventional",
+        "--v-min-mps",
+        "10",
+        "--v-max-mps",
+        "30",
+        "--points",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let csv = out.join("locus.csv");
+    assert!(std::fs::read_to_string(&csv).unwrap().contains("\"ws["));
+    assert_rectangular(&csv);
+    let _ = std::fs::remove_dir_all(&out);
+}

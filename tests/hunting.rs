@@ -51,4 +51,21 @@ fn ramp_down_of_a_linear_wheelset_stops_hunting_at_the_linear_critical_speed() {
         "hunting persisted above the linear critical speed: {v_nl} vs {v_lin}"
     );
     assert!(v_nl >= 0.95 * v_lin, "{v_nl} vs {v_lin}");
+    // The envelope's windows are two periods of the hunting oscillation (once a fixed 0.5 s):
+    // while the wheelset hunts, within 5 % of 2 / f at the linear critical speed (the speed
+    // changes by under 12 % over the run, the kinematic frequency with it).
+    let f = lin.frequency_hz.unwrap();
+    let mut w: Vec<f64> = r
+        .envelope
+        .iter()
+        .filter(|e| e.amplitude_m >= 2e-5)
+        .map(|e| e.window_s)
+        .collect();
+    w.sort_by(f64::total_cmp);
+    let median = w[w.len() / 2];
+    assert!(
+        (median * f / 2.0 - 1.0).abs() < 0.05,
+        "median window {median} s vs two periods {} s",
+        2.0 / f
+    );
 }

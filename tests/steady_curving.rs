@@ -391,3 +391,42 @@ fn flexible_rail_deflects_by_force_over_stiffness() {
         "the flanging (outer) rail is pushed outward"
     );
 }
+
+/// The contact table's lateral range is a setting (`[contact] table_y_max_mm`): a free coned
+/// wheelset (λ = 0.05 on knife edges, linear law, DSL defaults: no restraint) on a 300 m curve
+/// at balance speed settles on the pure-rolling line y0 = r0 l0 κ / λ = 21.6 mm, beyond the
+/// default ±15 mm table. With the default the solve fails with a status that says how to widen
+/// the table; with ±30 mm it converges to y0 within 1e-3 (the closed form is first order in the
+/// curvature, l0 κ = 2.5e-3 here; measured 7e-5) and a small angle of attack. (Before the key
+/// existed the range could not be set and the case could not be solved at all.)
+#[test]
+fn contact_table_range_is_a_setting_and_the_failure_says_so() {
+    let case = balanced(300.0);
+    let mut m = railcurve::models::wheelset::Model::default();
+    let r0 = m.params.r0;
+    let y0 = r0 * L0 * case.curvature / LAMBDA;
+    assert!(y0 > 0.02, "{y0}");
+    let mut settings = common::linear_settings(F, LAMBDA);
+    let narrow = railcurve::setup::ContactConfig::resolve(&settings, Some(r0)).unwrap();
+    let setup = ContactSetup::new(narrow, &TableCache::new()).unwrap();
+    setup.install(&mut m).unwrap();
+    let r = solve(&m, &setup, &case, None, &tight()).unwrap();
+    assert!(!r.converged);
+    let text = r.status.to_string();
+    assert!(
+        text.contains("table_y_max_mm") && text.contains("15.0 mm"),
+        "{text}"
+    );
+    assert!(r.flanging_wheel_work_n.is_none() && r.wheelsets.is_empty());
+    settings.set("table_y_max_mm", "30", "test").unwrap();
+    let wide = railcurve::setup::ContactConfig::resolve(&settings, Some(r0)).unwrap();
+    assert_eq!(wide.table.y_max, 0.03);
+    let setup = ContactSetup::new(wide, &TableCache::new()).unwrap();
+    setup.install(&mut m).unwrap();
+    let r = solve(&m, &setup, &case, None, &tight()).unwrap();
+    assert!(r.converged, "{}", r.status);
+    let y = state(&m, &r, "ws.y");
+    assert!((y - y0).abs() < 1e-3 * y0, "{y} vs {y0}");
+    let yaw = state(&m, &r, "ws.yaw");
+    assert!(yaw.abs() < 1e-2 * L0 * case.curvature, "{yaw}");
+}

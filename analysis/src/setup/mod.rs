@@ -699,3 +699,6 @@ pub fn set_param(model: &mut dyn Model, key: &str, value: f64) -> Result<(), Dec
         )))
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -413,3 +413,33 @@ fn quadratic_newton_refines_an_eigenpair() {
     );
     assert!(r.residual < 1e-14, "residual {:e}", r.residual);
 }
+
+/// The caller's closure error comes back as itself in the status: a closure of the restrained
+/// wheelset that fails above 30 m/s with its own error type (an equilibrium that could not be
+/// solved, say) ends the scan with `SystemFailed` carrying that error and the failing speed,
+/// after the scan speeds below 30 m/s — it is not turned into a stability error.
+#[test]
+fn closure_errors_keep_their_type() {
+    #[derive(Debug, Clone, PartialEq)]
+    struct NoEquilibrium(f64);
+    let model = LinearModel::wheelset(WS_M, WS_I, 1e7, L0, R0, LAMBDA, KY, KPSI);
+    let n = model.info().n_dof();
+    let mut inner = speed_closure(&model, &vec![0.0; n], &vec![0.0; n], &[0.0]).unwrap();
+    let at = |v: f64| {
+        if v > 30.0 {
+            Err(NoEquilibrium(v))
+        } else {
+            Ok(inner(v).unwrap())
+        }
+    };
+    let rep = critical_speed(at, 5.0, 100.0, &CriticalSpeedSettings::default()).unwrap();
+    assert!(!rep.status.is_result());
+    match rep.status {
+        CriticalSpeedStatus::SystemFailed { speed_mps, error } => {
+            assert_eq!(error, NoEquilibrium(speed_mps));
+            assert!(speed_mps > 30.0);
+        }
+        other => panic!("expected SystemFailed, got {other:?}"),
+    }
+    assert!(rep.scan.iter().all(|p| p.speed_mps <= 30.0));
+}
