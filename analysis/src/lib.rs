@@ -39,6 +39,8 @@
 //! Units: SI everywhere; [`units`] converts the seed's US customary units at the edges. The
 //! curving-frame conventions are in `docs/formulation.md`; the DSL in `docs/dsl.md`.
 
+#![warn(missing_docs)]
+
 pub use railcurve_codegen as codegen;
 #[doc(hidden)]
 pub use railcurve_model_dsl::model_without_cse;

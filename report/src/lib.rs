@@ -12,6 +12,8 @@
 //! [`csv`], [`plot`], [`html`] and [`dir`] (a report folder that collects its figures and
 //! tables for the index).
 
+#![warn(missing_docs)]
+
 pub mod csv;
 pub mod dir;
 pub mod geometry;
