@@ -198,7 +198,8 @@ fn restrained_wheelset_large_creep_limit_is_wickens() {
 }
 
 /// The built-in `wheelset` model has a spin-perturbation DOF (cyclic): its angle gives a zero
-/// eigenvalue and its rate a fast real creep mode `λ = −2 f11 r0² / (I_wy V)` (the spin
+/// eigenvalue and its rate a fast real creep mode `λ = −2 f33 r0² / (I_wy V)` (f33 the
+/// longitudinal creep coefficient; the spin
 /// perturbation decouples from lateral/yaw on a cone: the rolling-radius difference is
 /// antisymmetric, the spin creepage symmetric). Restrained like the `restrained-wheelset`
 /// (torsional k_yaw instead of the spring pair), its critical speed must be the same

@@ -143,7 +143,7 @@ fn flexible_truck_matches_linear_theory() {
 }
 
 /// Zero bending stiffness (k_px = 0) steers perfectly: both wheelsets radial (zero angle of
-/// attack) on the pure-rolling line y0 = r0 l0 κ / λ (FORMULATION-NOTES; Wickens ch. 4).
+/// attack) on the pure-rolling line y0 = r0 l0 κ / λ (`docs/formulation.md` §10; Wickens ch. 4).
 #[test]
 fn zero_bending_stiffness_steers_perfectly() {
     let m = truck(0.0, 3e6);

@@ -49,7 +49,8 @@
 //! # Springs between attachment points, and the relative frames
 //!
 //! A longitudinal spring between a frame and a wheelset a distance `a` ahead sees the relative
-//! yaw of their track frames, `κ a`, even with both bodies at rest in their own frames:
+//! yaw of their track frames, `−κ a` (`docs/formulation.md`), even with both bodies at rest in
+//! their own frames:
 //!
 //! ```
 //! let p = railcurve_codegen::compile_str(r#"

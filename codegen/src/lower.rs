@@ -14,8 +14,10 @@
 //! (rotations linearised). The frame of body `B` seen from the frame of body `A`, at track distance
 //! `d = X_B − X_A`, is yawed by `Δθ = −(κ_A + κ_B) d / 2` (a right-hand curve, `κ > 0`, turns the
 //! heading clockwise), rolled by `Δφ = φ_B − φ_A`, and its origin is displaced laterally by
-//! `−d² (κ_A/3 + κ_B/6)` — exact for curvature varying linearly between the two bodies, and `−κd²/2`
-//! on a constant curve. The frame rotation is applied to the nominal offsets only (products of
+//! `−d² (κ_A/3 + κ_B/6)` — first order in the heading change, for curvature varying linearly between
+//! the two bodies (`−κd²/2` on a constant curve, where the exact offset differs by at most
+//! `κ³d⁴/24`; across a section joint the curvature is not linear and the offset is an
+//! approximation of the same order). The frame rotation is applied to the nominal offsets only (products of
 //! small quantities are dropped). A spring's deflection is the projection of the relative
 //! displacement of its two attachment points on its direction (in the first body's frame), less
 //! its value in the reference configuration (all DOFs zero on straight, level track). Rotational

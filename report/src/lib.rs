@@ -23,6 +23,7 @@ pub mod plot;
 pub mod simulate;
 pub mod studies;
 pub mod sweep;
+pub mod text;
 pub mod tradeoff;
 
 pub use csv::{num, Csv};

@@ -20,7 +20,7 @@
 //! outer rail is the left rail and `+y` points outward. Yaw `ψ` is positive when the nose turns
 //! toward `+y` (outward for `κ > 0`); roll is positive about `+x` (left side up); superelevation
 //! `φ_se > 0` raises the left (outer, for `κ > 0`) rail. Each body is described in the track frame
-//! at its own longitudinal position (see `ARCHITECTURE.md` and `docs/dsl.md`).
+//! at its own longitudinal position (see `docs/formulation.md` and `docs/dsl.md`).
 //!
 //! This crate never depends on `railcurve-codegen`.
 

@@ -46,7 +46,7 @@
 //! oscillatory modes (adaptively by default) and refines the lowest Hopf crossing with Brent's
 //! method while tracking the crossing mode. Real eigenvalues are ignored there, which disposes of the zero eigenvalue of
 //! each spin DOF and of the fast, real spin-perturbation creep mode
-//! `λ ≈ −2 f11 r0² / (I_wy V)` (both checked in `tests/stability.rs`). A failed equilibrium solve
+//! `λ ≈ −2 f33 r0² / (I_wy V)`, f33 the longitudinal creep coefficient (both checked in `tests/stability.rs`). A failed equilibrium solve
 //! is reported in the status (`SystemFailed` with the [`EquilibriumFailure`] and the speed),
 //! never as numbers.
 //!

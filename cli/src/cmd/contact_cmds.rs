@@ -9,8 +9,8 @@
 use super::{CliError, Out};
 use clap::Args;
 use railcurve::contact_tools::{
-    self as ct, ContactToolError, CreepRequest, GeometryReport, GeometryRequest, HertzRequest,
-    Kinematics, CREEP_DEFAULT_POISSON, CREEP_DEFAULT_SHEAR_MODULUS, TWO_POINT_TOL,
+    self as ct, ContactToolError, CreepRequest, GeometryRequest, HertzRequest, Kinematics,
+    CREEP_DEFAULT_POISSON, CREEP_DEFAULT_SHEAR_MODULUS,
 };
 use railcurve::runtime::contact::creep::CreepLaw;
 use railcurve::runtime::contact::hertz::{STEEL_POISSON_RATIO, STEEL_YOUNGS_MODULUS};
@@ -231,116 +231,6 @@ fn geometry_request(a: &GeometryArgs) -> Result<GeometryRequest, CliError> {
     Ok(req)
 }
 
-fn print_geometry(g: &GeometryReport, print_step: f64) -> String {
-    let mut out = String::new();
-    let (ymin, ymax) = g.table.y_range();
-    w!(
-        out,
-        "contact geometry: wheel {} on rail {}",
-        g.wheel_spec,
-        g.rail_spec
-    );
-    w!(out,
-        "gauge {:.1} mm, flange backs {:.1} mm, r0 {:.1} mm, rail inclination {:.5} rad = {:.5} rad built into the profile + {:.5} rad applied (--rail-inclination), roll kinematics: {}",
-        g.track.gauge * 1e3,
-        g.wheelset.flange_back_spacing * 1e3,
-        g.wheelset.nominal_radius * 1e3,
-        g.track.rail_inclination,
-        g.built_in_inclination(),
-        g.rotation,
-        railcurve_report::geometry::kinematics_name(g.kinematics)
-    );
-    w!(
-        out,
-        "table: y from {:.2} to {:.2} mm, step {:.3} mm, {} samples\n",
-        ymin * 1e3,
-        ymax * 1e3,
-        g.table.step() * 1e3,
-        g.table.samples().len()
-    );
-    w!(
-        out,
-        "{:>8} {:>10} {:>9} {:>9} {:>10} {:>10} {:>10} {:>5} {:>5}",
-        "y mm",
-        "Δr mm",
-        "γL deg",
-        "γR deg",
-        "roll mrad",
-        "rL mm",
-        "rR mm",
-        "2pt L",
-        "2pt R"
-    );
-    let step = print_step * 1e-3;
-    let h = g.table.step();
-    for s in g.table.samples() {
-        let k = (s.y / step).round();
-        if (s.y - k * step).abs() > 0.5 * h {
-            continue;
-        }
-        let j = ct::GeometrySample::of(s);
-        w!(
-            out,
-            "{:>8.2} {:>10.4} {:>9.3} {:>9.3} {:>10.4} {:>10.3} {:>10.3} {:>5} {:>5}{}",
-            s.y * 1e3,
-            j.delta_r_m * 1e3,
-            j.contact_angle_left_rad.to_degrees(),
-            j.contact_angle_right_rad.to_degrees(),
-            j.roll_rad * 1e3,
-            j.rolling_radius_left_m * 1e3,
-            j.rolling_radius_right_m * 1e3,
-            if j.two_point_left { "yes" } else { "no" },
-            if j.two_point_right { "yes" } else { "no" },
-            if j.branch_switch {
-                "  (contact point jumps)"
-            } else {
-                ""
-            }
-        );
-    }
-    let ranges = g.table.two_point_ranges(TWO_POINT_TOL);
-    if ranges.is_empty() {
-        w!(out, "\ntwo-point contact: none in the table range");
-    } else {
-        let r: Vec<String> = ranges
-            .iter()
-            .map(|(a, b)| format!("[{:.2}, {:.2}] mm", a * 1e3, b * 1e3))
-            .collect();
-        w!(
-            out,
-            "\ntwo-point contact (flange gap ≤ 0) for y in {}",
-            r.join(", ")
-        );
-    }
-    w!(
-        out,
-        "\nequivalent conicity (EN 15302 integration method, e = {:.1} mm, r0 = {:.1} mm):",
-        g.wheelset.taping_line_half_spacing() * 1e3,
-        g.wheelset.nominal_radius * 1e3
-    );
-    w!(
-        out,
-        "{:>14} {:>12} {:>16}",
-        "amplitude mm",
-        "conicity",
-        "wavelength m"
-    );
-    for c in &g.conicity {
-        match (c.conicity, c.wavelength_m) {
-            (Some(k), Some(l)) => w!(out, "{:>14.1} {:>12.5} {:>16.3}", c.amplitude_m * 1e3, k, l),
-            _ => w!(
-                out,
-                "{:>14.1} {:>12} {:>16}  {}",
-                c.amplitude_m * 1e3,
-                "-",
-                "-",
-                c.note.as_deref().unwrap_or("")
-            ),
-        }
-    }
-    out
-}
-
 /// `railcurve geometry`: contact table and equivalent conicity of a profile pair.
 pub fn geometry(a: &GeometryArgs, out: &mut Out) -> Result<i32, CliError> {
     let req = geometry_request(a)?;
@@ -360,7 +250,7 @@ pub fn geometry(a: &GeometryArgs, out: &mut Out) -> Result<i32, CliError> {
     if a.json {
         out.push(&format!("{}\n", to_json(&g.document())?));
     } else {
-        let mut text = print_geometry(&g, a.print_step_mm);
+        let mut text = railcurve_report::text::geometry(&g, a.print_step_mm);
         if let Some(dir) = &a.out {
             w!(text, "\nreport written to {}", dir.display());
         }
@@ -451,60 +341,9 @@ pub fn creep(a: &CreepArgs, out: &mut Out) -> Result<i32, CliError> {
     let r = ct::creep(&creep_request(a)?).map_err(tool_error)?;
     if a.json {
         out.push(&format!("{}\n", to_json(&r)?));
-        return Ok(0);
+    } else {
+        out.push(&railcurve_report::text::creep(&r));
     }
-    let mut text = String::new();
-    w!(text,
-        "creep: law {}, ellipse a = {:.3} mm (rolling) × b = {:.3} mm (lateral), N = {:.1} N, μ = {}, G = {:.4e} Pa, ν = {}",
-        r.law,
-        r.a_m * 1e3,
-        r.b_m * 1e3,
-        r.normal_n,
-        r.mu,
-        r.shear_modulus_pa,
-        r.poisson
-    );
-    w!(
-        text,
-        "creepages: ξ = {:.6e}, η = {:.6e}, φ = {:.6e} 1/m\n",
-        r.xi,
-        r.eta,
-        r.spin_per_m
-    );
-    w!(
-        text,
-        "Kalker coefficients (a/b = {:.4}): C11 = {:.4}, C22 = {:.4}, C23 = {:.4}, C33 = {:.4}",
-        r.a_m / r.b_m,
-        r.c11,
-        r.c22,
-        r.c23,
-        r.c33
-    );
-    w!(
-        text,
-        "creep coefficients: f11 = {:.6e} N, f12 = {:.6e} N·m, f22 = {:.6e} N·m², f33 = {:.6e} N\n",
-        r.f11_n,
-        r.f12_nm,
-        r.f22_nm2,
-        r.f33_n
-    );
-    w!(
-        text,
-        "forces on the wheel (contact frame): Fx = {:.6e} N, Fy = {:.6e} N, Mz = {:.6e} N·m",
-        r.fx_n,
-        r.fy_n,
-        r.mz_nm
-    );
-    w!(
-        text,
-        "contact work W = −(Fx ξ + Fy η + Mz φ) = {:.6e} N (J/m)",
-        r.work_n
-    );
-    match r.adhesion_utilisation {
-        Some(u) => w!(text, "adhesion utilisation √(Fx² + Fy²)/(μN) = {u:.6}"),
-        None => w!(text, "adhesion utilisation: undefined (μN = 0)"),
-    }
-    out.push(&text);
     Ok(0)
 }
 
@@ -585,65 +424,8 @@ pub fn hertz(a: &HertzArgs, out: &mut Out) -> Result<i32, CliError> {
     })?;
     if a.json {
         out.push(&format!("{}\n", to_json(&h)?));
-        return Ok(0);
+    } else {
+        out.push(&railcurve_report::text::hertz(&h));
     }
-    let mut text = String::new();
-    w!(
-        text,
-        "hertz: N = {:.1} N, E = {:.4e} Pa, ν = {}, E* = E/(2(1 − ν²)) = {:.4e} Pa",
-        h.normal_n,
-        h.youngs_modulus_pa,
-        h.poisson,
-        h.contact_modulus_pa
-    );
-    w!(text,
-        "curvatures (1/m): wheel rolling {}, rail rolling {}, wheel lateral {}, rail lateral {}; relative A = {:.6} 1/m, B = {:.6} 1/m\n",
-        h.curvatures_per_m[0], h.curvatures_per_m[1], h.curvatures_per_m[2], h.curvatures_per_m[3], h.relative_curvature_a_per_m, h.relative_curvature_b_per_m
-    );
-    w!(
-        text,
-        "semi-axis a (rolling) = {:.6} mm = {:.6e} m",
-        h.a_mm,
-        h.a_m
-    );
-    w!(
-        text,
-        "semi-axis b (lateral) = {:.6} mm = {:.6e} m",
-        h.b_mm,
-        h.b_m
-    );
-    if h.b_m > 0.0 {
-        w!(text, "axis ratio a/b = {:.6}", h.a_m / h.b_m);
-    }
-    w!(
-        text,
-        "approach δ = {:.6e} m ({:.3} µm)",
-        h.approach_m,
-        h.approach_m * 1e6
-    );
-    w!(
-        text,
-        "maximum pressure p0 = {:.6e} Pa ({:.1} MPa)",
-        h.max_pressure_pa,
-        h.max_pressure_mpa
-    );
-    if let Some(k) = &h.kalker {
-        w!(text,
-            "\nKalker (G = E/(2(1 + ν)) = {:.4e} Pa): C11 = {:.4}, C22 = {:.4}, C23 = {:.4}, C33 = {:.4}",
-            k.shear_modulus_pa,
-            k.c11,
-            k.c22,
-            k.c23,
-            k.c33
-        );
-        w!(text,
-            "creep coefficients: f11 = {:.6e} N, f12 = {:.6e} N·m, f22 = {:.6e} N·m², f33 = {:.6e} N",
-            k.f11_n,
-            k.f12_nm,
-            k.f22_nm2,
-            k.f33_n
-        );
-    }
-    out.push(&text);
     Ok(0)
 }

@@ -7,10 +7,8 @@ use crate::outln;
 use clap::Args;
 use railcurve::hunting::{ramp_down, RampDown};
 use railcurve::linear::{
-    self, ContactLinearisation, CriticalSpeedResult, CriticalStatus, EigenResult, EigenStatus,
-    Equilibrium, LinearContact, LinearSettings, DEFAULT_SPEED_RANGE,
+    self, ContactLinearisation, Equilibrium, LinearContact, LinearSettings, DEFAULT_SPEED_RANGE,
 };
-use railcurve::runtime::stability::CriticalSpeedStatus;
 use railcurve::runtime::track::geometry as tg;
 use railcurve::runtime::Model;
 use railcurve::setup::TableCache;
@@ -253,45 +251,6 @@ fn prepare(
     Ok((m, lc))
 }
 
-fn fmt_opt(v: Option<f64>, digits: usize) -> String {
-    v.map_or_else(|| "-".into(), |x| format!("{x:.digits$}"))
-}
-
-fn status_line(s: &CriticalStatus) -> String {
-    match s {
-        CriticalSpeedStatus::Found => "found".into(),
-        CriticalSpeedStatus::StableThroughout => "stable throughout the speed range".into(),
-        CriticalSpeedStatus::UnstableAtMinimum => "already unstable at the lowest speed".into(),
-        CriticalSpeedStatus::SystemFailed { speed_mps, error } => {
-            format!("FAILED: equilibrium not solved at V = {speed_mps:.4} m/s ({error})")
-        }
-        CriticalSpeedStatus::StateMatrixFailed { speed_mps, error } => {
-            format!("FAILED: state matrix at V = {speed_mps:.4} m/s ({error})")
-        }
-        CriticalSpeedStatus::EigenFailed { speed_mps } => format!(
-            "FAILED: eigen analysis at V = {speed_mps:.4} m/s (the QR iteration did not converge)"
-        ),
-        CriticalSpeedStatus::NoConvergence { speed_mps } => {
-            format!("FAILED: Brent iteration did not converge (best estimate {speed_mps:.4} m/s)")
-        }
-        CriticalSpeedStatus::TrackingLost { speed_mps } => {
-            format!("FAILED: lost track of the crossing mode at V = {speed_mps:.4} m/s")
-        }
-    }
-}
-
-fn equilibrium_line(eq: &Equilibrium) -> String {
-    match eq {
-        Equilibrium::Tangent => "centred on tangent track".into(),
-        Equilibrium::Curve { curvature, cant } => format!(
-            "steady curving, R = {:.2} m ({}), superelevation {:.5} rad",
-            1.0 / curvature.abs(),
-            if *curvature >= 0.0 { "right" } else { "left" },
-            cant
-        ),
-    }
-}
-
 /// `railcurve critical-speed`.
 pub fn critical_speed(a: &CriticalSpeedArgs, out: &mut Out) -> Result<i32, CliError> {
     let (v_min, v_max) = a.speeds.resolve()?;
@@ -329,7 +288,10 @@ pub fn critical_speed(a: &CriticalSpeedArgs, out: &mut Out) -> Result<i32, CliEr
             serde_json::to_string_pretty(&v).map_err(|e| CliError::input(e.to_string()))?
         );
     } else {
-        print_critical(&model.info().name, &res, out);
+        out.push(&railcurve_report::text::critical_speed(
+            &model.info().name,
+            &res,
+        ));
         if let Some(n) = &nonlinear {
             match n.critical_speed_mps {
                 Some(v) => outln!(out, "\nnonlinear critical speed (ramp-down, hunting stops): {v:.3} m/s ({:.2} mph); largest lateral amplitude {:.2} mm", mph(v), n.max_amplitude_m * 1e3),
@@ -350,78 +312,6 @@ pub fn critical_speed(a: &CriticalSpeedArgs, out: &mut Out) -> Result<i32, CliEr
     })
 }
 
-fn print_critical(model: &str, r: &CriticalSpeedResult, out: &mut Out) {
-    outln!(
-        out,
-        "linear critical speed of `{model}`, {}, scan {:.3}..{:.3} m/s",
-        equilibrium_line(&r.equilibrium),
-        r.speed_range_mps[0],
-        r.speed_range_mps[1]
-    );
-    outln!(out, "contact: {}", r.contact);
-    outln!(out, "status: {}", status_line(&r.status));
-    if let Some(v) = r.critical_speed_mps {
-        outln!(
-            out,
-            "critical speed {v:.4} m/s ({:.3} mph), hunting frequency {} Hz",
-            mph(v),
-            fmt_opt(r.frequency_hz, 4)
-        );
-    }
-    if let Some(v) = r.stable_up_to_mps {
-        outln!(out, "stable up to {v:.4} m/s ({:.3} mph)", mph(v));
-    }
-    if !r.mode.is_empty() {
-        outln!(out, "\ncrossing mode (dominant DOFs):");
-        outln!(
-            out,
-            "{:<20} {:>10} {:>12}",
-            "dof",
-            "magnitude",
-            "phase (deg)"
-        );
-        for m in &r.mode {
-            outln!(
-                out,
-                "{:<20} {:>10.4} {:>12.2}",
-                m.dof,
-                m.magnitude,
-                m.phase_rad.to_degrees()
-            );
-        }
-    }
-    outln!(
-        out,
-        "\n{:>10} {:>14} {:>12} {:>10}",
-        "V (m/s)",
-        "max Re (1/s)",
-        "f (Hz)",
-        "zeta"
-    );
-    for p in &r.scan {
-        outln!(
-            out,
-            "{:>10.3} {:>14} {:>12} {:>10}",
-            p.speed_mps,
-            fmt_opt(p.max_real_part, 5),
-            fmt_opt(p.frequency_hz, 4),
-            fmt_opt(p.damping_ratio, 5)
-        );
-    }
-    let s = &r.statistics;
-    outln!(
-        out,
-        "\n{} linear systems, {} eigen solves, {} eigenvectors, {} Brent iterations, {} equilibrium solves ({} Newton iterations), {:.3} s",
-        s.system_evals,
-        s.eigen_solves,
-        s.eigenvectors,
-        s.brent_iterations,
-        r.equilibrium_solves,
-        r.equilibrium_iterations,
-        r.elapsed_s
-    );
-}
-
 /// `railcurve eigen`.
 pub fn eigen(a: &EigenArgs, out: &mut Out) -> Result<i32, CliError> {
     let v = positive("speed-mps", a.speed_mps)?;
@@ -435,73 +325,7 @@ pub fn eigen(a: &EigenArgs, out: &mut Out) -> Result<i32, CliError> {
             serde_json::to_string_pretty(&res).map_err(|e| CliError::input(e.to_string()))?
         );
     } else {
-        print_eigen(&model.info().name, &res, out);
+        out.push(&railcurve_report::text::eigen(&model.info().name, &res));
     }
     Ok(if res.status.is_found() { 0 } else { 1 })
-}
-
-fn print_eigen(model: &str, r: &EigenResult, out: &mut Out) {
-    outln!(
-        out,
-        "eigenvalues of `{model}` at V = {:.4} m/s ({:.3} mph), {}",
-        r.speed_mps,
-        mph(r.speed_mps),
-        equilibrium_line(&r.equilibrium)
-    );
-    outln!(out, "contact: {}", r.contact);
-    match &r.status {
-        EigenStatus::Found => {}
-        EigenStatus::EquilibriumFailed { speed_mps, failure } => {
-            outln!(
-                out,
-                "status: FAILED: equilibrium not solved at V = {speed_mps:.4} m/s ({failure})"
-            );
-            return;
-        }
-        EigenStatus::EigenFailed { speed_mps, error } => {
-            outln!(
-                out,
-                "status: FAILED: eigen analysis at V = {speed_mps:.4} m/s ({error})"
-            );
-            return;
-        }
-    }
-    if let Some(g) = r.max_oscillatory_real_part {
-        outln!(
-            out,
-            "largest real part of the oscillatory modes {g:.5} 1/s ({})",
-            if g < 0.0 { "stable" } else { "UNSTABLE" }
-        );
-    }
-    outln!(
-        out,
-        "\n{:>14} {:>14} {:>10} {:>10}  dominant DOFs (magnitude, phase deg)",
-        "Re (1/s)",
-        "Im (rad/s)",
-        "f (Hz)",
-        "zeta"
-    );
-    for m in &r.modes {
-        let dom: Vec<String> = m
-            .dominant
-            .iter()
-            .map(|c| {
-                format!(
-                    "{} {:.3} {:+.1}",
-                    c.dof,
-                    c.magnitude,
-                    c.phase_rad.to_degrees()
-                )
-            })
-            .collect();
-        outln!(
-            out,
-            "{:>14.6} {:>14.6} {:>10.4} {:>10}  {}",
-            m.re,
-            m.im,
-            m.frequency_hz,
-            fmt_opt(m.damping_ratio, 5),
-            dom.join(", ")
-        );
-    }
 }

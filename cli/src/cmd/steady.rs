@@ -5,8 +5,8 @@ use crate::outln;
 use clap::Args;
 use railcurve::runtime::track::geometry as tg;
 use railcurve::setup::TableCache;
-use railcurve::steady::{solve, CurveCase, SteadyResult, SteadySettings};
-use railcurve::units::{fps, MPS_PER_FPS, MPS_PER_MPH};
+use railcurve::steady::{solve, CurveCase, SteadySettings};
+use railcurve::units::{MPS_PER_FPS, MPS_PER_MPH};
 
 /// Curve, superelevation and speed of a case, in the units the seed uses or SI.
 #[derive(Debug, Clone, Args)]
@@ -178,92 +178,7 @@ pub fn run(a: &SteadyArgs, out: &mut Out) -> Result<i32, CliError> {
             serde_json::to_string_pretty(&res).map_err(|e| CliError::input(e.to_string()))?
         );
     } else {
-        print_table(&res, out);
+        out.push(&railcurve_report::text::steady(&res));
     }
     Ok(if res.converged { 0 } else { 1 })
-}
-
-pub fn print_table(r: &SteadyResult, out: &mut Out) {
-    outln!(
-        out,
-        "steady curving: R = {}, V = {:.3} m/s ({:.2} ft/s), superelevation {:.5} rad, cant deficiency {:.5} rad",
-        r.radius_m.map(|x| format!("{x:.2} m")).unwrap_or_else(|| "tangent".into()),
-        r.speed_mps,
-        fps(r.speed_mps),
-        r.superelevation_rad,
-        r.cant_deficiency_rad
-    );
-    outln!(out, "contact: {}", r.contact);
-    if !r.converged {
-        outln!(out, "NOT CONVERGED after {} iterations (scaled residual {:.3e}): {}; no results are reported.", r.iterations, r.residual_norm, r.status);
-        return;
-    }
-    outln!(
-        out,
-        "converged in {} iterations ({} homotopy steps), scaled residual {:.2e}\n",
-        r.iterations,
-        r.continuation_steps,
-        r.residual_norm
-    );
-    outln!(
-        out,
-        "{:<12} {:>12} {:>14} {:>10} {:>14} {:>12} {:>6}",
-        "wheelset",
-        "lateral mm",
-        "AoA mrad",
-        "L/V max",
-        "outer L (kN)",
-        "outer W (N)",
-        "2-pt"
-    );
-    for w in &r.wheelsets {
-        outln!(
-            out,
-            "{:<12} {:>12.3} {:>14.3} {:>10.3} {:>14.2} {:>12.1} {:>6}",
-            w.name,
-            w.lateral_m * 1e3,
-            w.angle_of_attack_rad * 1e3,
-            w.l_over_v_max,
-            w.outer_wheel_lateral_n * 1e-3,
-            w.outer_wheel_work_n,
-            if w.two_point { "yes" } else { "no" }
-        );
-    }
-    outln!(
-        out,
-        "\nwork at the flanging wheel {:.1} N, total work {:.1} N (J/m), power {:.1} W",
-        r.flanging_wheel_work_n.unwrap_or(f64::NAN),
-        r.total_work_n.unwrap_or(f64::NAN),
-        r.power_w.unwrap_or(f64::NAN)
-    );
-    outln!(
-        out,
-        "\n{:<12} {:<6} {:<7} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}",
-        "wheelset",
-        "wheel",
-        "patch",
-        "N (kN)",
-        "Fx (kN)",
-        "Fy (kN)",
-        "xi",
-        "eta",
-        "W (N)"
-    );
-    for w in &r.wheelsets {
-        for c in &w.contacts {
-            outln!(
-                out,
-                "{:<12} {:<6} {:<7} {:>10.2} {:>10.3} {:>10.3} {:>10.2e} {:>10.2e} {:>10.1}",
-                w.name,
-                c.wheel,
-                c.patch,
-                c.normal_n * 1e-3,
-                c.longitudinal_n * 1e-3,
-                c.lateral_n * 1e-3,
-                c.creepage_long,
-                c.creepage_lat,
-                c.work_n
-            );
-        }
-    }
 }

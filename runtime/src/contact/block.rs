@@ -997,8 +997,8 @@ mod tests {
 
     /// Textbook check (Wickens; Nagurka 1983 §2.3; Garg & Dukkipati 1984): coned wheels on
     /// knife-edge rails, linear creep, no spin, no gravitational stiffness:
-    /// `Fy = −2 f11 (ẏ/V − ψ)` and `Mz = −2 f33 l0 (l0 ψ̇/V + λ y/r0 − l0 κ)` (the `κy` terms
-    /// of the two wheels cancel), each rail taking half of `−Fy`; 1e-9 relative.
+    /// `Fy = −2 f11 (ẏ/V − ψ)` and `Mz = −2 f33 l0 (l0 ψ̇/V + λ y/r0 − l0 κ)` (the creepages
+    /// neglect the `κy` term, see `creep/mod.rs`), each rail taking half of `−Fy`; 1e-9 relative.
     #[test]
     fn coned_wheelset_on_knife_edges_gives_textbook_forces() {
         let opts = WheelRailOptions {
@@ -1032,7 +1032,7 @@ mod tests {
         assert!((out[output::ROLL] - LAMBDA * y / L0).abs() < 1e-15);
     }
 
-    /// Signs that check themselves (FORMULATION-NOTES): on the pure-rolling line
+    /// Signs that check themselves (`docs/formulation.md`, §10): on the pure-rolling line
     /// `y0 = r0 l0 κ/λ` a radial wheelset has no yaw moment (1e-9 of `f33 l0² κ`, f33 ≈ 1e7 N)
     /// and no lateral force; outside it
     /// the moment turns the nose inward (negative for κ > 0), and a nose-out yaw gives a lateral

@@ -36,8 +36,10 @@
 //!     φ_d = atan(V²κ/g) − φ_se            (cant deficiency, exact form),
 //! ```
 //!
-//! which vanishes at the **balance speed** `V_b = √(g R tan φ_se) = √(g tan φ_se / κ)`. The project
-//! uses these exact forms. The small-angle forms `V_b ≈ √(g R φ_se)` and `φ_d ≈ V²κ/g − φ_se` are
+//! which vanishes at the **balance speed** `V_b = √(g R tan φ_se) = √(g tan φ_se / κ)`. The
+//! analyses (balance speeds, the steady case's reported cant deficiency) use these exact forms;
+//! the DSL's `cant_deficiency(BODY)` built-in, which the truck models use for their quasi-static
+//! load transfer, is the small-angle `V²κ/g − φ_se` (see `docs/formulation.md`). The small-angle forms `V_b ≈ √(g R φ_se)` and `φ_d ≈ V²κ/g − φ_se` are
 //! offered for comparison ([`balance_speed_small_angle`]); for 6 in over 1.5 m they differ from the
 //! exact ones by 0.17 % in speed.
 //!

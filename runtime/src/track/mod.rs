@@ -22,7 +22,7 @@
 //! [`route`].
 //!
 //! Each body of a model is described in the track frame at its own position along the track
-//! (see `FORMULATION-NOTES.md`): a body at longitudinal offset `x_i` (m, positive forward) from
+//! (see `docs/formulation.md`): a body at longitudinal offset `x_i` (m, positive forward) from
 //! the vehicle reference point, when that point is at `s`, sees `κ(s + x_i)` and `φ_se(s + x_i)`.
 //! Time rates follow from `d/dt = V d/ds` for a vehicle moving forward at speed `V`. See
 //! [`inputs`].

@@ -472,8 +472,9 @@ impl Route {
     /// `yaw = θ(s_to) − θ(s_from)` and the origin offset rotated into the `s_from` frame,
     /// `(x, y) = R(−θ(s_from)) (P(s_to) − P(s_from))`.
     ///
-    /// This is what connects bodies described in their own track frames (FORMULATION-NOTES,
-    /// "Each body has its own track frame"): on a constant curve with `d = s_to − s_from`,
+    /// The exact relation between bodies described in their own track frames
+    /// (`docs/formulation.md`, §3; compiled models use a first-order form of it, derived in the
+    /// compiler): on a constant curve with `d = s_to − s_from`,
     /// `yaw = −κd`, `x = sin(κd)/κ`, `y = −(1 − cos κd)/κ ≈ −κd²/2` (toward the inside of a
     /// right-hand curve); on spirals it follows from the integrated heading.
     pub fn relative_pose(&self, s_from: f64, s_to: f64) -> Result<RelativePose, TrackError> {
@@ -723,7 +724,7 @@ mod tests {
     /// Relative pose of local frames on a constant curve (R = 174.86 m, frames 1.3 m and 9.5 m
     /// apart, the half wheelbase and half truck-centre distance of a typical car) against the
     /// closed form `yaw = −κd`, `x = sin(κd)/κ`, `y = −(1 − cos κd)/κ`, to 1e-10; and the
-    /// first-order lateral offset `−κd²/2` of FORMULATION-NOTES within its `κ³d⁴/24` remainder.
+    /// first-order lateral offset `−κd²/2` of `docs/formulation.md` within its `κ³d⁴/24` remainder.
     /// The frames are placed after a tangent and a spiral so the reference frame is not the
     /// route's start.
     #[test]
