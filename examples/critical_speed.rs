@@ -12,7 +12,7 @@ use railcurve::runtime::stability::CriticalSpeedStatus;
 use railcurve::setup::{SetupSpec, TableCache};
 use railcurve::units::mph;
 
-fn main() -> Result<(), railcurve::Error> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let cache = TableCache::new();
     let settings = LinearSettings::default();
     for lin in [

@@ -10,7 +10,7 @@ use railcurve::simulate::{curve_entry, curve_entry_on, CurveEntry};
 use railcurve::studies::balanced_case;
 use railcurve::units::M_PER_FT;
 
-fn main() -> Result<(), railcurve::Error> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let truck = SetupSpec::builtin("conventional").build(&TableCache::new())?;
     let case = balanced_case(10.0)?;
     let run = CurveEntry {

@@ -8,7 +8,7 @@ use railcurve::setup::{DeckSource, ModelSource, SetupSpec, TableCache};
 use railcurve::steady::{solve, SteadySettings};
 use railcurve::studies::balanced_case;
 
-fn main() -> Result<(), railcurve::Error> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let file = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../models/examples/three_axle.rcm"

@@ -9,7 +9,7 @@ use railcurve::steady::{solve, SteadySettings};
 use railcurve::studies::balanced_case;
 use railcurve::units::{fps, NM_PER_LBF_FT};
 
-fn main() -> Result<(), railcurve::Error> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     // One cache for every set-up: the contact-geometry table of a profile pair is built once.
     let cache = TableCache::new();
     let case = balanced_case(10.0)?;

@@ -48,6 +48,7 @@ pub use railcurve_model_dsl::{include_model, model};
 pub use railcurve_models as models;
 pub use railcurve_runtime as runtime;
 
+pub mod case;
 pub mod contact_tools;
 pub mod contracts;
 pub mod hunting;
@@ -105,6 +106,9 @@ pub enum Error {
     /// Model contracts.
     #[error(transparent)]
     Contract(#[from] contracts::ContractError),
+    /// A steady case.
+    #[error(transparent)]
+    Case(#[from] case::CaseError),
     /// Track geometry.
     #[error("track: {0}")]
     Track(#[from] runtime::track::TrackError),

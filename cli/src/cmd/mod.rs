@@ -208,6 +208,7 @@ macro_rules! from_error {
 
 from_error!(
     railcurve::Error,
+    railcurve::case::CaseError,
     railcurve::setup::SetupError,
     railcurve::setup::DeckError,
     railcurve::setup::ContactError,
@@ -252,17 +253,6 @@ pub fn positive(flag: &str, v: f64) -> Result<f64, CliError> {
     } else {
         Err(CliError::input(format!(
             "--{flag} must be a positive finite number, got {v}"
-        )))
-    }
-}
-
-/// `v` if finite, else an error naming `--flag`.
-pub fn finite(flag: &str, v: f64) -> Result<f64, CliError> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(CliError::input(format!(
-            "--{flag} must be a finite number, got {v}"
         )))
     }
 }

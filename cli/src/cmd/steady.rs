@@ -3,10 +3,10 @@
 use super::{CliError, ContactArgs, ModelArgs, Out};
 use crate::outln;
 use clap::Args;
+use railcurve::case::CaseSpec;
 use railcurve::runtime::track::geometry as tg;
 use railcurve::setup::TableCache;
 use railcurve::steady::{solve, CurveCase, SteadySettings};
-use railcurve::units::{MPS_PER_FPS, MPS_PER_MPH};
 
 /// Curve, superelevation and speed of a case, in the units the seed uses or SI.
 #[derive(Debug, Clone, Args)]
@@ -43,106 +43,22 @@ pub struct CaseArgs {
     pub cant_deficiency_in: Option<f64>,
 }
 
-fn one<T: Copy>(what: &str, opts: &[(&str, Option<T>)]) -> Result<Option<(String, T)>, CliError> {
-    let given: Vec<(String, T)> = opts
-        .iter()
-        .filter_map(|(n, v)| v.map(|x| (n.to_string(), x)))
-        .collect();
-    if given.len() > 1 {
-        let names: Vec<String> = given.iter().map(|(n, _)| format!("--{n}")).collect();
-        return Err(CliError::input(format!(
-            "give only one {what}, not {}",
-            names.join(" and ")
-        )));
-    }
-    Ok(given.into_iter().next())
-}
-
-use super::finite;
-
 impl CaseArgs {
-    /// Resolve to an SI case. `default_speed`: balance speed if none is given.
+    /// The SI case.
     pub fn case(&self) -> Result<CurveCase, CliError> {
-        let dir = if self.left_hand {
-            tg::CurveDirection::Left
-        } else {
-            tg::CurveDirection::Right
-        };
-        let curvature = match one("curve", &[("curve-deg", self.curve_deg), ("radius-m", self.radius_m)])? {
-            None => return Err(CliError::input("give the curve: --curve-deg D (US degree of curve) or --radius-m R (0 for tangent track)")),
-            Some((n, v)) => {
-                let v = finite(&n, v)?;
-                if v == 0.0 && n == "curve-deg" {
-                    0.0
-                } else if n == "curve-deg" {
-                    tg::curvature_from_degree(v, tg::DegreeDefinition::Chord, dir).map_err(|e| CliError::input(format!("--curve-deg: {e}")))?
-                } else if v == 0.0 {
-                    0.0
-                } else {
-                    tg::curvature_from_radius(v, dir).map_err(|e| CliError::input(format!("--radius-m: {e}")))?
-                }
-            }
-        };
-        let cant = match one(
-            "superelevation",
-            &[
-                ("superelevation-in", self.superelevation_in),
-                ("superelevation-mm", self.superelevation_mm),
-            ],
-        )? {
-            None => 0.0,
-            Some((n, v)) => {
-                let v = finite(&n, v)?;
-                let r = if n == "superelevation-in" {
-                    tg::superelevation_from_inches(v, self.rail_spacing_m)
-                } else {
-                    tg::superelevation_from_mm(v, self.rail_spacing_m)
-                };
-                r.map_err(|e| CliError::input(format!("--{n}: {e}")))?
-            }
-        };
-        let speed = match one(
-            "speed",
-            &[
-                ("speed-mps", self.speed_mps),
-                ("speed-fps", self.speed_fps),
-                ("speed-mph", self.speed_mph),
-                ("cant-deficiency-in", self.cant_deficiency_in),
-            ],
-        )? {
-            None => {
-                return Err(CliError::input(
-                    "give the speed: --speed-mps, --speed-fps, --speed-mph or --cant-deficiency-in",
-                ))
-            }
-            Some((n, v)) => {
-                let v = finite(&n, v)?;
-                let s = match n.as_str() {
-                    "speed-mps" => v,
-                    "speed-fps" => v * MPS_PER_FPS,
-                    "speed-mph" => v * MPS_PER_MPH,
-                    _ => {
-                        let phi_d = tg::superelevation_from_inches(v, self.rail_spacing_m)
-                            .map_err(|e| CliError::input(format!("--cant-deficiency-in: {e}")))?;
-                        tg::speed_from_cant_deficiency(curvature.abs(), cant, phi_d)
-                            .map_err(|e| CliError::input(format!("--cant-deficiency-in: {e}")))?
-                    }
-                };
-                if s.is_nan() || s <= 0.0 {
-                    return Err(CliError::input(format!(
-                        "--{n}: the speed must be positive (the creep model divides by V)"
-                    )));
-                }
-                s
-            }
-        };
-        // Superelevation raises the outer rail: the left one on a right-hand curve.
-        let cant = if self.left_hand { -cant } else { cant };
-        Ok(CurveCase {
-            curvature,
-            cant,
-            speed,
-        })
+        Ok(CaseSpec {
+            curve_deg: self.curve_deg,
+            radius_m: self.radius_m,
+            left_hand: self.left_hand,
+            superelevation_in: self.superelevation_in,
+            superelevation_mm: self.superelevation_mm,
+            rail_spacing_m: Some(self.rail_spacing_m),
+            speed_mps: self.speed_mps,
+            speed_fps: self.speed_fps,
+            speed_mph: self.speed_mph,
+            cant_deficiency_in: self.cant_deficiency_in,
+        }
+        .resolve()?)
     }
 }
 
