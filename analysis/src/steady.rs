@@ -7,7 +7,7 @@
 //!
 //! 1. **Direct**: Newton from the warm start (or the centred state).
 //! 2. **Homotopy** if that fails: the runtime's natural-parameter continuation
-//!    ([`railcurve_runtime::solve::continuation`]) in the fraction `λ` of the curvature and
+//!    ([`railcurve_runtime::solve::continuation()`]) in the fraction `λ` of the curvature and
 //!    superelevation, from tangent track (`λ = 0`, solved from the centred state) to the curve
 //!    (`λ = 1`): first step 0.25, steps growing by 1.5 up to 0.5 after successes, halved after
 //!    failures, at most nine failures. The inputs are linear in `λ` (every body sees `λκ` and
