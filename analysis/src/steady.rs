@@ -23,12 +23,11 @@
 //! Units: all results SI (m, rad, N, N·m, W); contact work `W` in N (= J per metre run).
 
 use crate::setup::ContactSetup;
-use nalgebra::{DMatrix, DVector};
 use railcurve_runtime::contact::block::{ContactReport, PatchKind, KIND};
 use railcurve_runtime::contact::creep::Side;
 use railcurve_runtime::solve::{
-    continuation, newton, ContinuationSettings, ContinuationStatus, NewtonReport, NewtonSettings,
-    NewtonStatus, Predictor, Problem, SolveError, Statistics,
+    continuation, steady as solve_at, ContinuationSettings, ContinuationStatus, NewtonSettings,
+    NewtonStatus, Predictor, SolveError, Statistics, SteadyProblem,
 };
 use railcurve_runtime::track::inputs::fill_inputs_steady;
 use railcurve_runtime::track::TrackError;
@@ -353,54 +352,6 @@ fn scales(model: &dyn Model, u: &[f64]) -> (Vec<f64>, Vec<f64>) {
     (rs, us)
 }
 
-/// The steady problem at inputs `u`, for Newton and the homotopy.
-struct Steady<'m> {
-    model: &'m dyn Model,
-    u: Vec<f64>,
-    buf: Vec<f64>,
-}
-
-impl Problem for Steady<'_> {
-    fn dim(&self) -> usize {
-        self.model.info().n_dof()
-    }
-    fn residual(&mut self, x: &DVector<f64>, r: &mut DVector<f64>) -> Result<(), EvalError> {
-        self.model
-            .steady_residual(x.as_slice(), &self.u, r.as_mut_slice())
-    }
-    fn jacobian(
-        &mut self,
-        x: &DVector<f64>,
-        r: &mut DVector<f64>,
-        jac: &mut DMatrix<f64>,
-    ) -> Result<(), EvalError> {
-        let n = x.len();
-        self.buf.resize(n * n, 0.0);
-        self.model
-            .steady_jacobian(x.as_slice(), &self.u, r.as_mut_slice(), &mut self.buf)?;
-        for i in 0..n {
-            for j in 0..n {
-                jac[(i, j)] = self.buf[i * n + j];
-            }
-        }
-        Ok(())
-    }
-}
-
-fn solve_at(
-    model: &dyn Model,
-    u: &[f64],
-    z0: &[f64],
-    ns: &NewtonSettings,
-) -> Result<NewtonReport, SolveError> {
-    let mut p = Steady {
-        model,
-        u: u.to_vec(),
-        buf: Vec::new(),
-    };
-    newton::solve(&mut p, z0, ns)
-}
-
 /// Solve the equilibrium of `model` (with contact blocks installed from `setup`) for `case`,
 /// starting from `z0` (a warm start) or from the centred position (module docs).
 pub fn solve(
@@ -422,7 +373,7 @@ pub fn solve(
     let start: Vec<f64> = z0.map(|z| z.to_vec()).unwrap_or_else(|| vec![0.0; n]);
     let mut statistics = Statistics::default();
     let mut steps = 1;
-    let direct = solve_at(model, &u_target, &start, &ns)?;
+    let direct = solve_at(model, &start, &u_target, &ns)?;
     statistics.accumulate(&direct.statistics);
     let mut report = direct.clone();
     let mut failure = None;
@@ -445,14 +396,13 @@ pub fn solve(
             max_failures: settings.max_homotopy_failures.max(1),
             ..ContinuationSettings::default()
         };
-        let build = |lambda: f64| Steady {
-            model,
-            u: u_tangent
+        let build = |lambda: f64| {
+            let u: Vec<f64> = u_tangent
                 .iter()
                 .zip(&u_target)
                 .map(|(a, b)| a + lambda * (b - a))
-                .collect(),
-            buf: Vec::new(),
+                .collect();
+            SteadyProblem::new(model, &u)
         };
         let h = continuation(build, &[0.0, 1.0], &vec![0.0; n], &cs)?;
         statistics.accumulate(&h.statistics);
@@ -493,7 +443,7 @@ pub fn solve(
                     for &i in &wheelset_lateral {
                         z[i] = case.outward() * mm * 1e-3;
                     }
-                    let r = solve_at(model, &u_target, &z, &ns)?;
+                    let r = solve_at(model, &z, &u_target, &ns)?;
                     statistics.accumulate(&r.statistics);
                     steps += 1;
                     tried += 1;

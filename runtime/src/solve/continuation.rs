@@ -131,7 +131,8 @@ pub struct ContinuationReport {
 }
 
 /// Follow the solution of the problems `build(p)` through `targets` (monotonic or not; each is
-/// reached from the previous converged one), starting from `x0` at `targets[0]`.
+/// reached from the previous converged one), starting from `x0` at `targets[0]`. An error of
+/// `build` (a problem that cannot be posed at `p`) ends the sweep with that error.
 pub fn continuation<P, B>(
     mut build: B,
     targets: &[f64],
@@ -140,7 +141,7 @@ pub fn continuation<P, B>(
 ) -> Result<ContinuationReport, SolveError>
 where
     P: Problem,
-    B: FnMut(f64) -> P,
+    B: FnMut(f64) -> Result<P, SolveError>,
 {
     if targets.is_empty() {
         return Err(SolveError::Dimension {
@@ -194,7 +195,7 @@ where
     let mut solves = 0usize;
     let mut points = Vec::with_capacity(targets.len());
 
-    let mut problem = build(targets[0]);
+    let mut problem = build(targets[0])?;
     let first = newton::solve(&mut problem, x0, &settings.newton)?;
     solves += 1;
     stats.accumulate(&first.statistics);
@@ -245,7 +246,7 @@ where
                 }
                 _ => xa.clone(),
             };
-            let mut problem = build(p);
+            let mut problem = build(p)?;
             let rep = newton::solve(&mut problem, guess.as_slice(), &settings.newton)?;
             solves += 1;
             stats.accumulate(&rep.statistics);

@@ -360,7 +360,7 @@ fn steady_duffing_matches_cardano() {
 #[test]
 fn continuation_sweeps_through_hard_region() {
     let build = |p: f64| {
-        FnProblem::new(
+        Ok(FnProblem::new(
             1,
             move |x: &DVector<f64>, r: &mut DVector<f64>| {
                 r[0] = x[0].powi(3) - p;
@@ -371,7 +371,7 @@ fn continuation_sweeps_through_hard_region() {
                 j[(0, 0)] = 3.0 * x[0] * x[0];
                 Ok(())
             },
-        )
+        ))
     };
     let newton = NewtonSettings {
         initial_trust_radius: 1.0,
@@ -379,7 +379,7 @@ fn continuation_sweeps_through_hard_region() {
         residual_scale: vec![1e3],
         ..Default::default()
     };
-    let direct = solve(&mut build(1e6), &[1.0], &newton).unwrap();
+    let direct = solve(&mut build(1e6).unwrap(), &[1.0], &newton).unwrap();
     assert_eq!(direct.status, NewtonStatus::MaxIterations);
 
     let settings = ContinuationSettings {
@@ -408,7 +408,7 @@ fn continuation_sweeps_through_hard_region() {
 #[test]
 fn continuation_stops_at_a_fold() {
     let build = |p: f64| {
-        FnProblem::new(
+        Ok(FnProblem::new(
             1,
             move |x: &DVector<f64>, r: &mut DVector<f64>| {
                 r[0] = x[0] * x[0] + p - 1.0;
@@ -419,7 +419,7 @@ fn continuation_stops_at_a_fold() {
                 j[(0, 0)] = 2.0 * x[0];
                 Ok(())
             },
-        )
+        ))
     };
     let settings = ContinuationSettings::default();
     let rep = continuation(build, &[0.0, 0.5, 2.0], &[1.0], &settings).unwrap();
@@ -449,7 +449,7 @@ fn continuation_stops_at_a_fold() {
 #[test]
 fn continuation_step_limits_and_failure_budget() {
     let build = |p: f64| {
-        FnProblem::new(
+        Ok(FnProblem::new(
             1,
             move |x: &DVector<f64>, r: &mut DVector<f64>| {
                 r[0] = x[0] * x[0] + p - 1.0;
@@ -460,7 +460,7 @@ fn continuation_step_limits_and_failure_budget() {
                 j[(0, 0)] = 2.0 * x[0];
                 Ok(())
             },
-        )
+        ))
     };
     let settings = ContinuationSettings {
         initial_step: Some(0.25),
