@@ -128,3 +128,33 @@ fn alignment_offset_moves_the_wheelsets_with_the_rails() {
         assert!((y - d).abs() < 0.01 * d, "wheelset at {y}, rails at {d}");
     }
 }
+
+/// An input that cannot be computed stops the integration and says so (track-input errors were
+/// once replaced by zero): an irregularity table that covers only the first 20 m of a 250 m run
+/// ends it with `InputFailed` near 20 m of travel, the error naming the irregularity position.
+#[test]
+fn irregularity_beyond_its_table_stops_the_run() {
+    use railcurve::runtime::integrate::IntegrationStatus;
+    let a = build("wheelset", &["k_yaw=5e6"]);
+    let short = railcurve::runtime::track::irregularity::IrregularityTable::from_columns(
+        vec![-100.0, 20.0],
+        vec![1e-3, 1e-3],
+        vec![1e-3, 1e-3],
+    )
+    .unwrap();
+    let run = tangent_run();
+    let r = railcurve::simulate::curve_entry_on(a.model.as_ref(), &a.contact, &run, Some(&short))
+        .unwrap();
+    match &r.status {
+        IntegrationStatus::InputFailed { t, error } => {
+            let s = t * run.speed;
+            assert!(s > 18.0 && s <= 20.0 + 1e-9, "stopped at {s} m");
+            assert!(
+                error.to_string().contains("irregularity position"),
+                "{error}"
+            );
+        }
+        other => panic!("expected InputFailed, got {other}"),
+    }
+    assert!(!r.completed());
+}
