@@ -547,7 +547,9 @@ impl SetupSpec {
                 loaded.label,
                 decks.name(),
                 idle.join(", "),
-                if loaded.default_deck != decks.name() && loaded.default_deck != "none" {
+                if decks.layers.last().is_some_and(|d| d.name != loaded.default_deck)
+                    && loaded.default_deck != "none"
+                {
                     format!(" (its representative design is the deck `{}`)", loaded.default_deck)
                 } else {
                     String::new()

@@ -43,6 +43,9 @@ pub enum StudyError {
     /// A curve could not be built.
     #[error("track: {0}")]
     Track(#[from] TrackError),
+    /// A model does not have what the study needs.
+    #[error("{0}")]
+    Model(String),
 }
 
 /// How a finding compares with the seed.

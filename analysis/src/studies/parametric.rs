@@ -5,9 +5,7 @@
 //! the seed figure it corresponds to; the [`Finding`]s state, trend by trend, whether railcurve
 //! agrees with the seed's conclusions.
 
-use super::{
-    balanced_case, design_setup, Finding, ProfileFamily, StudyError, Verdict, CURVES_DEG, PROFILES,
-};
+use super::{balanced_case, design_setup, Finding, StudyError, Verdict, CURVES_DEG};
 use crate::contracts::{DRIVE_TORQUE_PARAMS, MISALIGNMENT_PARAMS};
 use crate::setup::{SetupSpec, TableCache};
 use crate::steady::{solve, solve_warm, CurveCase, SteadyResult, SteadySettings};
@@ -687,9 +685,4 @@ fn trends(fams: &[Family], all: &[FamilySeries]) -> (Vec<Trend>, Vec<usize>) {
         }
     }
     (trends, too_few)
-}
-
-/// The profile families (for writers).
-pub fn profiles() -> &'static [ProfileFamily] {
-    &PROFILES
 }
