@@ -16,17 +16,23 @@
 //! ```
 //!
 //! ```no_run
+//! use railcurve::linear::Equilibrium;
 //! use railcurve::setup::{SetupSpec, TableCache};
-//! use railcurve::steady::{solve, SteadySettings};
 //! use railcurve::studies::balanced_case;
 //!
 //! let cache = TableCache::new();
-//! let truck = SetupSpec::builtin("conventional").build(&cache)?;
+//! let truck = SetupSpec::builtin("conventional").set("k_px", "3e5 lbf/ft").build(&cache)?;
 //! let case = balanced_case(10.0)?; // 10° curve, 6 in superelevation, balance speed
-//! let r = solve(truck.model.as_ref(), &truck.contact, &case, None, &SteadySettings::default())?;
-//! println!("work at the flanging wheel: {:?} N", r.flanging_wheel_work_n);
+//! let r = truck.steady(&case)?;
+//! println!("{}: work at the flanging wheel {:?} N", r.status, r.flanging_wheel_work_n);
+//! let v = truck.critical_speed(Equilibrium::Tangent, 1.0, 150.0)?;
+//! println!("critical speed {:?} m/s ({:?})", v.critical_speed_mps, v.status);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+//!
+//! The analyses are functions of the model and its contact setup (`steady::solve`,
+//! `linear::critical_speed`, …) with their settings; [`Assembly`] also offers each with its
+//! default settings (`steady`, `critical_speed`, `eigen`, `curve_entry`).
 //!
 //! The crate also re-exports the layers beneath it:
 //!

@@ -339,6 +339,17 @@ pub fn curve_entry_on(
     })
 }
 
+impl crate::setup::Assembly {
+    /// A curve entry of this model, over `irregularity` if given ([`curve_entry_on`]).
+    pub fn curve_entry(
+        &self,
+        run: &CurveEntry,
+        irregularity: Option<&dyn RailIrregularity>,
+    ) -> Result<Run, SimulateError> {
+        curve_entry_on(self.model.as_ref(), &self.contact, run, irregularity)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

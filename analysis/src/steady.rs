@@ -661,3 +661,17 @@ pub fn solve_warm(
         solve(model, setup, case, None, settings)
     }
 }
+
+impl crate::setup::Assembly {
+    /// Steady curving of this model on `case` from the centred state, default settings
+    /// ([`solve`]).
+    pub fn steady(&self, case: &CurveCase) -> Result<SteadyResult, SteadyError> {
+        solve(
+            self.model.as_ref(),
+            &self.contact,
+            case,
+            None,
+            &SteadySettings::default(),
+        )
+    }
+}

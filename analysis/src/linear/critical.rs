@@ -159,3 +159,23 @@ pub fn critical_speed(
         contact: contact.describe(),
     })
 }
+
+impl crate::setup::Assembly {
+    /// The linear critical speed of this model in `[v_min, v_max]` (m/s) about `eq`, the contact
+    /// linearised by its local gradients, default settings ([`critical_speed`]).
+    pub fn critical_speed(
+        &self,
+        eq: Equilibrium,
+        v_min: f64,
+        v_max: f64,
+    ) -> Result<CriticalSpeedResult, LinearError> {
+        critical_speed(
+            self.model.as_ref(),
+            &LinearContact::local(&self.contact),
+            eq,
+            v_min,
+            v_max,
+            &LinearSettings::default(),
+        )
+    }
+}

@@ -184,3 +184,17 @@ pub fn eigen_at(
         .collect();
     Ok(out)
 }
+
+impl crate::setup::Assembly {
+    /// The modes of this model at `speed` (m/s) about `eq`, the contact linearised by its local
+    /// gradients, default settings ([`eigen_at`]).
+    pub fn eigen(&self, eq: Equilibrium, speed: f64) -> Result<EigenResult, LinearError> {
+        eigen_at(
+            self.model.as_ref(),
+            &LinearContact::local(&self.contact),
+            eq,
+            speed,
+            &LinearSettings::default(),
+        )
+    }
+}
