@@ -158,6 +158,43 @@ fn case_errors_name_the_flag() {
         ],
         &["--vary", "START:STOP:N"],
     );
+    let case = [
+        "steady",
+        "conventional",
+        "--curve-deg",
+        "10",
+        "--speed-mps",
+        "10",
+    ];
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        case.iter().chain(extra).copied().collect()
+    };
+    fails_with(
+        &with(&["--table-y-max-mm", "-5"]),
+        &["table_y_max_mm", "positive"],
+    );
+    fails_with(
+        &with(&["--table-y-max-mm", "500"]),
+        &["table_y_max_mm", "100 mm"],
+    );
+    fails_with(&with(&["--mu", "-1"]), &["`mu`", "non-negative"]);
+    fails_with(
+        &with(&["--deck", "transit-basline"]),
+        &["unknown deck", "did you mean `transit-baseline`"],
+    );
+    fails_with(
+        &[
+            "steady",
+            "conventional",
+            "--curve-deg",
+            "10",
+            "--speed-fps",
+            "30",
+            "--speed-mph",
+            "20",
+        ],
+        &["--speed-fps and --speed-mph"],
+    );
 }
 
 /// `steady --json` gives the fields the issue lists; the seed's 10° / 6 in case balanced.
