@@ -197,6 +197,28 @@ fn case_errors_name_the_flag() {
     );
 }
 
+/// A negative number is a value, not a flag, for every option of every command: it reaches the
+/// option's validation, which names the option, instead of clap's "unexpected argument '-3'".
+#[test]
+fn negative_values_reach_the_validation_of_every_command() {
+    fails_with(
+        &["critical-speed", "conventional", "--v-max-mps", "-3"],
+        &["--v-max-mps", "positive"],
+    );
+    fails_with(
+        &["eigen", "conventional", "--speed-mps", "-5"],
+        &["--speed-mps", "positive"],
+    );
+    fails_with(
+        &["root-locus", "conventional", "--points", "-3"],
+        &["--points", "'-3'"],
+    );
+    fails_with(
+        &["simulate", "conventional", "--curve-deg", "-2"],
+        &["curve", "-2"],
+    );
+}
+
 /// `steady --json` gives the fields the issue lists; the seed's 10° / 6 in case balanced.
 #[test]
 fn steady_json_has_the_documented_fields() {

@@ -2,7 +2,7 @@
 //! commands. Exit codes: 0 success, 1 a solver did not converge (reported in the output), 2 bad
 //! input (the message names the field or token and the fix), 3 the output could not be written.
 
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches};
 
 mod cmd;
 
@@ -14,7 +14,10 @@ fn main() {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let args = cmd::Cli::parse();
+    let args = match cmd::Cli::from_arg_matches(&command().get_matches()) {
+        Ok(args) => args,
+        Err(e) => e.exit(),
+    };
     let mut out = cmd::Out::new();
     let code = match cmd::run(args, &mut out) {
         Ok(code) => code,
@@ -31,4 +34,21 @@ fn main() {
         }
     };
     std::process::exit(code);
+}
+
+/// The command line, with every option's value allowed to be a negative number. `--v-max-mps -3`
+/// then reaches the option's own validation, which names the field and the valid range, instead
+/// of clap reading `-3` as an unknown flag and suggesting `-- -3`.
+fn command() -> clap::Command {
+    fn allow_negative(cmd: clap::Command) -> clap::Command {
+        cmd.mut_args(|arg| {
+            if arg.get_action().takes_values() {
+                arg.allow_negative_numbers(true)
+            } else {
+                arg
+            }
+        })
+        .mut_subcommands(allow_negative)
+    }
+    allow_negative(cmd::Cli::command())
 }

@@ -146,11 +146,11 @@ pub struct ContactArgs {
     #[arg(long)]
     pub law: Option<String>,
     /// Coefficient of friction.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long)]
     pub mu: Option<f64>,
     /// Lateral range of the contact-geometry table, ±mm (the `[contact]` key
     /// `table_y_max_mm`; default 15).
-    #[arg(long, value_name = "MM", allow_negative_numbers = true)]
+    #[arg(long, value_name = "MM")]
     pub table_y_max_mm: Option<f64>,
 }
 

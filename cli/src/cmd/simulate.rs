@@ -18,28 +18,28 @@ pub struct SimulateArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// Curve, US degree of curve (chord definition).
-    #[arg(long, default_value_t = baseline::CURVE_DEG, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = baseline::CURVE_DEG)]
     pub curve_deg: f64,
     /// Superelevation of the curve, in.
-    #[arg(long, default_value_t = baseline::SUPERELEVATION_IN, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = baseline::SUPERELEVATION_IN)]
     pub superelevation_in: f64,
     /// Rail-centre spacing, m.
     #[arg(long, default_value_t = tg::STANDARD_RAIL_SPACING)]
     pub rail_spacing_m: f64,
     /// Entry spiral length, ft (the seed's baseline is 150 ft).
-    #[arg(long, default_value_t = baseline::SPIRAL_FT, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = baseline::SPIRAL_FT)]
     pub spiral_ft: f64,
     /// Tangent before the spiral, m.
-    #[arg(long, default_value_t = baseline::TANGENT_M, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = baseline::TANGENT_M)]
     pub tangent_m: f64,
     /// Length of curve after the spiral, m.
-    #[arg(long, default_value_t = baseline::CURVE_M, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = baseline::CURVE_M)]
     pub curve_m: f64,
     /// Speed, ft/s (default: the balance speed of the curve).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long)]
     pub speed_fps: Option<f64>,
     /// Output interval, m of travel.
-    #[arg(long, default_value_t = baseline::OUTPUT_EVERY_M, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = baseline::OUTPUT_EVERY_M)]
     pub every_m: f64,
     /// Lateral rail irregularities from a file (columns: distance m, left rail m, right rail m).
     #[arg(long, value_name = "FILE")]

@@ -12,34 +12,34 @@ use railcurve::steady::{solve, CurveCase, SteadySettings};
 #[derive(Debug, Clone, Args)]
 pub struct CaseArgs {
     /// Curve as a US degree of curve (chord definition, R = 50 ft / sin(D/2)).
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(long, value_name = "DEG")]
     pub curve_deg: Option<f64>,
     /// Curve radius, m.
-    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    #[arg(long, value_name = "M")]
     pub radius_m: Option<f64>,
     /// Curve to the left instead of the right (mirror image).
     #[arg(long)]
     pub left_hand: bool,
     /// Superelevation as a rail height difference, in.
-    #[arg(long, value_name = "IN", allow_negative_numbers = true)]
+    #[arg(long, value_name = "IN")]
     pub superelevation_in: Option<f64>,
     /// Superelevation as a rail height difference, mm.
-    #[arg(long, value_name = "MM", allow_negative_numbers = true)]
+    #[arg(long, value_name = "MM")]
     pub superelevation_mm: Option<f64>,
     /// Rail-centre spacing for converting heights to angles, m.
     #[arg(long, value_name = "M", default_value_t = tg::STANDARD_RAIL_SPACING)]
     pub rail_spacing_m: f64,
     /// Speed, m/s.
-    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    #[arg(long, value_name = "V")]
     pub speed_mps: Option<f64>,
     /// Speed, ft/s.
-    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    #[arg(long, value_name = "V")]
     pub speed_fps: Option<f64>,
     /// Speed, mph.
-    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    #[arg(long, value_name = "V")]
     pub speed_mph: Option<f64>,
     /// Speed given by its cant deficiency, in (0 = balance speed).
-    #[arg(long, value_name = "IN", allow_negative_numbers = true)]
+    #[arg(long, value_name = "IN")]
     pub cant_deficiency_in: Option<f64>,
 }
 

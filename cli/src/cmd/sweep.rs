@@ -29,16 +29,16 @@ pub struct SweepArgs {
     #[arg(long, value_delimiter = ',', default_values_t = CURVES_DEG)]
     pub curve_deg: Vec<f64>,
     /// Superelevation, in (over --rail-spacing-m).
-    #[arg(long, default_value_t = SUPERELEVATION_IN, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = SUPERELEVATION_IN)]
     pub superelevation_in: f64,
     /// Rail-centre spacing for converting heights to angles, m.
     #[arg(long, default_value_t = tg::STANDARD_RAIL_SPACING)]
     pub rail_spacing_m: f64,
     /// Cant deficiency on every curve, in (default 0: balance speed).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0)]
     pub cant_deficiency_in: f64,
     /// A fixed speed for every curve, m/s (instead of the cant deficiency).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long)]
     pub speed_mps: Option<f64>,
     #[command(flatten)]
     pub contact: ContactArgs,
