@@ -6,7 +6,10 @@
 //!
 //! Track irregularities enter through the model's irregularity inputs (the contract of
 //! [`crate::contracts::irregularity_inputs`]: `irr_left_front_lead` is sampled at the wheelset
-//! `ws[front, lead]`, at its own position along the route). An input that cannot be computed —
+//! `ws[front, lead]`, at its own position along the route). They are faded in with a raised
+//! cosine ([`FadeIn`]) over the tangent (at least 1 m), from where the leading axle stands at the start, so that
+//! the vehicle, started centred on design track, starts in equilibrium (without the fade a rail
+//! offset at the first axle is an initial flange penetration: forces of MN at t = 0). An input that cannot be computed —
 //! a body beyond the route, an irregularity file that does not cover it — stops the integration
 //! with [`IntegrationStatus::InputFailed`], reported, never replaced by zero.
 //!
@@ -23,7 +26,7 @@ use railcurve_runtime::integrate::{
     ModelOde, Output,
 };
 use railcurve_runtime::track::inputs::fill_inputs;
-use railcurve_runtime::track::irregularity::RailIrregularity;
+use railcurve_runtime::track::irregularity::{FadeIn, RailIrregularity};
 use railcurve_runtime::track::route::Route;
 use railcurve_runtime::track::TrackError;
 use railcurve_runtime::{DofKind, Model, ModelInfo};
@@ -49,7 +52,7 @@ pub mod baseline {
 }
 
 /// A curve-entry run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct CurveEntry {
     /// Tangent length before the spiral, m.
     pub tangent_m: f64,
@@ -65,6 +68,94 @@ pub struct CurveEntry {
     pub speed: f64,
     /// Output interval, m of travel.
     pub output_every_m: f64,
+}
+
+/// A curve entry as a user states it, in the seed's units (the fields are the command-line
+/// flags: `curve_deg` is `--curve-deg`), resolved once to an SI [`CurveEntry`]. A missing
+/// field takes the seed's baseline ([`baseline`]); a missing speed is the balance speed.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct EntrySpec {
+    /// Curve, US degree of curve (chord definition).
+    pub curve_deg: Option<f64>,
+    /// Superelevation of the curve, in.
+    pub superelevation_in: Option<f64>,
+    /// Rail-centre spacing for converting heights to angles, m.
+    pub rail_spacing_m: Option<f64>,
+    /// Entry spiral length, ft.
+    pub spiral_ft: Option<f64>,
+    /// Tangent before the spiral, m.
+    pub tangent_m: Option<f64>,
+    /// Constant curve after the spiral, m.
+    pub curve_m: Option<f64>,
+    /// Speed, ft/s.
+    pub speed_fps: Option<f64>,
+    /// Speed, m/s.
+    pub speed_mps: Option<f64>,
+    /// Output interval, m of travel.
+    pub every_m: Option<f64>,
+}
+
+/// Largest number of output samples of one run (bounds its memory).
+pub const MAX_SAMPLES: f64 = 1e6;
+
+impl EntrySpec {
+    /// The SI curve entry; an error names the field and the fix.
+    pub fn resolve(&self) -> Result<CurveEntry, SimulateError> {
+        use railcurve_runtime::track::geometry as tg;
+        let positive = |name: &'static str, v: Option<f64>, default: f64| {
+            let v = v.unwrap_or(default);
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(SimulateError::InvalidSetting {
+                    name,
+                    value: v,
+                    reason: "must be positive and finite",
+                })
+            }
+        };
+        let k = tg::curvature_from_degree(
+            positive("curve_deg", self.curve_deg, baseline::CURVE_DEG)?,
+            tg::DegreeDefinition::Chord,
+            tg::CurveDirection::Right,
+        )?;
+        let cant = tg::superelevation_from_inches(
+            self.superelevation_in.unwrap_or(baseline::SUPERELEVATION_IN),
+            self.rail_spacing_m.unwrap_or(tg::STANDARD_RAIL_SPACING),
+        )?;
+        let speed = match (self.speed_fps, self.speed_mps) {
+            (Some(_), Some(_)) => {
+                return Err(SimulateError::InvalidSetting {
+                    name: "speed_fps",
+                    value: f64::NAN,
+                    reason: "give speed_fps or speed_mps, not both",
+                })
+            }
+            (Some(v), None) => positive("speed_fps", Some(v), 0.0)? * crate::units::MPS_PER_FPS,
+            (None, Some(v)) => positive("speed_mps", Some(v), 0.0)?,
+            (None, None) => tg::balance_speed(k, cant)?,
+        };
+        let entry = CurveEntry {
+            tangent_m: positive("tangent_m", self.tangent_m, baseline::TANGENT_M)?,
+            spiral_m: positive("spiral_ft", self.spiral_ft, baseline::SPIRAL_FT)?
+                * crate::units::M_PER_FT,
+            curve_m: positive("curve_m", self.curve_m, baseline::CURVE_M)?,
+            curvature: k,
+            cant,
+            speed,
+            output_every_m: positive("every_m", self.every_m, baseline::OUTPUT_EVERY_M)?,
+        };
+        let length = entry.tangent_m + entry.spiral_m + entry.curve_m;
+        if length / entry.output_every_m > MAX_SAMPLES {
+            return Err(SimulateError::InvalidSetting {
+                name: "every_m",
+                value: entry.output_every_m,
+                reason: "gives more than 1e6 samples over the route: choose a larger interval",
+            });
+        }
+        Ok(entry)
+    }
 }
 
 /// Bad input to a simulation (outcomes are the [`Run::status`] instead).
@@ -111,6 +202,9 @@ pub struct Sample {
     pub lead_outer_force_n: Option<f64>,
     /// Work at the flanging (leading outer) wheel, N (`None` likewise).
     pub flanging_work_n: Option<f64>,
+    /// L/V of the leading outer wheel: its lateral force on the rail over its vertical load
+    /// (`None` likewise).
+    pub lead_outer_l_over_v: Option<f64>,
 }
 
 /// The result of a run.
@@ -143,6 +237,14 @@ impl Run {
         self.samples
             .iter()
             .filter_map(|s| s.lead_outer_force_n)
+            .reduce(f64::max)
+    }
+
+    /// Largest L/V of the leading outer wheel in the run.
+    pub fn peak_lead_outer_l_over_v(&self) -> Option<f64> {
+        self.samples
+            .iter()
+            .filter_map(|s| s.lead_outer_l_over_v)
             .reduce(f64::max)
     }
 
@@ -231,12 +333,17 @@ pub fn curve_entry_on(
         });
     }
     let info = model.info().clone();
-    let irr = Irregularities {
-        inputs: irregularity_inputs(&info)?,
-        source: irregularity,
-    };
     let x_body = model.body_positions();
     let x_max = x_body.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let faded = irregularity.map(|inner| FadeIn {
+        inner,
+        start: x_max,
+        length: run.tangent_m.max(1.0),
+    });
+    let irr = Irregularities {
+        inputs: irregularity_inputs(&info)?,
+        source: faded.as_ref().map(|f| f as &dyn RailIrregularity),
+    };
     let route = Route::builder()
         .start_at(-x_max - 1.0)
         .tangent(run.tangent_m + x_max + 1.0)
@@ -290,6 +397,7 @@ pub fn curve_entry_on(
         let (q, qd) = x.split_at(n);
         let mut force = None;
         let mut work = None;
+        let mut l_over_v = None;
         if let (Some(slot), Some(block)) = (lead_slot, &block) {
             let rep = track_inputs(&route, &info, &x_body, &irr, speed * t, speed, &mut u)
                 .ok()
@@ -303,11 +411,11 @@ pub fn curve_entry_on(
                         .map(|p| p.work)
                         .sum(),
                 );
-                force = rep
-                    .wheels
-                    .iter()
-                    .find(|w| w.side == outer)
-                    .map(|w| w.lateral_force * outward);
+                if let Some(w) = rep.wheels.iter().find(|w| w.side == outer) {
+                    force = Some(w.lateral_force * outward);
+                    l_over_v = (w.vertical_load > 0.0)
+                        .then(|| w.lateral_force * outward / w.vertical_load);
+                }
             }
         }
         let wsv = ws
@@ -325,6 +433,7 @@ pub fn curve_entry_on(
             wheelsets: wsv,
             lead_outer_force_n: force,
             flanging_work_n: work,
+            lead_outer_l_over_v: l_over_v,
         });
     }
     let steady = solve(model, setup, &case, None, &SteadySettings::default())?;

@@ -38,7 +38,7 @@ use std::fmt;
 /// A steady curving case (SI): signed curvature (κ > 0 turns right), signed superelevation
 /// (φ > 0 raises the left rail, so a right-hand curve has φ ≥ 0 and a left-hand one φ ≤ 0),
 /// speed.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct CurveCase {
     /// Curvature, 1/m (0 on tangent track).
     pub curvature: f64,

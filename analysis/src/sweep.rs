@@ -1,7 +1,15 @@
 //! Parameter sweeps of steady curving: one parameter over a grid, on several curves, with warm
 //! starts along the grid (natural-parameter continuation; the steady solver itself falls back
-//! to a curvature homotopy and multi-start), parallel over curves (rayon) with deterministic
-//! output.
+//! to a curvature homotopy and multi-start), parallel (rayon) with deterministic output.
+//!
+//! # Tasks
+//!
+//! A sweep is cut into [`Task`]s: [`CHAIN_LEN`] consecutive grid points of one curve, the first
+//! solved cold, each next one warm-started from the previous converged solution. A task
+//! depends on nothing but the set-up, the grid and its curve, so the points are bit for bit the
+//! same whichever process or thread runs it, and however many there are: [`run`] runs all tasks
+//! on rayon's pool, [`run_tasks`] a selection of them (one [`crate::shard::Shard`] of a Slurm
+//! job array, one Dask task), and the union of the selections is the whole sweep.
 //!
 //! Sweeps can be resumed: [`run`] takes the points an interrupted run finished (`done`) and
 //! reports each new point to a callback as it finishes, so a caller can checkpoint them
@@ -10,14 +18,15 @@
 //! curves), and points of another run must not be reused.
 
 use crate::setup::{SetupError, SetupSpec, TableCache};
+use crate::shard::Shard;
 use crate::steady::{solve_warm, CurveCase, SteadyError, SteadyResult, SteadySettings};
 use railcurve_runtime::Model;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 
 /// The swept parameter and its grid (SI).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Vary {
     /// Parameter name.
     pub key: String,
@@ -136,7 +145,7 @@ pub fn grid(a: f64, b: f64, n: usize, log: bool) -> Vec<f64> {
 }
 
 /// One swept curve.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepCurve {
     /// Label (e.g. `10°`).
     pub label: String,
@@ -144,8 +153,53 @@ pub struct SweepCurve {
     pub case: CurveCase,
 }
 
+/// The curves of a sweep from degrees of curve (chord definition, right-hand), all with
+/// superelevation `superelevation_in` (over `rail_spacing_m`) and either the speed of cant
+/// deficiency `cant_deficiency_in` (0: balance speed) or one fixed speed `speed_mps`. Labels are
+/// `{deg}°`.
+pub fn curves_from_degrees(
+    degrees: &[f64],
+    superelevation_in: f64,
+    rail_spacing_m: f64,
+    cant_deficiency_in: f64,
+    speed_mps: Option<f64>,
+) -> Result<Vec<SweepCurve>, SweepError> {
+    use railcurve_runtime::track::geometry as tg;
+    let bad = |flag: &str, e: &dyn std::fmt::Display| SweepError::Vary(format!("--{flag}: {e}"));
+    if degrees.is_empty() {
+        return Err(SweepError::Vary("--curve-deg: give at least one curve".into()));
+    }
+    let cant = tg::superelevation_from_inches(superelevation_in, rail_spacing_m)
+        .map_err(|e| bad("superelevation-in", &e))?;
+    let phi_d = tg::superelevation_from_inches(cant_deficiency_in, rail_spacing_m)
+        .map_err(|e| bad("cant-deficiency-in", &e))?;
+    let mut curves = Vec::new();
+    for &d in degrees {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(bad("curve-deg", &format!("{d}: curves must be positive degrees")));
+        }
+        let k = tg::curvature_from_degree(d, tg::DegreeDefinition::Chord, tg::CurveDirection::Right)
+            .map_err(|e| bad("curve-deg", &e))?;
+        let speed = match speed_mps {
+            Some(v) if v.is_finite() && v > 0.0 => v,
+            Some(v) => return Err(bad("speed-mps", &format!("{v}: must be positive"))),
+            None => tg::speed_from_cant_deficiency(k, cant, phi_d)
+                .map_err(|e| bad("cant-deficiency-in", &e))?,
+        };
+        curves.push(SweepCurve {
+            label: format!("{d}°"),
+            case: CurveCase {
+                curvature: k,
+                cant,
+                speed,
+            },
+        });
+    }
+    Ok(curves)
+}
+
 /// One finished point.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Point {
     /// Curve index.
     pub curve: usize,
@@ -211,15 +265,73 @@ pub fn fingerprint(setup: &SetupSpec, vary: &Vary, curves: &[SweepCurve]) -> Str
     format!("{:016x}", crate::setup::fnv1a(text.as_bytes()))
 }
 
-/// Run a sweep of `vary` on `curves` for the model of `setup` (one model per curve, built in
-/// parallel, tables from `cache`). Points in `done` (an interrupted run's, same fingerprint) are
-/// kept and not recomputed; `on_point` is called after every newly finished point. Points come
-/// back sorted by curve, then grid index.
+/// Grid points per [`Task`]: long enough that the warm starts pay (a cold solve costs several
+/// warm ones), short enough that a sweep of one curve still spreads over many workers.
+pub const CHAIN_LEN: usize = 16;
+
+/// One task of a sweep: grid points `start..end` of curve `curve`, solved in order with warm
+/// starts (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Task {
+    /// Task number, `0..tasks().len()`.
+    pub id: usize,
+    /// Curve index.
+    pub curve: usize,
+    /// First grid index.
+    pub start: usize,
+    /// One past the last grid index.
+    pub end: usize,
+}
+
+/// The tasks of a sweep of `n_values` grid points on `n_curves` curves, numbered curve by
+/// curve, then along the grid.
+pub fn tasks(n_curves: usize, n_values: usize) -> Vec<Task> {
+    let mut out = Vec::new();
+    for curve in 0..n_curves {
+        for start in (0..n_values).step_by(CHAIN_LEN) {
+            out.push(Task {
+                id: out.len(),
+                curve,
+                start,
+                end: (start + CHAIN_LEN).min(n_values),
+            });
+        }
+    }
+    out
+}
+
+/// The tasks of shard `shard` of a sweep.
+pub fn shard_tasks(shard: Shard, n_curves: usize, n_values: usize) -> Vec<Task> {
+    tasks(n_curves, n_values)
+        .into_iter()
+        .filter(|t| shard.owns(t.id))
+        .collect()
+}
+
+/// Run a sweep of `vary` on `curves` for the model of `setup` (all its [`tasks`], in parallel,
+/// tables from `cache`). Points in `done` (an interrupted run's, same fingerprint) are kept and
+/// not recomputed (the next point of their task then starts from the last solution before them); `on_point` is called after
+/// every newly finished point. Points come back sorted by curve, then grid index.
 pub fn run(
     setup: &SetupSpec,
     cache: &TableCache,
     vary: &Vary,
     curves: &[SweepCurve],
+    done: &[Point],
+    on_point: &(dyn Fn(&Point) + Sync),
+) -> Result<Vec<Point>, SweepError> {
+    let all = tasks(curves.len(), vary.values.len());
+    run_tasks(setup, cache, vary, curves, &all, done, on_point)
+}
+
+/// Run the tasks `selection` of a sweep (see [`run`]), in parallel; the points of each are those
+/// the whole sweep gives, bit for bit.
+pub fn run_tasks(
+    setup: &SetupSpec,
+    cache: &TableCache,
+    vary: &Vary,
+    curves: &[SweepCurve],
+    selection: &[Task],
     done: &[Point],
     on_point: &(dyn Fn(&Point) + Sync),
 ) -> Result<Vec<Point>, SweepError> {
@@ -233,15 +345,29 @@ pub fn run(
         })
         .map(|p| ((p.curve, p.index), p))
         .collect();
-    let results: Vec<Result<Vec<Point>, SweepError>> = curves
+    for t in selection {
+        if t.curve >= curves.len() || t.start >= t.end || t.end > vary.values.len() {
+            return Err(SweepError::Vary(format!(
+                "task {} (curve {}, points {}..{}) is not a task of this sweep of {} points on {} curves",
+                t.id,
+                t.curve,
+                t.start,
+                t.end,
+                vary.values.len(),
+                curves.len()
+            )));
+        }
+    }
+    let results: Vec<Result<Vec<Point>, SweepError>> = selection
         .par_iter()
-        .enumerate()
-        .map(|(ci, c)| {
+        .map(|t| {
             let mut a = setup.build(cache)?;
-            let mut pts = Vec::with_capacity(vary.values.len());
+            let case = &curves[t.curve].case;
+            let mut pts = Vec::with_capacity(t.end - t.start);
             let mut warm: Option<Vec<f64>> = None;
-            for (k, &v) in vary.values.iter().enumerate() {
-                if let Some(p) = done.get(&(ci, k)) {
+            for k in t.start..t.end {
+                let v = vary.values[k];
+                if let Some(p) = done.get(&(t.curve, k)) {
                     pts.push((*p).clone());
                     continue;
                 }
@@ -254,14 +380,14 @@ pub fn run(
                 let r = solve_warm(
                     a.model.as_ref(),
                     &a.contact,
-                    &c.case,
+                    case,
                     warm.as_deref(),
                     &SteadySettings::default(),
                 )?;
                 if r.converged {
                     warm = Some(r.z());
                 }
-                let p = Point::from_result(ci, k, v, &r);
+                let p = Point::from_result(t.curve, k, v, &r);
                 on_point(&p);
                 pts.push(p);
             }

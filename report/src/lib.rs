@@ -6,7 +6,9 @@
 //! half-written file behind. Non-converged cases are empty CSV cells and gaps in plots, never
 //! numbers.
 //!
-//! One module per analysis report: [`sweep`] (with the resumable checkpoint), [`locus`],
+//! One module per analysis report: [`sweep`] (with the resumable checkpoint), [`roughness`]
+//! (the Monte Carlo curve-entry study), [`shard`] (shard files of sharded runs and their
+//! merge), [`locus`],
 //! [`simulate`], [`geometry`], [`tradeoff`] (the `tradeoff` command's curves and region maps),
 //! and [`studies`] (the baseline, parametric and tradeoff studies). The building blocks are
 //! [`csv`], [`plot`], [`html`] and [`dir`] (a report folder that collects its figures and
@@ -20,6 +22,8 @@ pub mod geometry;
 pub mod html;
 pub mod locus;
 pub mod plot;
+pub mod roughness;
+pub mod shard;
 pub mod simulate;
 pub mod studies;
 pub mod sweep;
@@ -47,6 +51,14 @@ pub enum ReportError {
         /// Its title.
         title: String,
         /// Why.
+        message: String,
+    },
+    /// The shard files of a sharded run do not make one complete run.
+    #[error("shards in `{dir}`: {message}")]
+    Shards {
+        /// The folder.
+        dir: String,
+        /// What is wrong and the fix.
         message: String,
     },
     /// A checkpoint file could not be read.

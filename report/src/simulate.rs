@@ -8,8 +8,8 @@ use railcurve::simulate::Run;
 use std::path::{Path, PathBuf};
 
 /// `history.csv` of a run: time, distance, each wheelset's lateral displacement and angle of
-/// attack (leading first), the leading outer wheel's lateral force and the flanging-wheel work
-/// (empty where the contact could not be evaluated). SI units.
+/// attack (leading first), the leading outer wheel's lateral force, the flanging-wheel work and
+/// the leading outer wheel's L/V (empty where the contact could not be evaluated). SI units.
 pub fn table(run: &Run) -> Csv {
     let mut header: Vec<String> = vec!["t_s".into(), "s_m".into()];
     for n in &run.names {
@@ -18,6 +18,7 @@ pub fn table(run: &Run) -> Csv {
     }
     header.push("lead_outer_wheel_lateral_force_n".into());
     header.push("flanging_wheel_work_n".into());
+    header.push("lead_outer_wheel_l_over_v".into());
     let mut csv = Csv::new(&header);
     for s in &run.samples {
         let mut row = vec![num(s.t), num(s.s)];
@@ -27,6 +28,7 @@ pub fn table(run: &Run) -> Csv {
         }
         row.push(opt(s.lead_outer_force_n));
         row.push(opt(s.flanging_work_n));
+        row.push(opt(s.lead_outer_l_over_v));
         csv.push(row);
     }
     csv

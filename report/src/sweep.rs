@@ -256,6 +256,34 @@ pub fn write(
     Ok(csv_path)
 }
 
+/// What the merge of a sharded sweep needs to write its report (the `meta` of its shard files).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SweepMeta {
+    /// The swept parameter and its grid.
+    pub vary: Vary,
+    /// Its unit label.
+    pub unit: String,
+    /// The curves.
+    pub curves: Vec<SweepCurve>,
+    /// The model's name.
+    pub model: String,
+    /// The note under every figure.
+    pub figure_note: String,
+}
+
+/// Write the report of a sweep described by `meta` ([`write`]).
+pub fn write_with(out: &Path, points: &[Point], meta: &SweepMeta) -> Result<PathBuf, ReportError> {
+    write(
+        out,
+        points,
+        &meta.vary,
+        &meta.unit,
+        &meta.curves,
+        &meta.model,
+        &meta.figure_note,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -50,7 +50,7 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 /// Where a model comes from.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ModelSource {
     /// A built-in model by name (`railcurve models`): its generated code.
@@ -67,7 +67,7 @@ pub enum ModelSource {
 }
 
 /// Where a deck comes from.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DeckSource {
     /// A built-in deck by name (`none` for the DSL defaults only).
@@ -433,7 +433,7 @@ pub fn apply_params(
 }
 
 /// What to set up: the model, its decks, overrides (module docs). Plain data.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct SetupSpec {
     /// The model.
     pub model: ModelSource,

@@ -10,7 +10,9 @@ use std::path::PathBuf;
 
 mod contact_cmds;
 mod inspect;
+mod merge;
 mod out;
+mod roughness;
 mod simulate;
 mod stability;
 mod steady;
@@ -56,8 +58,17 @@ pub enum Command {
     Study(study::StudyArgs),
     /// Dynamic curve entry: time integration through a spiral into a curve.
     Simulate(simulate::SimulateArgs),
-    /// Sweep one parameter over a grid on several curves (CSV, SVG, resumable).
+    /// Sweep one parameter over a grid on several curves (CSV, SVG, resumable; `--shard I/N`
+    /// for job arrays).
     Sweep(sweep::SweepArgs),
+    /// Merge the shard files of a sharded `sweep` or `roughness` run in DIR into its report.
+    SweepMerge {
+        /// The `--out` folder of the shards.
+        dir: PathBuf,
+    },
+    /// Monte Carlo curve entry over random FRA alignment and friction: percentiles of peak
+    /// force, L/V and work with a convergence check (`--shard I/N` for job arrays).
+    Roughness(roughness::RoughnessArgs),
     /// Wheel/rail contact geometry table and equivalent conicity of a profile pair.
     Geometry(contact_cmds::GeometryArgs),
     /// Creep forces of one contact patch under a creep law.
@@ -217,6 +228,7 @@ from_error!(
     railcurve::simulate::SimulateError,
     railcurve::hunting::HuntingError,
     railcurve::sweep::SweepError,
+    railcurve::roughness::RoughnessError,
     railcurve::tradeoff::TradeoffError,
     railcurve::studies::StudyError,
     railcurve::runtime::track::TrackError,
@@ -235,6 +247,8 @@ pub fn run(cli: Cli, out: &mut Out) -> Result<i32, CliError> {
         Some(Command::Steady(a)) => steady::run(&a, out),
         Some(Command::Study(a)) => study::run(&a, out),
         Some(Command::Sweep(a)) => sweep::run(&a, out),
+        Some(Command::SweepMerge { dir }) => merge::run(&dir, out),
+        Some(Command::Roughness(a)) => roughness::run(&a, out),
         Some(Command::Tradeoff(a)) => tradeoff::run(&a, out),
         Some(Command::Simulate(a)) => simulate::run(&a, out),
         Some(Command::Geometry(a)) => contact_cmds::geometry(&a, out),
@@ -255,6 +269,21 @@ pub fn positive(flag: &str, v: f64) -> Result<f64, CliError> {
             "--{flag} must be a positive finite number, got {v}"
         )))
     }
+}
+
+/// The SI curve entry of `spec`, a bad field named by its flag (`every_m` is `--every-m`).
+pub fn entry(
+    spec: &railcurve::simulate::EntrySpec,
+) -> Result<railcurve::simulate::CurveEntry, CliError> {
+    use railcurve::simulate::SimulateError;
+    spec.resolve().map_err(|e| match e {
+        SimulateError::InvalidSetting {
+            name,
+            value,
+            reason,
+        } => CliError::input(format!("--{} {value}: {reason}", name.replace('_', "-"))),
+        other => CliError::input(other.to_string()),
+    })
 }
 
 /// Print the set-up's notes (to stderr: they are remarks, not results).

@@ -1,6 +1,6 @@
 //! `railcurve simulate`: dynamic curve entry (tangent → spiral → curve) at constant speed.
 
-use super::{positive, CliError, ContactArgs, ModelArgs, Out};
+use super::{CliError, ContactArgs, ModelArgs, Out};
 use crate::outln;
 use clap::Args;
 use railcurve::contracts::has_flexible_rails;
@@ -8,8 +8,8 @@ use railcurve::runtime::track::geometry as tg;
 use railcurve::runtime::track::irregularity::{IrregularityTable, RailIrregularity};
 use railcurve::runtime::track::spectrum::{FraClass, SyntheticIrregularity};
 use railcurve::setup::TableCache;
-use railcurve::simulate::{baseline, curve_entry_on, CurveEntry};
-use railcurve::units::{fps, MPS_PER_FPS, M_PER_FT};
+use railcurve::simulate::{baseline, curve_entry_on, EntrySpec};
+use railcurve::units::fps;
 use std::path::PathBuf;
 
 /// `simulate` arguments.
@@ -108,28 +108,18 @@ fn irregularity(a: &SimulateArgs) -> Result<Option<Box<dyn RailIrregularity>>, C
 }
 
 pub fn run(a: &SimulateArgs, out: &mut Out) -> Result<i32, CliError> {
-    let k = tg::curvature_from_degree(
-        positive("curve-deg", a.curve_deg)?,
-        tg::DegreeDefinition::Chord,
-        tg::CurveDirection::Right,
-    )
-    .map_err(|e| CliError::input(format!("--curve-deg: {e}")))?;
-    let cant = tg::superelevation_from_inches(a.superelevation_in, a.rail_spacing_m)
-        .map_err(|e| CliError::input(format!("--superelevation-in: {e}")))?;
-    let speed = match a.speed_fps {
-        Some(v) => positive("speed-fps", v)? * MPS_PER_FPS,
-        None => tg::balance_speed(k, cant)
-            .map_err(|e| CliError::input(format!("balance speed: {e}")))?,
-    };
-    let entry = CurveEntry {
-        tangent_m: positive("tangent-m", a.tangent_m)?,
-        spiral_m: positive("spiral-ft", a.spiral_ft)? * M_PER_FT,
-        curve_m: positive("curve-m", a.curve_m)?,
-        curvature: k,
-        cant,
-        speed,
-        output_every_m: positive("every-m", a.every_m)?,
-    };
+    let entry = super::entry(&EntrySpec {
+        curve_deg: Some(a.curve_deg),
+        superelevation_in: Some(a.superelevation_in),
+        rail_spacing_m: Some(a.rail_spacing_m),
+        spiral_ft: Some(a.spiral_ft),
+        tangent_m: Some(a.tangent_m),
+        curve_m: Some(a.curve_m),
+        speed_fps: a.speed_fps,
+        speed_mps: None,
+        every_m: Some(a.every_m),
+    })?;
+    let speed = entry.speed;
     let irregularity = irregularity(a)?;
     let asm = a.contact.apply(a.model.spec()?).build(&TableCache::new())?;
     super::notes(&asm.notes);

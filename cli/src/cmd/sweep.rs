@@ -1,5 +1,6 @@
 //! `railcurve sweep`: one parameter over a grid on several curves, CSV + SVG + index.html,
-//! resumable from its checkpoint.
+//! resumable from its checkpoint; with `--shard I/N` only that share of the tasks, into a shard
+//! file that `railcurve sweep-merge` merges.
 
 use super::{CliError, ContactArgs, ModelArgs, Out};
 use crate::outln;
@@ -8,10 +9,13 @@ use indicatif::{ProgressBar, ProgressStyle};
 use railcurve::contracts::STEERING_PARAMS;
 use railcurve::runtime::track::geometry as tg;
 use railcurve::setup::TableCache;
-use railcurve::steady::CurveCase;
+use railcurve::shard::Shard;
 use railcurve::studies::{CURVES_DEG, SUPERELEVATION_IN};
-use railcurve::sweep::{fingerprint, run as run_sweep, SweepCurve, Vary};
-use railcurve_report::sweep::{Checkpoint, Resume};
+use railcurve::sweep::{
+    curves_from_degrees, fingerprint, run as run_sweep, run_tasks, shard_tasks, tasks, Point, Vary,
+};
+use railcurve_report::shard::ShardFile;
+use railcurve_report::sweep::{Checkpoint, Resume, SweepMeta};
 use std::path::PathBuf;
 
 /// `sweep` arguments.
@@ -42,13 +46,14 @@ pub struct SweepArgs {
     pub speed_mps: Option<f64>,
     #[command(flatten)]
     pub contact: ContactArgs,
+    /// Compute only shard I of N (`I/N`, I from 0) of the sweep's tasks and write
+    /// `shard-I-of-N.json` into `--out`; `railcurve sweep-merge DIR` merges the N shards into
+    /// the report of the unsharded run (for Slurm job arrays: `--shard $SLURM_ARRAY_TASK_ID/N`).
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
     /// Output folder (a partial sweep of the same run there is resumed).
     #[arg(long, default_value = "railcurve-sweep")]
     pub out: PathBuf,
-}
-
-fn bad(flag: &str, e: impl std::fmt::Display) -> CliError {
-    CliError::input(format!("--{flag}: {e}"))
 }
 
 pub fn run(a: &SweepArgs, out: &mut Out) -> Result<i32, CliError> {
@@ -63,38 +68,31 @@ pub fn run(a: &SweepArgs, out: &mut Out) -> Result<i32, CliError> {
         .param_index(&vary.key)
         .map(|i| railcurve::units::si_unit(info.params[i].dim))
         .unwrap_or_default();
-    let cant = tg::superelevation_from_inches(a.superelevation_in, a.rail_spacing_m)
-        .map_err(|e| bad("superelevation-in", e))?;
-    let phi_d = tg::superelevation_from_inches(a.cant_deficiency_in, a.rail_spacing_m)
-        .map_err(|e| bad("cant-deficiency-in", e))?;
-    let mut curves = Vec::new();
-    for &d in &a.curve_deg {
-        if !(d.is_finite() && d > 0.0) {
-            return Err(bad(
-                "curve-deg",
-                format!("{d}: curves must be positive degrees"),
-            ));
-        }
-        let k =
-            tg::curvature_from_degree(d, tg::DegreeDefinition::Chord, tg::CurveDirection::Right)
-                .map_err(|e| bad("curve-deg", e))?;
-        let speed = match a.speed_mps {
-            Some(v) if v.is_finite() && v > 0.0 => v,
-            Some(v) => return Err(bad("speed-mps", format!("{v}: must be positive"))),
-            None => tg::speed_from_cant_deficiency(k, cant, phi_d)
-                .map_err(|e| bad("cant-deficiency-in", e))?,
-        };
-        curves.push(SweepCurve {
-            label: format!("{d}°"),
-            case: CurveCase {
-                curvature: k,
-                cant,
-                speed,
-            },
-        });
+    let curves = curves_from_degrees(
+        &a.curve_deg,
+        a.superelevation_in,
+        a.rail_spacing_m,
+        a.cant_deficiency_in,
+        a.speed_mps,
+    )?;
+    let name = info.name.clone();
+    let meta = SweepMeta {
+        figure_note: format!(
+            "— model `{name}`, {} in superelevation, cant deficiency {} in.",
+            a.superelevation_in, a.cant_deficiency_in
+        ),
+        vary,
+        unit,
+        curves,
+        model: name,
+    };
+    let fp = fingerprint(&spec, &meta.vary, &meta.curves);
+    if let Some(sh) = &a.shard {
+        let shard = Shard::parse(sh).map_err(|e| CliError::input(e.to_string()))?;
+        return run_shard(&spec, &meta, &fp, shard, &a.out, out);
     }
-    let (checkpoint, done, resume) =
-        Checkpoint::open(&a.out, &fingerprint(&spec, &vary, &curves), &curves)?;
+    let (vary, curves) = (&meta.vary, &meta.curves);
+    let (checkpoint, done, resume) = Checkpoint::open(&a.out, &fp, curves)?;
     match &resume {
         Resume::Fresh => {}
         Resume::Resumed { points } => eprintln!(
@@ -120,21 +118,9 @@ pub fn run(a: &SweepArgs, out: &mut Out) -> Result<i32, CliError> {
         }
         bar.inc(1);
     };
-    let points = run_sweep(&spec, &TableCache::new(), &vary, &curves, &done, &on_point)?;
+    let points = run_sweep(&spec, &TableCache::new(), vary, curves, &done, &on_point)?;
     bar.finish_and_clear();
-    let name = info.name.clone();
-    let csv = railcurve_report::sweep::write(
-        &a.out,
-        &points,
-        &vary,
-        &unit,
-        &curves,
-        &name,
-        &format!(
-            "— model `{name}`, {} in superelevation, cant deficiency {} in.",
-            a.superelevation_in, a.cant_deficiency_in
-        ),
-    )?;
+    let csv = railcurve_report::sweep::write_with(&a.out, &points, &meta)?;
     checkpoint.finish()?;
     let lost = failed_writes.into_inner();
     if lost > 0 {
@@ -149,4 +135,63 @@ pub fn run(a: &SweepArgs, out: &mut Out) -> Result<i32, CliError> {
         csv.display()
     );
     Ok(if nc == 0 { 0 } else { 1 })
+}
+
+/// The kind tag of sweep shard files.
+pub const SHARD_KIND: &str = "sweep";
+
+fn run_shard(
+    spec: &railcurve::SetupSpec,
+    meta: &SweepMeta,
+    fp: &str,
+    shard: Shard,
+    dir: &std::path::Path,
+    out: &mut Out,
+) -> Result<i32, CliError> {
+    let (nc, nv) = (meta.curves.len(), meta.vary.values.len());
+    let n_tasks = tasks(nc, nv).len();
+    let path = dir.join(railcurve_report::shard::file_name(shard));
+    let points =
+        match railcurve_report::shard::existing::<SweepMeta, Point>(dir, shard, SHARD_KIND, fp) {
+            Some(f) if f.meta == *meta => {
+                eprintln!("shard {shard} is already done in {}", path.display());
+                f.results
+            }
+            _ => {
+                let mine = shard_tasks(shard, nc, nv);
+                let points = run_tasks(
+                    spec,
+                    &TableCache::new(),
+                    &meta.vary,
+                    &meta.curves,
+                    &mine,
+                    &[],
+                    &|_| {},
+                )?;
+                railcurve_report::shard::write(
+                    dir,
+                    &ShardFile {
+                        format: railcurve_report::shard::FORMAT.into(),
+                        kind: SHARD_KIND.into(),
+                        fingerprint: fp.into(),
+                        shard,
+                        n_tasks,
+                        tasks: mine.iter().map(|t| t.id).collect(),
+                        meta: meta.clone(),
+                        results: points.clone(),
+                    },
+                )?;
+                points
+            }
+        };
+    let failed = points.iter().filter(|p| !p.converged).count();
+    outln!(
+        out,
+        "shard {shard}: {} points of {} ({} tasks of {n_tasks}; {failed} without equilibrium) → {}",
+        points.len(),
+        nc * nv,
+        shard.tasks(n_tasks).len(),
+        path.display()
+    );
+    Ok(if failed == 0 { 0 } else { 1 })
 }

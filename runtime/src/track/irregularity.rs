@@ -62,6 +62,45 @@ pub trait RailIrregularity: Send + Sync {
     fn rails(&self, s: f64) -> Result<RailOffsets, TrackError>;
 }
 
+/// An irregularity faded in with a raised-cosine window: zero for `s ≤ start`, the full
+/// irregularity for `s ≥ start + length`, `w(s) = (1 − cos(π (s − start)/length))/2` between
+/// (slopes include `w'`), so that a run starting on design track starts in equilibrium.
+pub struct FadeIn<'a> {
+    /// The irregularity.
+    pub inner: &'a dyn RailIrregularity,
+    /// Where the fade starts, m.
+    pub start: f64,
+    /// Fade length, m (> 0).
+    pub length: f64,
+}
+
+impl RailIrregularity for FadeIn<'_> {
+    fn rails(&self, s: f64) -> Result<RailOffsets, TrackError> {
+        let u = (s - self.start) / self.length;
+        if u >= 1.0 {
+            return self.inner.rails(s);
+        }
+        if u <= 0.0 {
+            return Ok(RailOffsets {
+                left: 0.0,
+                right: 0.0,
+                left_slope: 0.0,
+                right_slope: 0.0,
+            });
+        }
+        let o = self.inner.rails(s)?;
+        let pi = std::f64::consts::PI;
+        let w = 0.5 * (1.0 - (pi * u).cos());
+        let dw = 0.5 * pi / self.length * (pi * u).sin();
+        Ok(RailOffsets {
+            left: w * o.left,
+            right: w * o.right,
+            left_slope: w * o.left_slope + dw * o.left,
+            right_slope: w * o.right_slope + dw * o.right,
+        })
+    }
+}
+
 /// Why an irregularity file or table could not be read.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IrregularityFileError {
@@ -463,5 +502,37 @@ mod tests {
                 right: 2
             })
         );
+    }
+
+    /// The faded irregularity is zero before the window, the irregularity after it, and its
+    /// slope is the derivative of its offset (central difference, 1e-7 relative).
+    #[test]
+    fn fade_in_is_smooth_and_consistent() {
+        struct Sine;
+        impl RailIrregularity for Sine {
+            fn rails(&self, s: f64) -> Result<RailOffsets, TrackError> {
+                Ok(RailOffsets {
+                    left: 0.01 * s.sin(),
+                    right: -0.02 * s.cos(),
+                    left_slope: 0.01 * s.cos(),
+                    right_slope: 0.02 * s.sin(),
+                })
+            }
+        }
+        let f = FadeIn {
+            inner: &Sine,
+            start: 2.0,
+            length: 10.0,
+        };
+        assert_eq!(f.rails(1.0).unwrap().left, 0.0);
+        assert_eq!(f.rails(12.5).unwrap(), Sine.rails(12.5).unwrap());
+        for s in [2.5, 5.0, 7.0, 11.9] {
+            let h = 1e-5;
+            let d = (f.rails(s + h).unwrap().left - f.rails(s - h).unwrap().left) / (2.0 * h);
+            let d2 = (f.rails(s + h).unwrap().right - f.rails(s - h).unwrap().right) / (2.0 * h);
+            let o = f.rails(s).unwrap();
+            assert!((d - o.left_slope).abs() < 1e-7 * 0.01, "{s}");
+            assert!((d2 - o.right_slope).abs() < 1e-7 * 0.02, "{s}");
+        }
     }
 }

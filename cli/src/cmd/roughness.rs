@@ -1,0 +1,243 @@
+//! `railcurve roughness`: the Monte Carlo curve-entry study over random FRA alignment and
+//! friction (percentiles of peak force, L/V and work, with a convergence check); with
+//! `--shard I/N` only that share of the realisations, merged by `railcurve sweep-merge`.
+
+use super::{CliError, ContactArgs, ModelArgs, Out};
+use crate::outln;
+use clap::Args;
+use railcurve::roughness::{
+    run_selection, summarize, RoughnessReport, RoughnessStudy, BAND_M, COMPONENTS,
+};
+use railcurve::runtime::track::geometry as tg;
+use railcurve::runtime::track::spectrum::FraClass;
+use railcurve::setup::TableCache;
+use railcurve::shard::Shard;
+use railcurve::simulate::{baseline, EntrySpec};
+use railcurve_report::roughness::RoughnessMeta;
+use railcurve_report::shard::ShardFile;
+use std::path::{Path, PathBuf};
+
+/// `roughness` arguments.
+#[derive(Debug, Args)]
+pub struct RoughnessArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Number of realisations N.
+    #[arg(long, default_value_t = 64)]
+    pub realisations: usize,
+    /// FRA track class of the alignment spectrum (1–6).
+    #[arg(long, default_value_t = 4)]
+    pub fra_class: u8,
+    /// Friction coefficient range `MIN:MAX`, drawn uniformly per realisation (default: the
+    /// deck's or `--mu`'s value for all).
+    #[arg(long, value_name = "MIN:MAX")]
+    pub mu_range: Option<String>,
+    /// Seed of the study (realisation i depends on the seed and i only).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Curve, US degree of curve (chord definition).
+    #[arg(long, default_value_t = baseline::CURVE_DEG)]
+    pub curve_deg: f64,
+    /// Superelevation of the curve, in.
+    #[arg(long, default_value_t = baseline::SUPERELEVATION_IN)]
+    pub superelevation_in: f64,
+    /// Rail-centre spacing, m.
+    #[arg(long, default_value_t = tg::STANDARD_RAIL_SPACING)]
+    pub rail_spacing_m: f64,
+    /// Entry spiral length, ft.
+    #[arg(long, default_value_t = baseline::SPIRAL_FT)]
+    pub spiral_ft: f64,
+    /// Tangent before the spiral, m.
+    #[arg(long, default_value_t = baseline::TANGENT_M)]
+    pub tangent_m: f64,
+    /// Length of curve after the spiral, m.
+    #[arg(long, default_value_t = baseline::CURVE_M)]
+    pub curve_m: f64,
+    /// Speed, ft/s (default: the balance speed of the curve).
+    #[arg(long)]
+    pub speed_fps: Option<f64>,
+    /// Output interval, m of travel (the peaks are taken over the samples).
+    #[arg(long, default_value_t = baseline::OUTPUT_EVERY_M)]
+    pub every_m: f64,
+    #[command(flatten)]
+    pub contact: ContactArgs,
+    /// Compute only shard I of N (`I/N`) of the realisations into `shard-I-of-N.json`
+    /// (`railcurve sweep-merge DIR` merges them).
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Output folder.
+    #[arg(long, default_value = "railcurve-roughness")]
+    pub out: PathBuf,
+}
+
+/// The kind tag of roughness shard files.
+pub const SHARD_KIND: &str = "roughness";
+
+fn parse_mu(s: &str) -> Result<(f64, f64), CliError> {
+    let bad = || {
+        CliError::input(format!(
+            "--mu-range `{s}`: expected MIN:MAX (e.g. 0.3:0.5) or one value"
+        ))
+    };
+    let num = |t: &str| t.trim().parse::<f64>().map_err(|_| bad());
+    match s.split_once(':') {
+        Some((a, b)) => Ok((num(a)?, num(b)?)),
+        None => {
+            let v = num(s)?;
+            Ok((v, v))
+        }
+    }
+}
+
+pub fn run(a: &RoughnessArgs, out: &mut Out) -> Result<i32, CliError> {
+    let spec = a.contact.apply(a.model.spec()?);
+    let configured = spec.configure()?;
+    super::notes(&configured.notes);
+    let deck_mu = configured.contact_config()?.options.friction;
+    let model = configured.model.info().name.clone();
+    let entry = super::entry(&EntrySpec {
+        curve_deg: Some(a.curve_deg),
+        superelevation_in: Some(a.superelevation_in),
+        rail_spacing_m: Some(a.rail_spacing_m),
+        spiral_ft: Some(a.spiral_ft),
+        tangent_m: Some(a.tangent_m),
+        curve_m: Some(a.curve_m),
+        speed_fps: a.speed_fps,
+        speed_mps: None,
+        every_m: Some(a.every_m),
+    })?;
+    let fra_class = FraClass::from_number(a.fra_class).map_err(|_| {
+        CliError::input(format!(
+            "--fra-class {}: FRA track classes are 1 to 6",
+            a.fra_class
+        ))
+    })?;
+    let study = RoughnessStudy {
+        entry,
+        fra_class,
+        band_m: BAND_M,
+        components: COMPONENTS,
+        mu: match &a.mu_range {
+            Some(s) => parse_mu(s)?,
+            None => (deck_mu, deck_mu),
+        },
+        realisations: a.realisations,
+        seed: a.seed,
+    };
+    study.validate()?;
+    let meta = RoughnessMeta {
+        study: study.clone(),
+        model,
+    };
+    let fp = study.fingerprint(&spec);
+    let cache = TableCache::new();
+    if let Some(sh) = &a.shard {
+        let shard = Shard::parse(sh).map_err(|e| CliError::input(e.to_string()))?;
+        let path = a.out.join(railcurve_report::shard::file_name(shard));
+        let results = match railcurve_report::shard::existing::<
+            RoughnessMeta,
+            railcurve::roughness::Realisation,
+        >(&a.out, shard, SHARD_KIND, &fp)
+        {
+            Some(f) if f.meta == meta => {
+                eprintln!("shard {shard} is already done in {}", path.display());
+                f.results
+            }
+            _ => {
+                let mine = shard.tasks(study.realisations);
+                let results = run_selection(&spec, &cache, &study, &mine)?;
+                railcurve_report::shard::write(
+                    &a.out,
+                    &ShardFile {
+                        format: railcurve_report::shard::FORMAT.into(),
+                        kind: SHARD_KIND.into(),
+                        fingerprint: fp.clone(),
+                        shard,
+                        n_tasks: study.realisations,
+                        tasks: mine,
+                        meta: meta.clone(),
+                        results: results.clone(),
+                    },
+                )?;
+                results
+            }
+        };
+        let failed = results.iter().filter(|r| !r.completed).count();
+        outln!(
+            out,
+            "shard {shard}: {} realisations of {} ({failed} did not complete) → {}",
+            results.len(),
+            study.realisations,
+            path.display()
+        );
+        return Ok(if failed == 0 { 0 } else { 1 });
+    }
+    if study.fra_class.number() <= 4 {
+        eprintln!(
+            "note: the FRA class-{} alignment roughness is quoted from the secondary literature \
+             (see the docs of railcurve_runtime::track::spectrum)",
+            study.fra_class.number()
+        );
+    }
+    let all: Vec<usize> = (0..study.realisations).collect();
+    let results = run_selection(&spec, &cache, &study, &all)?;
+    let report = summarize(&study, results)?;
+    write_report(&a.out, &report, &meta.model, out)
+}
+
+/// Write the report of a study and print its summary; exit 1 when a realisation did not
+/// complete.
+pub fn write_report(
+    dir: &Path,
+    report: &RoughnessReport,
+    model: &str,
+    out: &mut Out,
+) -> Result<i32, CliError> {
+    let pc = railcurve_report::roughness::write(dir, report, model)?;
+    outln!(
+        out,
+        "{model}: {} realisations over FRA class {} alignment, {} completed, {} did not",
+        report.study.realisations,
+        report.study.fra_class.number(),
+        report.completed,
+        report.failed
+    );
+    outln!(
+        out,
+        "{:<22} {:>5} {:>12} {:>12} {:>12} {:>12} {:>12}  converged",
+        "metric (SI)",
+        "n",
+        "p50",
+        "p90",
+        "p95",
+        "p99",
+        "max"
+    );
+    for m in &report.metrics {
+        let p = &m.percentiles;
+        outln!(
+            out,
+            "{:<22} {:>5} {:>12.5e} {:>12.5e} {:>12.5e} {:>12.5e} {:>12.5e}  {}",
+            m.name,
+            m.n,
+            p.p50,
+            p.p90,
+            p.p95,
+            p.p99,
+            p.max,
+            if m.converged {
+                "yes".to_string()
+            } else {
+                format!(
+                    "no (p95 moved {} from N/2 to N, CI ±{:.1} %)",
+                    m.p95_change_rel
+                        .map(|c| format!("{:.1} %", 100.0 * c))
+                        .unwrap_or_else(|| "?".into()),
+                    100.0 * m.p95_ci_rel
+                )
+            }
+        );
+    }
+    outln!(out, "percentiles: {}", pc.display());
+    Ok(if report.failed == 0 { 0 } else { 1 })
+}
