@@ -125,8 +125,9 @@ fn configure(py: Python<'_>, setup_json: &str) -> PyResult<String> {
     guarded(py, move || {
         let spec = setup(&s)?;
         let c = spec.configure().map_err(|e| e.to_string())?;
-        c.contact_config().map_err(|e| e.to_string())?;
+        let cc = c.contact_config().map_err(|e| e.to_string())?;
         to_json(&serde_json::json!({
+            "mu": cc.options.friction,
             "name": c.model.info().name,
             "label": c.label,
             "deck": c.decks.name(),
@@ -218,6 +219,16 @@ fn simulate(
             .curve_entry(&entry, irr.as_ref().map(|i| i as _))
             .map_err(|e| e.to_string())?;
         to_json(&run)
+    })
+}
+
+/// Resolve a curve entry (`EntrySpec` JSON, the seed's units) to the SI `CurveEntry` JSON.
+#[pyfunction]
+fn resolve_entry(py: Python<'_>, entry_json: &str) -> PyResult<String> {
+    let e = entry_json.to_string();
+    guarded(py, move || {
+        let spec: railcurve::simulate::EntrySpec = parse("curve entry", &e)?;
+        to_json(&spec.resolve().map_err(|e| e.to_string())?)
     })
 }
 
@@ -457,6 +468,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         wrap_pyfunction!(critical_speed, m)?,
         wrap_pyfunction!(eigen, m)?,
         wrap_pyfunction!(simulate, m)?,
+        wrap_pyfunction!(resolve_entry, m)?,
         wrap_pyfunction!(geometry, m)?,
         wrap_pyfunction!(creep, m)?,
         wrap_pyfunction!(sweep_plan, m)?,
