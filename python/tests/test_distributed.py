@@ -1,0 +1,43 @@
+"""Dask and Slurm-style sharding give the single-machine tables bit for bit."""
+
+import json
+import subprocess
+
+import pytest
+
+import railcurve as rc
+
+rcd = pytest.importorskip("railcurve.dask")
+
+
+def test_dask_sweep_is_bit_identical(dask_client):
+    m = rc.Model("conventional", set={"k_py": "1e5 lbf/ft"})
+    kw = dict(vary="k_px=1e4 lbf/ft:1e7 lbf/ft:50", log=True, curve_deg=[2.5, 5, 10, 20])
+    local = m.sweep(**kw).to_pandas()
+    dist = rcd.sweep(dask_client, m, **kw).to_pandas()
+    assert len(dist) == 200
+    assert dist.equals(local)
+    # Several library tasks per Dask job: still the same.
+    assert rcd.sweep(dask_client, m, tasks_per_job=5, **kw).to_pandas().equals(local)
+
+
+def test_dask_roughness_matches_local_and_cli_shards(dask_client, cli, tmp_path):
+    m = rc.Model("conventional")
+    kw = dict(realisations=4, fra_class=6, mu_range=(0.3, 0.5), seed=3, tangent_m=5, spiral_ft=30, curve_m=5, every_m=1.0)
+    local = m.roughness(**kw)
+    dist = rcd.roughness(dask_client, m, **kw)
+    assert dist.to_dict() == local.to_dict()
+    # The command line's shards hold the same realisations at full precision.
+    for i in range(2):
+        p = subprocess.run(
+            [cli, "roughness", "conventional", "--realisations", "4", "--fra-class", "6",
+             "--mu-range", "0.3:0.5", "--seed", "3", "--tangent-m", "5", "--spiral-ft", "30",
+             "--curve-m", "5", "--every-m", "1", "--shard", f"{i}/2", "--out", str(tmp_path)],
+            capture_output=True, text=True,
+        )
+        assert p.returncode == 0, p.stderr
+    shard_rows = []
+    for f in sorted(tmp_path.glob("shard-*.json")):
+        shard_rows.extend(json.loads(f.read_text())["results"])
+    shard_rows.sort(key=lambda r: r["index"])
+    assert shard_rows == local.realisations
