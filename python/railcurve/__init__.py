@@ -53,8 +53,8 @@ __all__ = [
 
 __version__: str = _core.__version__
 
-#: Rail-centre spacing used to turn rail heights into angles by default, m (1435 mm gauge + head).
-STANDARD_RAIL_SPACING_M = 1.5113
+#: Rail-centre spacing used to turn rail heights into angles by default, m (the library's).
+STANDARD_RAIL_SPACING_M: float = _core.STANDARD_RAIL_SPACING_M
 
 
 class NotConverged(RuntimeError):

@@ -153,6 +153,30 @@ fn steady(py: Python<'_>, setup_json: &str, case_json: &str) -> PyResult<String>
     })
 }
 
+/// The Rust-side time of [`steady`]'s work, for the overhead benchmark: seconds spent setting
+/// the model up (tables from the cache), solving, and encoding the result, as JSON.
+#[pyfunction]
+fn timed_steady(py: Python<'_>, setup_json: &str, case_json: &str) -> PyResult<String> {
+    let (s, c) = (setup_json.to_string(), case_json.to_string());
+    guarded(py, move || {
+        let t0 = std::time::Instant::now();
+        let case: railcurve::case::CaseSpec = parse("case", &c)?;
+        let case = case.resolve().map_err(|e| e.to_string())?;
+        let a = setup(&s)?.build(cache()).map_err(|e| e.to_string())?;
+        let t1 = std::time::Instant::now();
+        let r = a.steady(&case).map_err(|e| e.to_string())?;
+        let t2 = std::time::Instant::now();
+        let text = to_json(&r)?;
+        let t3 = std::time::Instant::now();
+        to_json(&serde_json::json!({
+            "setup_s": (t1 - t0).as_secs_f64(),
+            "solve_s": (t2 - t1).as_secs_f64(),
+            "encode_s": (t3 - t2).as_secs_f64(),
+            "bytes": text.len(),
+        }))
+    })
+}
+
 /// Linear critical speed in `[v_min, v_max]` m/s about tangent track or a curve.
 #[pyfunction]
 #[pyo3(signature = (setup_json, v_min, v_max, curve_json=None))]
@@ -461,10 +485,15 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", m.py().get_type::<InputError>())?;
     m.add("InternalError", m.py().get_type::<InternalError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add(
+        "STANDARD_RAIL_SPACING_M",
+        railcurve::runtime::track::geometry::STANDARD_RAIL_SPACING,
+    )?;
     for f in [
         wrap_pyfunction!(models, m)?,
         wrap_pyfunction!(configure, m)?,
         wrap_pyfunction!(steady, m)?,
+        wrap_pyfunction!(timed_steady, m)?,
         wrap_pyfunction!(critical_speed, m)?,
         wrap_pyfunction!(eigen, m)?,
         wrap_pyfunction!(simulate, m)?,
