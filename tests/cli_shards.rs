@@ -73,7 +73,10 @@ fn sharded_sweeps_merge_into_the_unsharded_table() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("1 of 3 shards missing: 2/3"), "{err}");
-    assert!(!parts.join("sweep.csv").exists(), "nothing is written by a refused merge");
+    assert!(
+        !parts.join("sweep.csv").exists(),
+        "nothing is written by a refused merge"
+    );
     std::fs::write(&two, keep).unwrap();
     // A finished shard is not recomputed.
     let again = rc(&sweep_args(p, &["--shard", "1/3"]));
@@ -107,11 +110,18 @@ fn sharded_sweeps_merge_into_the_unsharded_table() {
 fn bad_shards_are_refused() {
     let d = dir("bad");
     let s = d.to_str().unwrap();
-    for (spec, needle) in [("3/3", "0 to N − 1 = 2"), ("x", "expected I/N"), ("0/0", "N must be")] {
+    for (spec, needle) in [
+        ("3/3", "0 to N − 1 = 2"),
+        ("x", "expected I/N"),
+        ("0/0", "N must be"),
+    ] {
         let o = rc(&sweep_args(s, &["--shard", spec]));
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{spec}: {err}");
-        assert!(err.contains("--shard") && err.contains(needle), "{spec}: {err}");
+        assert!(
+            err.contains("--shard") && err.contains(needle),
+            "{spec}: {err}"
+        );
     }
     let o = rc(&["sweep-merge", s]);
     assert_eq!(o.status.code(), Some(2));
@@ -154,7 +164,12 @@ fn sharded_roughness_studies_merge_into_the_same_percentiles() {
     run(&parts, &["--shard", "1/2"]);
     let merged = ok(&["sweep-merge", parts.to_str().unwrap()]);
     assert!(merged.contains("merged 2 shards"), "{merged}");
-    for f in ["realisations.csv", "percentiles.csv", "convergence.csv", "summary.md"] {
+    for f in [
+        "realisations.csv",
+        "percentiles.csv",
+        "convergence.csv",
+        "summary.md",
+    ] {
         assert_eq!(read(&whole, f), read(&parts, f), "{f}");
     }
     for d in [whole, parts] {

@@ -121,7 +121,8 @@ impl EntrySpec {
             tg::CurveDirection::Right,
         )?;
         let cant = tg::superelevation_from_inches(
-            self.superelevation_in.unwrap_or(baseline::SUPERELEVATION_IN),
+            self.superelevation_in
+                .unwrap_or(baseline::SUPERELEVATION_IN),
             self.rail_spacing_m.unwrap_or(tg::STANDARD_RAIL_SPACING),
         )?;
         let speed = match (self.speed_fps, self.speed_mps) {

@@ -167,7 +167,9 @@ pub fn curves_from_degrees(
     use railcurve_runtime::track::geometry as tg;
     let bad = |flag: &str, e: &dyn std::fmt::Display| SweepError::Vary(format!("--{flag}: {e}"));
     if degrees.is_empty() {
-        return Err(SweepError::Vary("--curve-deg: give at least one curve".into()));
+        return Err(SweepError::Vary(
+            "--curve-deg: give at least one curve".into(),
+        ));
     }
     let cant = tg::superelevation_from_inches(superelevation_in, rail_spacing_m)
         .map_err(|e| bad("superelevation-in", &e))?;
@@ -176,10 +178,14 @@ pub fn curves_from_degrees(
     let mut curves = Vec::new();
     for &d in degrees {
         if !(d.is_finite() && d > 0.0) {
-            return Err(bad("curve-deg", &format!("{d}: curves must be positive degrees")));
+            return Err(bad(
+                "curve-deg",
+                &format!("{d}: curves must be positive degrees"),
+            ));
         }
-        let k = tg::curvature_from_degree(d, tg::DegreeDefinition::Chord, tg::CurveDirection::Right)
-            .map_err(|e| bad("curve-deg", &e))?;
+        let k =
+            tg::curvature_from_degree(d, tg::DegreeDefinition::Chord, tg::CurveDirection::Right)
+                .map_err(|e| bad("curve-deg", &e))?;
         let speed = match speed_mps {
             Some(v) if v.is_finite() && v > 0.0 => v,
             Some(v) => return Err(bad("speed-mps", &format!("{v}: must be positive"))),

@@ -54,13 +54,18 @@ def sweep(
     vary: str,
     log: bool = False,
     *,
-    tasks_per_job: int = 1,
+    tasks_per_job: Optional[int] = None,
     **kw: Any,
 ) -> Sweep:
     """:meth:`railcurve.Model.sweep` on a Dask cluster: the sweep's tasks (``tasks_per_job``
-    of them per Dask job) run on the workers of ``client``; the points are gathered and sorted
-    into the same :class:`railcurve.Sweep` (``.to_pandas()`` for the table)."""
+    of them per Dask job; default about eight jobs per worker thread, since a Dask job costs
+    about 2 ms and a task of 16 warm-started points a few) run on the workers of ``client``;
+    the points are gathered and sorted into the same :class:`railcurve.Sweep`
+    (``.to_pandas()`` for the table). The grouping does not change the numbers."""
     plan = model.sweep_plan(vary, log, **kw)
+    if tasks_per_job is None:
+        threads = max(1, sum(client.nthreads().values()))
+        tasks_per_job = max(1, -(-len(plan["tasks"]) // (8 * threads)))
     vary_json, curves_json = json.dumps(plan["vary"]), json.dumps(plan["curves"])
     setup_f, vary_f, curves_f = client.scatter([model._json, vary_json, curves_json], broadcast=True, hash=False)
     jobs = _chunks(plan["tasks"], tasks_per_job)

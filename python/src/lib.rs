@@ -191,14 +191,22 @@ fn critical_speed(
     guarded(py, move || {
         let eq = equilibrium(c.as_deref())?;
         let a = setup(&s)?.build(cache()).map_err(|e| e.to_string())?;
-        to_json(&a.critical_speed(eq, v_min, v_max).map_err(|e| e.to_string())?)
+        to_json(
+            &a.critical_speed(eq, v_min, v_max)
+                .map_err(|e| e.to_string())?,
+        )
     })
 }
 
 /// Eigenvalues at one speed (m/s) about tangent track or a curve.
 #[pyfunction]
 #[pyo3(signature = (setup_json, speed_mps, curve_json=None))]
-fn eigen(py: Python<'_>, setup_json: &str, speed_mps: f64, curve_json: Option<&str>) -> PyResult<String> {
+fn eigen(
+    py: Python<'_>,
+    setup_json: &str,
+    speed_mps: f64,
+    curve_json: Option<&str>,
+) -> PyResult<String> {
     let (s, c) = (setup_json.to_string(), curve_json.map(str::to_string));
     guarded(py, move || {
         let eq = equilibrium(c.as_deref())?;
@@ -272,7 +280,11 @@ fn geometry(
     y_max_mm: Option<f64>,
     step_mm: Option<f64>,
 ) -> PyResult<String> {
-    let (w, r, k) = (wheel.to_string(), rail.to_string(), roll_kinematics.to_string());
+    let (w, r, k) = (
+        wheel.to_string(),
+        rail.to_string(),
+        roll_kinematics.to_string(),
+    );
     guarded(py, move || {
         let d = GeometryRequest::default();
         let mm = |v: Option<f64>, default: f64| v.map_or(default, |v| v * 1e-3);
@@ -428,7 +440,11 @@ fn roughness_plan(py: Python<'_>, setup_json: &str, study_json: &str) -> PyResul
         let study: RoughnessStudy = parse("study", &st)?;
         study.validate().map_err(|e| e.to_string())?;
         let c = spec.configure().map_err(|e| e.to_string())?;
-        let mu = c.contact_config().map_err(|e| e.to_string())?.options.friction;
+        let mu = c
+            .contact_config()
+            .map_err(|e| e.to_string())?
+            .options
+            .friction;
         to_json(&serde_json::json!({
             "fingerprint": study.fingerprint(&spec),
             "model": c.model.info().name,
@@ -457,7 +473,11 @@ fn roughness_run(
 
 /// Summarise every realisation of a study: the `RoughnessReport` JSON.
 #[pyfunction]
-fn roughness_summary(py: Python<'_>, study_json: &str, realisations_json: &str) -> PyResult<String> {
+fn roughness_summary(
+    py: Python<'_>,
+    study_json: &str,
+    realisations_json: &str,
+) -> PyResult<String> {
     let (st, r) = (study_json.to_string(), realisations_json.to_string());
     guarded(py, move || {
         let study: RoughnessStudy = parse("study", &st)?;

@@ -17,7 +17,8 @@ def test_dask_sweep_is_bit_identical(dask_client):
     dist = rcd.sweep(dask_client, m, **kw).to_pandas()
     assert len(dist) == 200
     assert dist.equals(local)
-    # Several library tasks per Dask job: still the same.
+    # One library task per Dask job, or several: still the same.
+    assert rcd.sweep(dask_client, m, tasks_per_job=1, **kw).to_pandas().equals(local)
     assert rcd.sweep(dask_client, m, tasks_per_job=5, **kw).to_pandas().equals(local)
 
 

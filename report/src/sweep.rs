@@ -271,7 +271,7 @@ pub struct SweepMeta {
     pub figure_note: String,
 }
 
-/// Write the report of a sweep described by `meta` ([`write`]).
+/// Write the report of a sweep described by `meta` ([`write()`]).
 pub fn write_with(out: &Path, points: &[Point], meta: &SweepMeta) -> Result<PathBuf, ReportError> {
     write(
         out,
