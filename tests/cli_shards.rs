@@ -176,3 +176,27 @@ fn sharded_roughness_studies_merge_into_the_same_percentiles() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// Bad settings of the Monte Carlo study name the flag and the fix (exit 2, nothing run).
+#[test]
+fn bad_roughness_settings_are_refused() {
+    let d = dir("rough-bad");
+    let s = d.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["--realisations", "0"], "--realisations 0"),
+        (vec!["--fra-class", "9"], "--fra-class 9"),
+        (vec!["--mu-range", "0.5:0.3"], "--mu 0.5:0.3"),
+        (vec!["--mu-range", "lots"], "--mu-range `lots`"),
+        (vec!["--every-m", "1e-9"], "--every-m"),
+        (vec!["--shard", "2/2"], "--shard `2/2`"),
+    ] {
+        let mut a = vec!["roughness", "conventional", "--out", s];
+        a.extend(args.iter().copied());
+        let o = rc(&a);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{a:?}: {err}");
+        assert!(err.contains(needle), "{a:?}: expected `{needle}` in {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    assert!(!d.join("percentiles.csv").exists());
+}

@@ -227,3 +227,43 @@ fn tradeoff_study_tunes_designs_and_finds_the_tradeoff() {
     assert!(m.count(RegionClass::StableOnly) > 0 && m.count(RegionClass::CurvesWellOnly) > 0);
     assert_eq!(r.failures(), 0);
 }
+
+/// A sweep's points do not depend on which of its tasks run together (the property that makes
+/// shards and Dask jobs give the unsharded table): the tasks of each of three shards, run on
+/// their own, give the whole run's points bit for bit; and warm starts along a task reach the
+/// cold solution of each point (to the solver's tolerance).
+#[test]
+fn sweep_tasks_are_independent_of_their_grouping() {
+    use railcurve::shard::Shard;
+    use railcurve::steady::{solve, SteadySettings};
+    use railcurve::sweep::{run_tasks, shard_tasks, tasks, CHAIN_LEN};
+    let spec = SetupSpec::builtin("conventional");
+    let model = spec.configure().unwrap().model;
+    let vary = Vary::parse("k_px=1e5 lbf/ft:1e7 lbf/ft:40", model.as_ref(), true).unwrap();
+    let curves = ten_degrees();
+    let cache = TableCache::new();
+    let all = run(&spec, &cache, &vary, &curves, &[], &|_| {}).unwrap();
+    assert_eq!(tasks(1, 40).len(), 40_usize.div_ceil(CHAIN_LEN));
+    let mut merged = Vec::new();
+    for i in 0..3 {
+        let mine = shard_tasks(Shard::new(i, 3).unwrap(), 1, 40);
+        merged.extend(run_tasks(&spec, &cache, &vary, &curves, &mine, &[], &|_| {}).unwrap());
+    }
+    merged.sort_by_key(|p| (p.curve, p.index));
+    assert_eq!(merged, all);
+    // The last point of the first task, warm-started 15 times, against a cold solve.
+    let mut a = spec.build(&cache).unwrap();
+    let k = CHAIN_LEN - 1;
+    a.set_param("k_px", vary.values[k]).unwrap();
+    let cold = solve(
+        a.model.as_ref(),
+        &a.contact,
+        &curves[0].case,
+        None,
+        &SteadySettings::default(),
+    )
+    .unwrap();
+    let w = all[k].flanging_work_n.unwrap();
+    let c = cold.flanging_wheel_work_n.unwrap();
+    assert!((w - c).abs() <= 1e-6 * c.abs(), "warm {w} vs cold {c}");
+}

@@ -289,12 +289,14 @@ pub struct Task {
     pub end: usize,
 }
 
-/// The tasks of a sweep of `n_values` grid points on `n_curves` curves, numbered curve by
-/// curve, then along the grid.
+/// The tasks of a sweep of `n_values` grid points on `n_curves` curves, numbered along the
+/// grid first and then across the curves (the first 16 points of every curve, then the next
+/// 16, ...), so that dealing them out in turn ([`Shard`]) gives every shard about the same
+/// number of points, the short last chunks of the curves included.
 pub fn tasks(n_curves: usize, n_values: usize) -> Vec<Task> {
     let mut out = Vec::new();
-    for curve in 0..n_curves {
-        for start in (0..n_values).step_by(CHAIN_LEN) {
+    for start in (0..n_values).step_by(CHAIN_LEN) {
+        for curve in 0..n_curves {
             out.push(Task {
                 id: out.len(),
                 curve,
