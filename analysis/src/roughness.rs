@@ -272,6 +272,17 @@ pub fn run_selection(
     study: &RoughnessStudy,
     indices: &[usize],
 ) -> Result<Vec<Realisation>, RoughnessError> {
+    run_selection_with(setup, cache, study, indices, &|_| {})
+}
+
+/// [`run_selection`], calling `on_done` after each realisation finishes (for progress).
+pub fn run_selection_with(
+    setup: &SetupSpec,
+    cache: &TableCache,
+    study: &RoughnessStudy,
+    indices: &[usize],
+    on_done: &(dyn Fn(&Realisation) + Sync),
+) -> Result<Vec<Realisation>, RoughnessError> {
     study.validate()?;
     if let Some(i) = indices.iter().find(|&&i| i >= study.realisations) {
         return Err(RoughnessError::Invalid(format!(
@@ -283,7 +294,11 @@ pub fn run_selection(
     setup.build(cache)?;
     indices
         .par_iter()
-        .map(|&i| run_realisation(setup, cache, study, i))
+        .map(|&i| {
+            let r = run_realisation(setup, cache, study, i)?;
+            on_done(&r);
+            Ok(r)
+        })
         .collect()
 }
 

@@ -462,12 +462,13 @@ class Model:
     ) -> CriticalSpeedResult:
         """Linear critical speed in ``[v_min_mps, v_max_mps]`` about tangent track, or about the
         steady curving equilibrium of ``curve`` (steady keywords, e.g. ``{"curve_deg": 5,
-        "superelevation_in": 6}``). A range stable throughout is a result (``critical_speed_mps``
-        is ``None``, ``stable_up_to_mps == v_max_mps``); a failed analysis raises NotConverged."""
+        "superelevation_in": 6}``). A range stable throughout (``critical_speed_mps`` is ``None``,
+        ``stable_up_to_mps == v_max_mps``) and one unstable already at ``v_min_mps`` are results,
+        as on the command line; a failed analysis raises NotConverged."""
         c = json.dumps(_case(dict(curve))) if curve is not None else None
         r = CriticalSpeedResult(json.loads(_core.critical_speed(self._json, float(v_min_mps), float(v_max_mps), c)))
         kind = r.status.get("kind") if isinstance(r.status, dict) else r.status
-        if check and kind not in ("found", "stable_throughout"):
+        if check and kind not in ("found", "stable_throughout", "unstable_at_minimum"):
             raise NotConverged(
                 f"critical speed of `{self.name}`: {_status_text(r.status)}", r.status, r.statistics, r
             )

@@ -42,3 +42,49 @@ def test_dask_roughness_matches_local_and_cli_shards(dask_client, cli, tmp_path)
         shard_rows.extend(json.loads(f.read_text())["results"])
     shard_rows.sort(key=lambda r: r["index"])
     assert shard_rows == local.realisations
+
+
+def test_dask_sweep_on_a_separately_started_scheduler(tmp_path):
+    """The route of a real cluster: `dask scheduler` and `dask worker` started as their own
+    processes (on 127.0.0.1, dashboards on ephemeral loopback ports), a Client given the
+    scheduler's address; the table is the local one."""
+    import os
+    import shutil
+    import sys
+    import time
+
+    distributed = pytest.importorskip("distributed")
+    dask_cli = shutil.which("dask", path=os.path.dirname(sys.executable)) or shutil.which("dask")
+    if dask_cli is None:
+        pytest.fail("the `dask` command of dask[distributed] is not installed next to this Python")
+    sf = tmp_path / "scheduler.json"
+    sched = subprocess.Popen(
+        [dask_cli, "scheduler", "--host", "127.0.0.1", "--port", "0", "--dashboard-address", "127.0.0.1:0",
+         "--scheduler-file", str(sf)],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )
+    worker = None
+    try:
+        for _ in range(300):
+            if sf.exists() and sf.stat().st_size > 0:
+                break
+            time.sleep(0.1)
+        address = json.loads(sf.read_text())["address"]
+        worker = subprocess.Popen(
+            [dask_cli, "worker", address, "--nworkers", "2", "--nthreads", "1", "--host", "127.0.0.1",
+             "--dashboard-address", "127.0.0.1:0"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        )
+        with distributed.Client(address, timeout=60) as client:
+            client.wait_for_workers(2, timeout=60)
+            m = rc.Model("self-steered")
+            kw = dict(vary="k_px=1e4 lbf/ft:1e6 lbf/ft:20", log=True, curve_deg=[5, 10])
+            assert rcd.sweep(client, m, **kw).to_pandas().equals(m.sweep(**kw).to_pandas())
+    finally:
+        for p in (worker, sched):
+            if p is not None:
+                p.terminate()
+                try:
+                    p.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    p.kill()

@@ -5,8 +5,9 @@
 use super::{CliError, ContactArgs, ModelArgs, Out};
 use crate::outln;
 use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
 use railcurve::roughness::{
-    run_selection, summarize, RoughnessReport, RoughnessStudy, BAND_M, COMPONENTS,
+    run_selection_with, summarize, Realisation, RoughnessReport, RoughnessStudy, BAND_M, COMPONENTS,
 };
 use railcurve::runtime::track::geometry as tg;
 use railcurve::runtime::track::spectrum::FraClass;
@@ -145,7 +146,9 @@ pub fn run(a: &RoughnessArgs, out: &mut Out) -> Result<i32, CliError> {
             }
             _ => {
                 let mine = shard.tasks(study.realisations);
-                let results = run_selection(&spec, &cache, &study, &mine)?;
+                let results = with_progress(mine.len(), |cb| {
+                    run_selection_with(&spec, &cache, &study, &mine, cb)
+                })?;
                 railcurve_report::shard::write(
                     &a.out,
                     &ShardFile {
@@ -180,9 +183,23 @@ pub fn run(a: &RoughnessArgs, out: &mut Out) -> Result<i32, CliError> {
         );
     }
     let all: Vec<usize> = (0..study.realisations).collect();
-    let results = run_selection(&spec, &cache, &study, &all)?;
+    let results = with_progress(all.len(), |cb| {
+        run_selection_with(&spec, &cache, &study, &all, cb)
+    })?;
     let report = summarize(&study, results)?;
     write_report(&a.out, &report, &meta.model, out)
+}
+
+/// Run `f` with a progress bar of `n` realisations on stderr (drawn only on a terminal).
+fn with_progress<T>(n: usize, f: impl FnOnce(&(dyn Fn(&Realisation) + Sync)) -> T) -> T {
+    let bar = ProgressBar::new(n as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} realisations ({eta} left)")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let out = f(&|_| bar.inc(1));
+    bar.finish_and_clear();
+    out
 }
 
 /// Write the report of a study and print its summary; exit 1 when a realisation did not

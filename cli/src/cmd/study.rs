@@ -26,7 +26,8 @@ pub enum StudyKind {
 /// `study` arguments.
 #[derive(Debug, Clone, Args)]
 pub struct StudyArgs {
-    /// Study to run (`chapter3` and `chapter4` are accepted for `parametric` and `tradeoff`).
+    /// Study to run (`chapter3` and `chapter4` are accepted for `parametric` and `tradeoff`;
+    /// the Monte Carlo curve-entry study is its own command, `railcurve roughness`).
     #[arg(value_enum, default_value_t = StudyKind::Baseline)]
     pub kind: StudyKind,
     /// Output folder.
