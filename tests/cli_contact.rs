@@ -643,3 +643,97 @@ fn geometry_out_writes_the_report() {
         panic!("railcurve geometry --out: {e}");
     }
 }
+
+/// Extreme but finite inputs of the contact tools are refused by name with their physical range
+/// (exit 2), never printed as NaN, inf or a signless −0 force; at the edge of the range a
+/// creep law saturates at μN.
+#[test]
+fn contact_tools_refuse_inputs_beyond_their_physical_range() {
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_railcurve"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let patch = [
+        "creep",
+        "--a-mm",
+        "6",
+        "--b-mm",
+        "5",
+        "--normal-n",
+        "60000",
+        "--mu",
+        "0.4",
+    ];
+    for (extra, needle) in [
+        (
+            ["--xi", "1e300", "--eta", "1e300", "--spin-per-m", "1e300"],
+            "--xi: xi = 1e300",
+        ),
+        (
+            ["--xi", "0", "--eta", "-2", "--spin-per-m", "0"],
+            "|eta| ≤ 1",
+        ),
+        (
+            ["--xi", "0", "--eta", "0", "--spin-per-m", "1e4"],
+            "|spin_per_m| ≤ 100",
+        ),
+    ] {
+        for law in ["linear", "she", "polach", "fastsim"] {
+            let mut a: Vec<&str> = patch.to_vec();
+            a.extend_from_slice(&extra);
+            a.extend_from_slice(&["--law", law]);
+            let o = run(&a);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{a:?}: {err}");
+            assert!(err.contains(needle), "{a:?}: expected `{needle}` in {err}");
+        }
+    }
+    let o = run(&[
+        "hertz",
+        "--normal-n",
+        "1e300",
+        "--curvatures",
+        "2.17,0,0,3.33",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--normal-n: normal_n = 1e300") && err.contains("≤ 1e8"),
+        "{err}"
+    );
+    // At ξ = 1 (the edge of the range) every law saturates: |Fx| = μN = 24 kN, Fy = +0.
+    for law in ["she", "polach", "fastsim"] {
+        let mut a: Vec<&str> = patch.to_vec();
+        a.extend_from_slice(&[
+            "--xi",
+            "1",
+            "--eta",
+            "0",
+            "--spin-per-m",
+            "0",
+            "--law",
+            law,
+            "--json",
+        ]);
+        let o = run(&a);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{law}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let fx = v["fx_n"].as_f64().unwrap();
+        assert!(
+            (fx.abs() - 24_000.0).abs() <= 0.01 * 24_000.0,
+            "{law}: Fx = {fx}"
+        );
+        assert_eq!(
+            v["fy_n"].as_f64().unwrap().to_bits(),
+            0.0f64.to_bits(),
+            "{law}"
+        );
+    }
+}

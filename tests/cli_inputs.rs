@@ -493,3 +493,37 @@ fn locus_csv_of_a_vehicle_is_rectangular() {
     assert_rectangular(&csv);
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// A curve entry above any rail vehicle's speed is refused naming the flag (exit 2); one that
+/// stops on the way (600 ft/s on the 10° curve: the inner wheel lifts) reports its status in
+/// words and no peak numbers (exit 1).
+#[test]
+fn simulate_refuses_absurd_speeds_and_prints_no_numbers_for_a_failed_run() {
+    fails_with(
+        &["simulate", "conventional", "--speed-fps", "100000"],
+        &["--speed-fps 100000", "above 200 m/s"],
+    );
+    let out = std::env::temp_dir().join(format!("railcurve-{}-fast", std::process::id()));
+    let o = rc(&[
+        "simulate",
+        "conventional",
+        "--speed-fps",
+        "600",
+        "--curve-m",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{text}");
+    assert!(
+        text.contains("no results: the run did not reach the end"),
+        "{text}"
+    );
+    assert!(!text.contains("peak") && !text.contains("kN"), "{text}");
+    assert!(
+        !text.contains("Stopped {") && !text.contains("InputFailed"),
+        "{text}"
+    );
+    let _ = std::fs::remove_dir_all(out);
+}

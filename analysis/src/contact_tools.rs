@@ -59,7 +59,7 @@ pub enum ContactToolError {
         fix: &'static str,
     },
     /// A value is out of range.
-    #[error("{field} = {value}: {reason}")]
+    #[error("{field} = {}: {reason}", show(*.value))]
     Invalid {
         /// Field name (SI).
         field: &'static str,
@@ -79,6 +79,18 @@ pub enum ContactToolError {
     /// The contact table could not be built.
     #[error("contact geometry: {0}; check the profiles, gauge, flange-back spacing and rail inclination, or reduce the table range")]
     Geometry(String),
+    /// A result came out non-finite (an overflow of extreme but finite inputs): refused.
+    #[error("{what}: {quantity} = {} is not a finite number for these inputs ({inputs}); bring the inputs into their physical range", show(*.value))]
+    NonFinite {
+        /// Which tool.
+        what: &'static str,
+        /// Which quantity.
+        quantity: &'static str,
+        /// Its value.
+        value: f64,
+        /// The inputs, for the message.
+        inputs: String,
+    },
     /// The creep law failed.
     #[error("creep law `{law}`: {message}")]
     Law {
@@ -87,6 +99,54 @@ pub enum ContactToolError {
         /// Why.
         message: String,
     },
+}
+
+/// Largest creepage magnitude |ξ|, |η| the creep tool accepts: 1 is a slip speed equal to the
+/// rolling speed (a locked or a spinning wheel); beyond it a creepage is not a rolling-contact
+/// input, and the laws' products overflow long before their saturation takes over.
+pub const MAX_CREEPAGE: f64 = 1.0;
+
+/// Largest spin creepage magnitude |φ| the creep tool accepts, 1/m. A flange contact at a 70°
+/// contact angle on a 0.45 m wheel has φ = sin 70° / 0.45 m ≈ 2.1 1/m.
+pub const MAX_SPIN_PER_M: f64 = 100.0;
+
+/// Largest normal force the creep and Hertz tools accept, N (wheel loads are 1e4–1e6 N).
+pub const MAX_NORMAL_N: f64 = 1e8;
+
+/// Largest principal curvature magnitude the Hertz tool accepts, 1/m (a radius of 0.1 mm).
+pub const MAX_CURVATURE_PER_M: f64 = 1e4;
+
+/// Largest contact semi-axis the creep tool accepts, m (wheel/rail patches are millimetres).
+pub const MAX_SEMI_AXIS_M: f64 = 0.1;
+
+fn at_most(field: &'static str, v: f64, max: f64, what: &str) -> Result<f64, ContactToolError> {
+    if v.abs() <= max {
+        Ok(v)
+    } else {
+        Err(ContactToolError::Invalid {
+            field,
+            value: v,
+            reason: format!("|{field}| ≤ {} is the physical range ({what})", show(max)),
+        })
+    }
+}
+
+/// The first non-finite value among `values` (name, value): a result with one is refused,
+/// naming the inputs, never printed.
+fn all_finite(
+    what: &'static str,
+    values: &[(&'static str, f64)],
+    inputs: String,
+) -> Result<(), ContactToolError> {
+    match values.iter().find(|(_, v)| !v.is_finite()) {
+        None => Ok(()),
+        Some((name, v)) => Err(ContactToolError::NonFinite {
+            what,
+            quantity: name,
+            value: *v,
+            inputs,
+        }),
+    }
 }
 
 fn positive(field: &'static str, v: f64) -> Result<f64, ContactToolError> {
@@ -98,6 +158,15 @@ fn positive(field: &'static str, v: f64) -> Result<f64, ContactToolError> {
             value: v,
             reason: "must be positive and finite".into(),
         })
+    }
+}
+
+/// A number for a message: plain when moderate, in exponent form when huge or tiny.
+fn show(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }
 
@@ -582,11 +651,34 @@ pub fn creep(req: &CreepRequest) -> Result<CreepReport, ContactToolError> {
             })
         }
     };
-    let n = nonneg("normal_n", req.normal_n)?;
+    let n = at_most(
+        "normal_n",
+        nonneg("normal_n", req.normal_n)?,
+        MAX_NORMAL_N,
+        "wheel loads are 1e4–1e6 N",
+    )?;
+    at_most(
+        "a_m",
+        am,
+        MAX_SEMI_AXIS_M,
+        "contact patches are millimetres",
+    )?;
+    at_most(
+        "b_m",
+        bm,
+        MAX_SEMI_AXIS_M,
+        "contact patches are millimetres",
+    )?;
+    let sliding = "1 is a slip speed equal to the rolling speed";
     let (xi, eta, phi) = (
-        finite("xi", req.xi)?,
-        finite("eta", req.eta)?,
-        finite("spin_per_m", req.spin_per_m)?,
+        at_most("xi", finite("xi", req.xi)?, MAX_CREEPAGE, sliding)?,
+        at_most("eta", finite("eta", req.eta)?, MAX_CREEPAGE, sliding)?,
+        at_most(
+            "spin_per_m",
+            finite("spin_per_m", req.spin_per_m)?,
+            MAX_SPIN_PER_M,
+            "a flange contact spins at about 2 1/m",
+        )?,
     );
     let mu = nonneg("mu", req.mu)?;
     let g = positive("shear_modulus_pa", req.shear_modulus_pa)?;
@@ -628,6 +720,32 @@ pub fn creep(req: &CreepRequest) -> Result<CreepReport, ContactToolError> {
         &c,
     );
     let mu_n = mu * n;
+    let mut values = vec![
+        ("f11", f.f11),
+        ("f12", f.f12),
+        ("f22", f.f22),
+        ("f33", f.f33),
+        ("Fx", out.fx),
+        ("Fy", out.fy),
+        ("Mz", out.mz),
+        ("W", work),
+    ];
+    values.extend(out.jacobian.iter().flatten().map(|&v| ("∂F/∂creepage", v)));
+    all_finite(
+        "creep",
+        &values,
+        format!(
+            "a = {} m, b = {} m, N = {} N, ξ = {}, η = {}, φ = {} 1/m, μ = {}, G = {} Pa",
+            show(am),
+            show(bm),
+            show(n),
+            show(xi),
+            show(eta),
+            show(phi),
+            show(mu),
+            show(g)
+        ),
+    )?;
     Ok(CreepReport {
         law: req.law.to_string(),
         a_m: am,
@@ -647,10 +765,11 @@ pub fn creep(req: &CreepRequest) -> Result<CreepReport, ContactToolError> {
         f12_nm: f.f12,
         f22_nm2: f.f22,
         f33_n: f.f33,
-        fx_n: out.fx,
-        fy_n: out.fy,
-        mz_nm: out.mz,
-        work_n: work,
+        // `+ 0.0` turns a negative zero into zero (a zero force has no sign).
+        fx_n: out.fx + 0.0,
+        fy_n: out.fy + 0.0,
+        mz_nm: out.mz + 0.0,
+        work_n: work + 0.0,
         adhesion_utilisation: (mu_n > 0.0).then(|| out.fx.hypot(out.fy) / mu_n),
         jacobian: out.jacobian,
     })
@@ -737,11 +856,30 @@ pub fn hertz(req: &HertzRequest) -> Result<HertzReport, ContactToolError> {
             reason: "must be zero or positive and finite".into(),
         });
     }
+    at_most(
+        "normal_n",
+        req.normal_n,
+        MAX_NORMAL_N,
+        "wheel loads are 1e4–1e6 N",
+    )?;
     if let Some(&c) = req.curvatures.iter().find(|c| !c.is_finite()) {
         return Err(ContactToolError::Invalid {
             field: "curvatures",
             value: c,
             reason: "must be finite".into(),
+        });
+    }
+    if let Some(&c) = req
+        .curvatures
+        .iter()
+        .find(|c| c.abs() > MAX_CURVATURE_PER_M)
+    {
+        return Err(ContactToolError::Invalid {
+            field: "curvatures",
+            value: c,
+            reason: format!(
+                "|curvature| ≤ {MAX_CURVATURE_PER_M:e} 1/m is the physical range (a radius of 0.1 mm)"
+            ),
         });
     }
     let e = positive("youngs_modulus_pa", req.youngs_modulus_pa)?;
@@ -797,6 +935,28 @@ pub fn hertz(req: &HertzRequest) -> Result<HertzReport, ContactToolError> {
     } else {
         None
     };
+    let mut values = vec![
+        ("a", h.a),
+        ("b", h.b),
+        ("approach", h.approach),
+        ("p0", h.max_pressure),
+    ];
+    if let Some(k) = &kalker {
+        values.extend([
+            ("f11", k.f11_n),
+            ("f12", k.f12_nm),
+            ("f22", k.f22_nm2),
+            ("f33", k.f33_n),
+        ]);
+    }
+    all_finite(
+        "hertz",
+        &values,
+        format!(
+            "N = {} N, curvatures {:?} 1/m, E = {e} Pa, ν = {}",
+            req.normal_n, c, req.poisson
+        ),
+    )?;
     Ok(HertzReport {
         normal_n: req.normal_n,
         curvatures_per_m: c,

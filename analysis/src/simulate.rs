@@ -99,6 +99,10 @@ pub struct EntrySpec {
 /// Largest number of output samples of one run (bounds its memory).
 pub const MAX_SAMPLES: f64 = 1e6;
 
+/// Largest speed of a curve entry, m/s (720 km/h: above any rail vehicle's; the wheel/rail
+/// record is 160 m/s).
+pub const MAX_SPEED_MPS: f64 = 200.0;
+
 impl EntrySpec {
     /// The SI curve entry; an error names the field and the fix.
     pub fn resolve(&self) -> Result<CurveEntry, SimulateError> {
@@ -137,6 +141,17 @@ impl EntrySpec {
             (None, Some(v)) => positive("speed_mps", Some(v), 0.0)?,
             (None, None) => tg::balance_speed(k, cant)?,
         };
+        if speed > MAX_SPEED_MPS {
+            return Err(SimulateError::InvalidSetting {
+                name: if self.speed_fps.is_some() {
+                    "speed_fps"
+                } else {
+                    "speed_mps"
+                },
+                value: self.speed_fps.or(self.speed_mps).unwrap_or(speed),
+                reason: "is above 200 m/s (656 ft/s, 720 km/h), beyond any rail vehicle",
+            });
+        }
         let entry = CurveEntry {
             tangent_m: positive("tangent_m", self.tangent_m, baseline::TANGENT_M)?,
             spiral_m: positive("spiral_ft", self.spiral_ft, baseline::SPIRAL_FT)?

@@ -92,6 +92,7 @@ fn tool_error(e: ContactToolError) -> CliError {
             msg(format!("--{flag}: {e}"))
         }
         ContactToolError::Law { .. } => msg(format!("--law: {e}")),
+        ContactToolError::NonFinite { .. } => msg(e.to_string()),
         ContactToolError::Geometry(_) => msg(format!(
             "{e} (--wheel, --rail, --gauge-mm, --flange-back-mm, --rail-inclination, --y-max-mm)"
         )),

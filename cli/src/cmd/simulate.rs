@@ -153,6 +153,16 @@ pub fn run(a: &SimulateArgs, out: &mut Out) -> Result<i32, CliError> {
         res.simulated_s / res.elapsed_s.max(1e-9)
     );
     outln!(out, "work: {}", res.statistics);
+    if !res.completed() {
+        outln!(
+            out,
+            "no results: the run did not reach the end of the route ({}); the history up to \
+             where it stopped is in {}",
+            res.status,
+            history.display()
+        );
+        return Ok(1);
+    }
     let kn = |f: Option<f64>| f.map_or_else(|| "—".into(), |f| format!("{:.2} kN", f * 1e-3));
     let n = |w: Option<f64>| w.map_or_else(|| "—".into(), |w| format!("{w:.1} N"));
     outln!(
