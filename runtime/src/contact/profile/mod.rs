@@ -196,6 +196,14 @@ pub enum ProfileError {
         reason: &'static str,
     },
     /// A profile specification string names no known profile.
+    /// A cone specification with a value out of range.
+    #[error("profile specification `{token}`: {reason}")]
+    BadConeSpec {
+        /// The spec as given.
+        token: String,
+        /// What is out of range and the fix.
+        reason: String,
+    },
     #[error("unknown profile specification `{token}`: expected one of {known}, `cone:<conicity>[:flange-clearance-mm=<mm>]`, or a path to a .prw/.prr/text file")]
     UnknownSpec {
         /// The offending token.

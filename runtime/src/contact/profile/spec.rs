@@ -137,24 +137,46 @@ impl FromStr for ProfileSpec {
             _ => {}
         }
         if let Some(rest) = lower.strip_prefix("cone:") {
+            let bad = |reason: String| ProfileError::BadConeSpec {
+                token: token.to_string(),
+                reason,
+            };
             let mut parts = rest.split(':');
-            let conicity: f64 = parts
-                .next()
-                .and_then(|c| c.trim().parse().ok())
-                .ok_or_else(unknown)?;
+            let first = parts.next().unwrap_or("").trim();
+            let conicity: f64 = first.parse().map_err(|_| {
+                bad(format!(
+                    "the conicity `{first}` is not a number; give e.g. `cone:0.05` (a 1:20 cone)"
+                ))
+            })?;
             let mut flange_clearance = None;
             for part in parts {
                 let (key, value) = part.split_once('=').ok_or_else(unknown)?;
                 match key.trim() {
                     "flange-clearance-mm" => {
-                        let mm: f64 = value.trim().parse().map_err(|_| unknown())?;
+                        let mm: f64 = value.trim().parse().map_err(|_| {
+                            bad(format!(
+                                "flange-clearance-mm `{}` is not a number; give e.g. `flange-clearance-mm=8`",
+                                value.trim()
+                            ))
+                        })?;
+                        if !(mm.is_finite() && mm > 0.0 && mm <= 50.0) {
+                            return Err(bad(format!(
+                                "flange-clearance-mm = {mm} is out of range: give 0 < clearance ≤ 50 mm"
+                            )));
+                        }
                         flange_clearance = Some(mm * 1e-3);
                     }
-                    _ => return Err(unknown()),
+                    other => {
+                        return Err(bad(format!(
+                            "unknown cone option `{other}`; the one option is `flange-clearance-mm=<mm>`"
+                        )))
+                    }
                 }
             }
-            if !(conicity.is_finite() && conicity > 0.0) {
-                return Err(unknown());
+            if !(conicity.is_finite() && conicity > 0.0 && conicity <= 0.5) {
+                return Err(bad(format!(
+                    "the conicity {conicity} is out of range: give 0 < conicity ≤ 0.5 (1:20 is 0.05, 1:40 is 0.025)"
+                )));
             }
             return Ok(ProfileSpec::Cone {
                 conicity,

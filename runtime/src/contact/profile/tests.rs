@@ -199,9 +199,23 @@ fn profile_specs() {
         "data/x.prw".parse::<ProfileSpec>(),
         Ok(ProfileSpec::File(std::path::PathBuf::from("data/x.prw")))
     );
-    for bad in ["s1003", "cone:abc", "cone:0.05:clearance=3"] {
+    match "s1003".parse::<ProfileSpec>() {
+        Err(ProfileError::UnknownSpec { token, .. }) => assert_eq!(token, "s1003"),
+        other => panic!("s1003: {other:?}"),
+    }
+    // A cone with a value out of range says which value and the range, not "unknown".
+    for (bad, says) in [
+        ("cone:abc", "conicity `abc` is not a number"),
+        ("cone:0.05:clearance=3", "unknown cone option `clearance`"),
+        ("cone:0", "0 < conicity ≤ 0.5"),
+        ("cone:-0.05", "0 < conicity ≤ 0.5"),
+        ("cone:0.05:flange-clearance-mm=0", "0 < clearance ≤ 50 mm"),
+    ] {
         match bad.parse::<ProfileSpec>() {
-            Err(ProfileError::UnknownSpec { token, .. }) => assert_eq!(token, bad),
+            Err(e @ ProfileError::BadConeSpec { .. }) => {
+                let m = e.to_string();
+                assert!(m.contains(bad) && m.contains(says), "{bad}: {m}");
+            }
             other => panic!("{bad}: {other:?}"),
         }
     }
