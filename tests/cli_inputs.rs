@@ -527,3 +527,46 @@ fn simulate_refuses_absurd_speeds_and_prints_no_numbers_for_a_failed_run() {
     );
     let _ = std::fs::remove_dir_all(out);
 }
+
+/// One flag must not buy unbounded work: a ten-million-point critical-speed scan, a route of a
+/// million kilometres and a billion output samples are refused with their limits (exit 2, at
+/// once) instead of running for minutes or exhausting memory.
+#[test]
+fn unbounded_work_from_one_flag_is_refused() {
+    fails_with(
+        &[
+            "critical-speed",
+            "conventional",
+            "--scan-points",
+            "10000000",
+            "--uniform-scan",
+        ],
+        &["--scan-points 10000000", "2 to 10000"],
+    );
+    fails_with(
+        &[
+            "simulate",
+            "conventional",
+            "--curve-m",
+            "1e9",
+            "--every-m",
+            "1e5",
+        ],
+        &["--curve-m 1000000000", "100 km"],
+    );
+    fails_with(
+        &["simulate", "conventional", "--every-m", "1e-9"],
+        &["--every-m", "1e6 samples"],
+    );
+    fails_with(
+        &[
+            "roughness",
+            "conventional",
+            "--curve-m",
+            "1e9",
+            "--every-m",
+            "1e5",
+        ],
+        &["--curve-m", "100 km"],
+    );
+}

@@ -99,6 +99,9 @@ pub struct EntrySpec {
 /// Largest number of output samples of one run (bounds its memory).
 pub const MAX_SAMPLES: f64 = 1e6;
 
+/// Longest route of a curve entry, m (the integration time grows with it).
+pub const MAX_ROUTE_M: f64 = 1e5;
+
 /// Largest speed of a curve entry, m/s (720 km/h: above any rail vehicle's; the wheel/rail
 /// record is 160 m/s).
 pub const MAX_SPEED_MPS: f64 = 200.0;
@@ -163,6 +166,27 @@ impl EntrySpec {
             output_every_m: positive("every_m", self.every_m, baseline::OUTPUT_EVERY_M)?,
         };
         let length = entry.tangent_m + entry.spiral_m + entry.curve_m;
+        if length > MAX_ROUTE_M {
+            // Name the longest segment, with the value as given.
+            let segments = [
+                ("tangent_m", entry.tangent_m, entry.tangent_m),
+                (
+                    "spiral_ft",
+                    entry.spiral_m,
+                    entry.spiral_m / crate::units::M_PER_FT,
+                ),
+                ("curve_m", entry.curve_m, entry.curve_m),
+            ];
+            let (name, _, value) =
+                segments
+                    .into_iter()
+                    .fold(segments[0], |m, s| if s.1 > m.1 { s } else { m });
+            return Err(SimulateError::InvalidSetting {
+                name,
+                value,
+                reason: "makes the route longer than 100 km: choose shorter segments",
+            });
+        }
         if length / entry.output_every_m > MAX_SAMPLES {
             return Err(SimulateError::InvalidSetting {
                 name: "every_m",

@@ -254,8 +254,12 @@ fn prepare(
 /// `railcurve critical-speed`.
 pub fn critical_speed(a: &CriticalSpeedArgs, out: &mut Out) -> Result<i32, CliError> {
     let (v_min, v_max) = a.speeds.resolve()?;
-    if a.scan_points < 2 {
-        return Err(CliError::input("--scan-points must be at least 2"));
+    let max = railcurve::runtime::stability::critical::MAX_SCAN_POINTS;
+    if !(2..=max).contains(&a.scan_points) {
+        return Err(CliError::input(format!(
+            "--scan-points {}: choose 2 to {max} (each scan point is an eigen analysis)",
+            a.scan_points
+        )));
     }
     let (eq, lin) = a.equilibrium.resolve()?;
     let (model, lc) = prepare(&a.model, &a.contact, lin)?;

@@ -52,6 +52,10 @@ use super::{LinearSystem, StabilityError};
 use nalgebra::{Complex, DVector};
 use serde::{Deserialize, Serialize};
 
+/// Largest `scan_points` of a critical-speed search (each point is an equilibrium, a
+/// linearisation and an eigen analysis; 10,000 of them take seconds to minutes).
+pub const MAX_SCAN_POINTS: usize = 10_000;
+
 /// Settings of [`critical_speed`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -513,11 +517,11 @@ where
             reason: "need finite speeds with 0 < v_min < v_max",
         });
     }
-    if settings.scan_points < 2 {
+    if !(2..=MAX_SCAN_POINTS).contains(&settings.scan_points) {
         return Err(StabilityError::InvalidSetting {
             name: "scan_points",
             value: settings.scan_points as f64,
-            reason: "must be at least 2",
+            reason: "must be 2 to 10000 (each scan point is an eigen analysis)",
         });
     }
     for (name, value) in [
