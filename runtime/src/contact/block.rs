@@ -1342,20 +1342,30 @@ mod tests {
             let x0 = [y, yaw, y_dot, yaw_dot, 1e-4, -1e-4, 0.0, 0.0, v, kappa, ql, qr, spin];
             let (_, jac) = block.outputs_with_jacobian(&x0).expect("valid");
             let scale = [1e-3, 1e-3, 1e-2, 1e-2, 1e-3, 1e-3, 1e-2, 1e-2, 10.0, 1e-3, 1e4, 1e4, 1.0];
-            for j in 0..13 {
-                let h = 1e-6 * scale[j];
+            let quotient = |j: usize, h: f64| {
                 let (mut xp, mut xm) = (x0, x0);
                 xp[j] += h;
                 xm[j] -= h;
                 let (yp, ym) = (block.outputs(&xp).expect("valid"), block.outputs(&xm).expect("valid"));
+                let fd: Vec<f64> = (0..7).map(|k| (yp[k] - ym[k]) / (2.0 * h)).collect();
+                (fd, yp, ym)
+            };
+            for j in 0..13 {
+                let h = 1e-6 * scale[j];
+                let (fd, yp, ym) = quotient(j, h);
+                // The same quotient with a 10× larger step: where the outputs are differences of
+                // large per-wheel terms (the spin moment), rounding dominates the small-step
+                // quotient, and the two steps disagree by about that error. A wrong Jacobian
+                // entry disagrees with both. (Proptest found such a state — y = 0, spin 0.94 —
+                // where h = 1e-9 m was 0.5 % off and h = 1e-6 m agreed to 3e-6.)
+                let (fd10, _, _) = quotient(j, 10.0 * h);
                 for k in 0..7 {
-                    let fd = (yp[k] - ym[k]) / (2.0 * h);
                     let row_max = jac[k].iter().fold(1e-300_f64, |m, v| m.max(v.abs()));
-                    // Rounding noise of the difference quotient: the outputs are sums of
-                    // per-wheel terms that largely cancel, so allow 1e-14 |y|/h on top.
                     let noise = 1e-14 * yp[k].abs().max(ym[k].abs()) / h;
-                    proptest::prop_assert!((fd - jac[k][j]).abs() <= 1e-6 * row_max + noise,
-                        "d{}/d{}: {} vs {}", OUTPUTS[k], INPUTS[j], jac[k][j], fd);
+                    let spread = (fd[k] - fd10[k]).abs();
+                    let err = (fd[k] - jac[k][j]).abs().min((fd10[k] - jac[k][j]).abs());
+                    proptest::prop_assert!(err <= 1e-6 * row_max + noise + 2.0 * spread,
+                        "d{}/d{}: {} vs {} (h) and {} (10 h)", OUTPUTS[k], INPUTS[j], jac[k][j], fd[k], fd10[k]);
                 }
             }
         }
