@@ -188,6 +188,22 @@ pub enum Kinematics {
     NoLateralShift,
 }
 
+impl std::str::FromStr for Kinematics {
+    type Err = String;
+
+    /// `auto`, `rigid` or `no-lateral-shift` (`no_lateral_shift` too), any case.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "auto" => Ok(Kinematics::Auto),
+            "rigid" => Ok(Kinematics::Rigid),
+            "no-lateral-shift" | "no_lateral_shift" => Ok(Kinematics::NoLateralShift),
+            other => Err(format!(
+                "`{other}`: expected auto, rigid or no-lateral-shift"
+            )),
+        }
+    }
+}
+
 /// What to tabulate (SI).
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeometryRequest {

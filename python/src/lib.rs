@@ -288,16 +288,7 @@ fn geometry(
     guarded(py, move || {
         let d = GeometryRequest::default();
         let mm = |v: Option<f64>, default: f64| v.map_or(default, |v| v * 1e-3);
-        let kinematics = match k.trim().to_ascii_lowercase().as_str() {
-            "auto" => Kinematics::Auto,
-            "rigid" => Kinematics::Rigid,
-            "no-lateral-shift" | "no_lateral_shift" => Kinematics::NoLateralShift,
-            other => {
-                return Err(format!(
-                    "roll_kinematics `{other}`: expected auto, rigid or no-lateral-shift"
-                ))
-            }
-        };
+        let kinematics: Kinematics = k.parse().map_err(|e| format!("roll_kinematics {e}"))?;
         let req = GeometryRequest {
             wheel: w,
             rail: r,
@@ -333,11 +324,6 @@ fn creep(
 ) -> PyResult<String> {
     let law = law.to_string();
     guarded(py, move || {
-        if !(poisson.is_finite() && (0.0..=0.5).contains(&poisson)) {
-            return Err(format!(
-                "poisson = {poisson}: Poisson's ratio must lie in [0, 0.5] (steel: 0.28–0.30)"
-            ));
-        }
         let req = CreepRequest {
             a_m: a_mm * 1e-3,
             b_m: b_mm * 1e-3,

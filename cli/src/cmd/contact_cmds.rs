@@ -190,16 +190,10 @@ fn geometry_request(a: &GeometryArgs) -> Result<GeometryRequest, CliError> {
             ))
         })?),
     };
-    let kinematics = match a.roll_kinematics.trim().to_ascii_lowercase().as_str() {
-        "auto" => Kinematics::Auto,
-        "rigid" => Kinematics::Rigid,
-        "no-lateral-shift" => Kinematics::NoLateralShift,
-        other => {
-            return Err(msg(format!(
-                "--roll-kinematics `{other}`: expected auto, rigid or no-lateral-shift"
-            )))
-        }
-    };
+    let kinematics: Kinematics = a
+        .roll_kinematics
+        .parse()
+        .map_err(|e| msg(format!("--roll-kinematics {e}")))?;
     let req = GeometryRequest {
         wheel: a.wheel.clone(),
         rail: a.rail.clone(),

@@ -271,6 +271,52 @@ pub fn positive(flag: &str, v: f64) -> Result<f64, CliError> {
     }
 }
 
+/// The route and speed of a curve entry (`simulate`, `roughness`), in the seed's units.
+#[derive(Debug, Clone, Args)]
+pub struct EntryArgs {
+    /// Curve, US degree of curve (chord definition).
+    #[arg(long, default_value_t = railcurve::simulate::baseline::CURVE_DEG)]
+    pub curve_deg: f64,
+    /// Superelevation of the curve, in.
+    #[arg(long, default_value_t = railcurve::simulate::baseline::SUPERELEVATION_IN)]
+    pub superelevation_in: f64,
+    /// Rail-centre spacing, m.
+    #[arg(long, default_value_t = railcurve::runtime::track::geometry::STANDARD_RAIL_SPACING)]
+    pub rail_spacing_m: f64,
+    /// Entry spiral length, ft (the seed's baseline is 150 ft).
+    #[arg(long, default_value_t = railcurve::simulate::baseline::SPIRAL_FT)]
+    pub spiral_ft: f64,
+    /// Tangent before the spiral, m.
+    #[arg(long, default_value_t = railcurve::simulate::baseline::TANGENT_M)]
+    pub tangent_m: f64,
+    /// Length of curve after the spiral, m.
+    #[arg(long, default_value_t = railcurve::simulate::baseline::CURVE_M)]
+    pub curve_m: f64,
+    /// Speed, ft/s (default: the balance speed of the curve).
+    #[arg(long)]
+    pub speed_fps: Option<f64>,
+    /// Output interval, m of travel.
+    #[arg(long, default_value_t = railcurve::simulate::baseline::OUTPUT_EVERY_M)]
+    pub every_m: f64,
+}
+
+impl EntryArgs {
+    /// The SI curve entry.
+    pub fn entry(&self) -> Result<railcurve::simulate::CurveEntry, CliError> {
+        entry(&railcurve::simulate::EntrySpec {
+            curve_deg: Some(self.curve_deg),
+            superelevation_in: Some(self.superelevation_in),
+            rail_spacing_m: Some(self.rail_spacing_m),
+            spiral_ft: Some(self.spiral_ft),
+            tangent_m: Some(self.tangent_m),
+            curve_m: Some(self.curve_m),
+            speed_fps: self.speed_fps,
+            speed_mps: None,
+            every_m: Some(self.every_m),
+        })
+    }
+}
+
 /// The SI curve entry of `spec`, a bad field named by its flag (`every_m` is `--every-m`).
 pub fn entry(
     spec: &railcurve::simulate::EntrySpec,

@@ -2,18 +2,16 @@
 //! friction (percentiles of peak force, L/V and work, with a convergence check); with
 //! `--shard I/N` only that share of the realisations, merged by `railcurve sweep-merge`.
 
-use super::{CliError, ContactArgs, ModelArgs, Out};
+use super::{CliError, ContactArgs, EntryArgs, ModelArgs, Out};
 use crate::outln;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use railcurve::roughness::{
     run_selection_with, summarize, Realisation, RoughnessReport, RoughnessStudy, BAND_M, COMPONENTS,
 };
-use railcurve::runtime::track::geometry as tg;
 use railcurve::runtime::track::spectrum::FraClass;
 use railcurve::setup::TableCache;
 use railcurve::shard::Shard;
-use railcurve::simulate::{baseline, EntrySpec};
 use railcurve_report::roughness::RoughnessMeta;
 use railcurve_report::shard::ShardFile;
 use std::path::{Path, PathBuf};
@@ -36,30 +34,8 @@ pub struct RoughnessArgs {
     /// Seed of the study (realisation i depends on the seed and i only).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Curve, US degree of curve (chord definition).
-    #[arg(long, default_value_t = baseline::CURVE_DEG)]
-    pub curve_deg: f64,
-    /// Superelevation of the curve, in.
-    #[arg(long, default_value_t = baseline::SUPERELEVATION_IN)]
-    pub superelevation_in: f64,
-    /// Rail-centre spacing, m.
-    #[arg(long, default_value_t = tg::STANDARD_RAIL_SPACING)]
-    pub rail_spacing_m: f64,
-    /// Entry spiral length, ft.
-    #[arg(long, default_value_t = baseline::SPIRAL_FT)]
-    pub spiral_ft: f64,
-    /// Tangent before the spiral, m.
-    #[arg(long, default_value_t = baseline::TANGENT_M)]
-    pub tangent_m: f64,
-    /// Length of curve after the spiral, m.
-    #[arg(long, default_value_t = baseline::CURVE_M)]
-    pub curve_m: f64,
-    /// Speed, ft/s (default: the balance speed of the curve).
-    #[arg(long)]
-    pub speed_fps: Option<f64>,
-    /// Output interval, m of travel (the peaks are taken over the samples).
-    #[arg(long, default_value_t = baseline::OUTPUT_EVERY_M)]
-    pub every_m: f64,
+    #[command(flatten)]
+    pub entry: EntryArgs,
     #[command(flatten)]
     pub contact: ContactArgs,
     /// Compute only shard I of N (`I/N`) of the realisations into `shard-I-of-N.json`
@@ -96,17 +72,7 @@ pub fn run(a: &RoughnessArgs, out: &mut Out) -> Result<i32, CliError> {
     super::notes(&configured.notes);
     let deck_mu = configured.contact_config()?.options.friction;
     let model = configured.model.info().name.clone();
-    let entry = super::entry(&EntrySpec {
-        curve_deg: Some(a.curve_deg),
-        superelevation_in: Some(a.superelevation_in),
-        rail_spacing_m: Some(a.rail_spacing_m),
-        spiral_ft: Some(a.spiral_ft),
-        tangent_m: Some(a.tangent_m),
-        curve_m: Some(a.curve_m),
-        speed_fps: a.speed_fps,
-        speed_mps: None,
-        every_m: Some(a.every_m),
-    })?;
+    let entry = a.entry.entry()?;
     let fra_class = FraClass::from_number(a.fra_class).map_err(|_| {
         CliError::input(format!(
             "--fra-class {}: FRA track classes are 1 to 6",

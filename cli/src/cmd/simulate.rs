@@ -1,14 +1,13 @@
 //! `railcurve simulate`: dynamic curve entry (tangent → spiral → curve) at constant speed.
 
-use super::{CliError, ContactArgs, ModelArgs, Out};
+use super::{CliError, ContactArgs, EntryArgs, ModelArgs, Out};
 use crate::outln;
 use clap::Args;
 use railcurve::contracts::has_flexible_rails;
-use railcurve::runtime::track::geometry as tg;
 use railcurve::runtime::track::irregularity::{IrregularityTable, RailIrregularity};
 use railcurve::runtime::track::spectrum::{FraClass, SyntheticIrregularity};
 use railcurve::setup::TableCache;
-use railcurve::simulate::{baseline, curve_entry_on, EntrySpec};
+use railcurve::simulate::curve_entry_on;
 use railcurve::units::fps;
 use std::path::PathBuf;
 
@@ -17,30 +16,8 @@ use std::path::PathBuf;
 pub struct SimulateArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Curve, US degree of curve (chord definition).
-    #[arg(long, default_value_t = baseline::CURVE_DEG)]
-    pub curve_deg: f64,
-    /// Superelevation of the curve, in.
-    #[arg(long, default_value_t = baseline::SUPERELEVATION_IN)]
-    pub superelevation_in: f64,
-    /// Rail-centre spacing, m.
-    #[arg(long, default_value_t = tg::STANDARD_RAIL_SPACING)]
-    pub rail_spacing_m: f64,
-    /// Entry spiral length, ft (the seed's baseline is 150 ft).
-    #[arg(long, default_value_t = baseline::SPIRAL_FT)]
-    pub spiral_ft: f64,
-    /// Tangent before the spiral, m.
-    #[arg(long, default_value_t = baseline::TANGENT_M)]
-    pub tangent_m: f64,
-    /// Length of curve after the spiral, m.
-    #[arg(long, default_value_t = baseline::CURVE_M)]
-    pub curve_m: f64,
-    /// Speed, ft/s (default: the balance speed of the curve).
-    #[arg(long)]
-    pub speed_fps: Option<f64>,
-    /// Output interval, m of travel.
-    #[arg(long, default_value_t = baseline::OUTPUT_EVERY_M)]
-    pub every_m: f64,
+    #[command(flatten)]
+    pub entry: EntryArgs,
     /// Lateral rail irregularities from a file (columns: distance m, left rail m, right rail m).
     #[arg(long, value_name = "FILE")]
     pub irregularity_file: Option<PathBuf>,
@@ -108,17 +85,7 @@ fn irregularity(a: &SimulateArgs) -> Result<Option<Box<dyn RailIrregularity>>, C
 }
 
 pub fn run(a: &SimulateArgs, out: &mut Out) -> Result<i32, CliError> {
-    let entry = super::entry(&EntrySpec {
-        curve_deg: Some(a.curve_deg),
-        superelevation_in: Some(a.superelevation_in),
-        rail_spacing_m: Some(a.rail_spacing_m),
-        spiral_ft: Some(a.spiral_ft),
-        tangent_m: Some(a.tangent_m),
-        curve_m: Some(a.curve_m),
-        speed_fps: a.speed_fps,
-        speed_mps: None,
-        every_m: Some(a.every_m),
-    })?;
+    let entry = a.entry.entry()?;
     let speed = entry.speed;
     let irregularity = irregularity(a)?;
     let asm = a.contact.apply(a.model.spec()?).build(&TableCache::new())?;
@@ -139,8 +106,8 @@ pub fn run(a: &SimulateArgs, out: &mut Out) -> Result<i32, CliError> {
     let what = format!(
         "{} entering a {}° curve through a {} ft spiral at {:.1} ft/s",
         asm.name(),
-        a.curve_deg,
-        a.spiral_ft,
+        a.entry.curve_deg,
+        a.entry.spiral_ft,
         fps(speed)
     );
     let history = railcurve_report::simulate::write(&a.out, &res, &what)?;
