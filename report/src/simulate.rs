@@ -9,7 +9,10 @@ use std::path::{Path, PathBuf};
 
 /// `history.csv` of a run: time, distance, each wheelset's lateral displacement and angle of
 /// attack (leading first), the leading outer wheel's lateral force, the flanging-wheel work and
-/// the leading outer wheel's L/V (empty where the contact could not be evaluated). SI units.
+/// the leading outer wheel's L/V (empty where the contact could not be evaluated), then per
+/// wheel its lateral force on the rail (outward), vertical load, L/V, work, largest contact
+/// angle and contact regime (`tread`, `flange`, `two-point`), and last the events since the
+/// previous sample (`;`-separated). SI units.
 pub fn table(run: &Run) -> Csv {
     let mut header: Vec<String> = vec!["t_s".into(), "s_m".into()];
     for n in &run.names {
@@ -19,7 +22,34 @@ pub fn table(run: &Run) -> Csv {
     header.push("lead_outer_wheel_lateral_force_n".into());
     header.push("flanging_wheel_work_n".into());
     header.push("lead_outer_wheel_l_over_v".into());
+    let wheel_names: Vec<String> = run
+        .names
+        .iter()
+        .flat_map(|n| [format!("{n}.left"), format!("{n}.right")])
+        .collect();
+    let n_wheels = run
+        .samples
+        .iter()
+        .map(|s| s.wheels.len())
+        .max()
+        .unwrap_or(0)
+        .min(wheel_names.len());
+    for w in &wheel_names[..n_wheels] {
+        for col in [
+            "lateral_force_n",
+            "vertical_load_n",
+            "l_over_v",
+            "work_n",
+            "contact_angle_rad",
+            "regime",
+        ] {
+            header.push(format!("{w}.{col}"));
+        }
+    }
+    header.push("events".into());
     let mut csv = Csv::new(&header);
+    let mut next_event = 0;
+    let mut prev_t = f64::NEG_INFINITY;
     for s in &run.samples {
         let mut row = vec![num(s.t), num(s.s)];
         for (y, a) in &s.wheelsets {
@@ -29,7 +59,59 @@ pub fn table(run: &Run) -> Csv {
         row.push(opt(s.lead_outer_force_n));
         row.push(opt(s.flanging_work_n));
         row.push(opt(s.lead_outer_l_over_v));
+        for k in 0..n_wheels {
+            match s.wheels.get(k) {
+                Some(w) => {
+                    row.push(num(w.lateral_n));
+                    row.push(num(w.vertical_n));
+                    row.push(opt(w.l_over_v));
+                    row.push(num(w.work_n));
+                    row.push(num(w.contact_angle_rad));
+                    row.push(
+                        if w.two_point {
+                            "two-point"
+                        } else if w.flange {
+                            "flange"
+                        } else {
+                            "tread"
+                        }
+                        .into(),
+                    );
+                }
+                None => row.extend(std::iter::repeat_n(String::new(), 6)),
+            }
+        }
+        let mut ev = Vec::new();
+        while next_event < run.events.len()
+            && run.events[next_event].t_s <= s.t
+            && run.events[next_event].t_s > prev_t - 1e-12
+        {
+            let e = &run.events[next_event];
+            ev.push(format!("{}: {}", e.wheel, e.kind));
+            next_event += 1;
+        }
+        row.push(ev.join("; "));
+        prev_t = s.t;
         csv.push(row);
+    }
+    csv
+}
+
+/// `events.csv`: time, distance, wheel, event, the threshold crossed (N for loads, the L/V
+/// limit for Nadal's), SI units.
+pub fn events_table(run: &Run) -> Csv {
+    let mut csv = Csv::new(&["t_s", "s_m", "wheel", "event", "threshold"]);
+    for e in &run.events {
+        csv.push(vec![
+            num(e.t_s),
+            num(e.s_m),
+            e.wheel.clone(),
+            serde_json::to_value(e.kind)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default(),
+            opt(e.threshold),
+        ]);
     }
     csv
 }
@@ -39,6 +121,13 @@ pub fn table(run: &Run) -> Csv {
 pub fn write(out: &Path, run: &Run, what: &str) -> Result<PathBuf, ReportError> {
     let mut dir = ReportDir::create(out)?;
     let csv = dir.csv("history.csv", &table(run))?;
+    dir.csv("events.csv", &events_table(run))?;
+    dir.file(
+        "summary.json",
+        serde_json::to_string_pretty(&run.summary())
+            .map_err(|e| ReportError::io(&out.join("summary.json"), e))?
+            .as_bytes(),
+    )?;
     let per_ws = |k: usize, scale: f64| -> Vec<Series> {
         run.names
             .iter()
@@ -118,9 +207,45 @@ pub fn write(out: &Path, run: &Run, what: &str) -> Result<PathBuf, ReportError> 
             format!("{what}: {ylab} against distance ({seed})."),
         )?;
     }
-    dir.index(
-        &format!("railcurve simulation: {what}"),
-        &format!("Rodas3 integration, status {}; SI units.", run.status),
-    )?;
+    dir.index(&format!("railcurve simulation: {what}"), &intro(run))?;
     Ok(csv)
+}
+
+/// The index page's introduction: status, peaks, the steady comparison and the events, in
+/// words (SI units).
+fn intro(run: &Run) -> String {
+    let s = run.summary();
+    let mut t = format!(
+        "Integrator {}: {}; {:.1} s simulated in {:.2} s ({:.0}× real time). SI units throughout. ",
+        run.integrator, run.status, run.simulated_s, run.elapsed_s, s.stats.real_time_factor
+    );
+    if s.completed {
+        let f = |v: Option<f64>, unit: &str, scale: f64| {
+            v.map_or_else(
+                || "none".to_string(),
+                |v| format!("{:.2} {unit}", v * scale),
+            )
+        };
+        t.push_str(&format!(
+            "Peak flange force {}, peak L/V {}, peak flanging-wheel work {}; steady state at the end: force {}, work {}. ",
+            f(s.peak_flange_force_n, "kN", 1e-3),
+            f(s.peak_l_over_v, "", 1.0),
+            f(s.max_flanging_work_n, "N", 1.0),
+            f(s.steady_lead_outer_force_n, "kN", 1e-3),
+            f(s.steady_flanging_work_n, "N", 1.0),
+        ));
+        if let Some(c) = &s.final_state_matches_steady {
+            t.push_str(&format!(
+                "The final state {} the steady state (largest relative difference {:.1e}, tolerance {:.0e}). ",
+                if c.matches { "matches" } else { "does not match" },
+                c.relative_state_difference,
+                c.tolerance
+            ));
+        }
+    }
+    t.push_str(&format!(
+        "{} events (events.csv); summary.json has the figures.",
+        run.events.len()
+    ));
+    t
 }
