@@ -158,3 +158,204 @@ fn irregularity_beyond_its_table_stops_the_run() {
     }
     assert!(!r.completed());
 }
+
+/// A drive of `model` along a route spec at `speed_fps`, with further spec fields set by `f`.
+fn drive_of(
+    route: &str,
+    speed_fps: f64,
+    f: impl FnOnce(&mut railcurve::simulate::DriveSpec),
+) -> railcurve::simulate::Drive {
+    let mut spec = railcurve::simulate::DriveSpec {
+        track: Some(route.into()),
+        ..Default::default()
+    };
+    spec.entry.speed_fps = Some(speed_fps);
+    f(&mut spec);
+    spec.resolve().unwrap()
+}
+
+/// On a long constant curve the dynamic solution settles onto the steady solution: the
+/// conventional truck with half carbody through a 150 ft spiral into 450 m of a 10° curve at
+/// balance speed (45 ft/s), integrated at rtol 1e-8, ends within 1e-6 (relative, per kind of
+/// coordinate) of the steady equilibrium in every DOF and in the leading outer wheel's lateral
+/// force. (The slowest transient is the carbody roll: 9e-5 after 300 m, 5e-7 after 450 m.)
+#[test]
+fn long_curve_settles_onto_the_steady_solution_to_1e_6() {
+    let a = build("conventional", &[]);
+    let d = drive_of(
+        "tangent:5m,spiral:150ft,curve:10deg:450m,superelevation:6in",
+        45.0,
+        |s| {
+            s.rtol = Some(1e-8);
+            s.atol = Some(1e-11);
+            s.entry.every_m = Some(5.0);
+        },
+    );
+    let r = railcurve::simulate::drive(a.model.as_ref(), &a.contact, &d).unwrap();
+    assert!(r.completed(), "{}", r.status);
+    let c = r.final_check.as_ref().expect("ends on a constant curve");
+    assert!(c.settled_over_m > 400.0, "{c:?}");
+    assert!(c.relative_state_difference < 1e-6, "{c:?}");
+    assert!(c.relative_force_difference.unwrap() < 1e-6, "{c:?}");
+    assert!(c.matches);
+}
+
+/// Rodas3 (rtol 1e-6), Dormand–Prince (rtol 1e-6) and RK4 at 1e-4 s agree on a short curve entry
+/// (conventional truck, 2 m tangent, 10 m spiral, 5 m of 10° curve at 45 ft/s) with a Rodas3
+/// reference at rtol 1e-9: peak leading outer wheel force and peak flanging-wheel work within
+/// 2e-5 relative (observed in release: ≤ 5e-6), and the final lateral displacement of the
+/// leading wheelset within 2e-5 of its value.
+#[test]
+fn the_three_integrators_agree_on_a_curve_entry() {
+    use railcurve::simulate::Integrator;
+    let a = build("conventional", &[]);
+    let route = "tangent:2m,spiral:10m,curve:10deg:5m,superelevation:6in";
+    let run = |m: Integrator, rtol: f64| {
+        let d = drive_of(route, 45.0, |s| {
+            s.integrator = Some(m.to_string());
+            s.rtol = Some(rtol);
+            s.atol = Some(rtol * 1e-3);
+            s.dt = Some(1e-4);
+        });
+        let r = railcurve::simulate::drive(a.model.as_ref(), &a.contact, &d).unwrap();
+        assert!(r.completed(), "{m}: {}", r.status);
+        assert_eq!(r.integrator, m);
+        r
+    };
+    let reference = run(Integrator::Rodas3, 1e-9);
+    let (f0, w0) = (
+        reference.peak_lead_outer_force_n().unwrap(),
+        reference.peak_flanging_work_n().unwrap(),
+    );
+    let y0 = reference.samples.last().unwrap().wheelsets[0].0;
+    for (m, rtol) in [
+        (Integrator::Rodas3, 1e-6),
+        (Integrator::Dopri5, 1e-6),
+        (Integrator::Rk4, 0.0),
+    ] {
+        let r = run(m, if rtol > 0.0 { rtol } else { 1e-6 });
+        let f = r.peak_lead_outer_force_n().unwrap();
+        let w = r.peak_flanging_work_n().unwrap();
+        let y = r.samples.last().unwrap().wheelsets[0].0;
+        assert!((f - f0).abs() < 2e-5 * f0, "{m}: force {f} vs {f0}");
+        assert!((w - w0).abs() < 2e-5 * w0, "{m}: work {w} vs {w0}");
+        assert!((y - y0).abs() < 2e-5 * y0.abs(), "{m}: y {y} vs {y0}");
+    }
+}
+
+/// Hunting on tangent track (the seed's figure 5.1): the conventional truck, linearly stable up
+/// to V_cr (its `critical_speed`, about 95 m/s), perturbed 3 mm laterally at the leading axle.
+/// At 0.8 V_cr the perturbation decays (below 3e-4 m over the last 100 m of 500 m); at 1.2 V_cr it
+/// grows into a limit cycle bounded by the flanges: over the last 100 m the amplitude exceeds
+/// 80 % of the flange clearance (the smallest lateral position of two-point contact in the
+/// geometry table) and never passes it by more than 1 mm, with flange contact events.
+#[test]
+fn perturbation_decays_below_the_critical_speed_and_hunts_above_it() {
+    use railcurve::linear::Equilibrium;
+    let a = build("conventional", &[]);
+    let vcr = a
+        .critical_speed(Equilibrium::Tangent, 1.0, 150.0)
+        .unwrap()
+        .critical_speed_mps
+        .expect("a critical speed");
+    assert!(vcr > 50.0 && vcr < 150.0, "{vcr}");
+    let clearance = a
+        .contact
+        .table()
+        .two_point_ranges(1e-5)
+        .iter()
+        .map(|r| r.0.abs().min(r.1.abs()))
+        .fold(f64::INFINITY, f64::min);
+    assert!(clearance > 2e-3 && clearance < 2e-2, "{clearance}");
+    let amplitude = |factor: f64| {
+        let d = drive_of("tangent:500m", factor * vcr / 0.3048, |s| {
+            s.perturb = vec!["ws[lead].y=3mm".into()];
+            s.entry.every_m = Some(1.0);
+        });
+        let r = railcurve::simulate::drive(a.model.as_ref(), &a.contact, &d).unwrap();
+        assert!(r.completed(), "{factor}: {}", r.status);
+        let y: Vec<f64> = r.samples.iter().map(|s| s.wheelsets[0].0.abs()).collect();
+        let tail = y[y.len() - 100..].iter().fold(0.0f64, |m, v| m.max(*v));
+        let max = y.iter().fold(0.0f64, |m, v| m.max(*v));
+        (tail, max, r)
+    };
+    let (tail, _, below) = amplitude(0.8);
+    assert!(tail < 3e-4, "0.8 Vcr: {tail}");
+    assert!(below.events.is_empty(), "{:?}", below.events);
+    let (tail, max, above) = amplitude(1.2);
+    assert!(
+        tail > 0.8 * clearance,
+        "1.2 Vcr: {tail} vs clearance {clearance}"
+    );
+    assert!(
+        max < clearance + 1e-3,
+        "1.2 Vcr: {max} vs clearance {clearance}"
+    );
+    assert!(above
+        .events
+        .iter()
+        .any(|e| e.kind == railcurve::simulate::EventKind::FlangeContactOnset));
+}
+
+/// The curve-entry shorthand and the same route as a spec string give the same run, and the
+/// events of the baseline entry are where the seed's chapter 5 has them: the leading outer
+/// (left, for this right-hand curve) wheel comes into flange contact in the spiral, once, and
+/// stays there.
+#[test]
+fn spec_route_equals_the_shorthand_and_flange_contact_begins_in_the_spiral() {
+    use railcurve::simulate::{EntrySpec, EventKind};
+    let a = build("conventional", &[]);
+    let e = EntrySpec {
+        speed_fps: Some(45.0),
+        ..Default::default()
+    };
+    let short =
+        railcurve::simulate::curve_entry(a.model.as_ref(), &a.contact, &e.resolve().unwrap())
+            .unwrap();
+    let d = drive_of(
+        "tangent:10m,spiral:150ft,curve:10deg:60m,superelevation:6in",
+        45.0,
+        |_| {},
+    );
+    let spec = railcurve::simulate::drive(a.model.as_ref(), &a.contact, &d).unwrap();
+    assert_eq!(short.samples.len(), spec.samples.len());
+    for (x, y) in short.samples.iter().zip(&spec.samples) {
+        assert_eq!(x.lead_outer_force_n, y.lead_outer_force_n);
+    }
+    let onsets: Vec<_> = spec
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::FlangeContactOnset)
+        .collect();
+    assert_eq!(onsets.len(), 1, "{:?}", spec.events);
+    assert_eq!(onsets[0].wheel, "ws[lead] left");
+    let spiral = 150.0 * 0.3048;
+    assert!(
+        onsets[0].s_m > 10.0 && onsets[0].s_m < 10.0 + spiral,
+        "{:?}",
+        onsets[0]
+    );
+    assert!(!spec
+        .events
+        .iter()
+        .any(|e| e.kind == EventKind::FlangeContactLoss));
+    let s = spec.summary();
+    assert!(s.peak_flange_force_n.is_some() && s.completed);
+}
+
+/// `Initial::Steady` on a constant curve starts on the equilibrium: with no perturbation the
+/// run stays there (the leading outer wheel force within 1e-6 relative of steady all along).
+#[test]
+fn a_run_started_on_the_steady_state_stays_there() {
+    let a = build("conventional", &[]);
+    let d = drive_of("curve:10deg:20m,superelevation:6in", 45.0, |s| {
+        s.initial = Some("steady".into());
+    });
+    let r = railcurve::simulate::drive(a.model.as_ref(), &a.contact, &d).unwrap();
+    assert!(r.completed(), "{}", r.status);
+    let f = r.steady.lead().unwrap().outer_wheel_lateral_n;
+    for s in &r.samples {
+        let x = s.lead_outer_force_n.unwrap();
+        assert!((x - f).abs() < 1e-6 * f, "at {} m: {x} vs {f}", s.s);
+    }
+}
