@@ -331,7 +331,7 @@ fn spec_route_equals_the_shorthand_and_flange_contact_begins_in_the_spiral() {
     assert_eq!(onsets[0].wheel, "ws[lead] left");
     let spiral = 150.0 * 0.3048;
     assert!(
-        onsets[0].s_m > 10.0 && onsets[0].s_m < 10.0 + spiral,
+        onsets[0].wheel_s_m > 10.0 && onsets[0].wheel_s_m < 10.0 + spiral,
         "{:?}",
         onsets[0]
     );

@@ -267,3 +267,55 @@ fn sweep_tasks_are_independent_of_their_grouping() {
     let c = cold.flanging_wheel_work_n.unwrap();
     assert!((w - c).abs() <= 1e-6 * c.abs(), "warm {w} vs cold {c}");
 }
+
+/// The curve-entry study (the seed's chapter 5) on a reduced configuration — the conventional
+/// truck with half carbody, new AAR 1:20 wheels, the 10° entry at 45 ft/s with 60 m of curve,
+/// spirals of 50 and 300 ft, and tangent runs at 150 ft/s and 1.2 V_cr: every run completes, the
+/// entry settles on the steady state (force within 2 % at the end), the shorter spiral gives
+/// the larger peak force, and the tangent runs decay below V_cr and hunt above it.
+#[test]
+fn curve_entry_study_trends_on_a_reduced_configuration() {
+    use railcurve::studies::curve_entry::{curve_entry_study, Config, Vehicle};
+    use railcurve::studies::Verdict;
+    let config = Config {
+        vehicles: vec![Vehicle {
+            name: "conventional".into(),
+            model: "conventional".into(),
+            deck: "transit-baseline".into(),
+        }],
+        wheels: vec!["aar-1in20".into()],
+        entries: vec![(10.0, 45.0)],
+        spirals_ft: vec![50.0, 300.0],
+        tangent_speeds_fps: vec![150.0],
+        curve_m: 60.0,
+        tangent_run_m: 300.0,
+        above_critical: true,
+    };
+    let r = curve_entry_study(&config, &railcurve::setup::TableCache::new()).unwrap();
+    assert_eq!(r.failures(), 0);
+    assert_eq!(
+        (r.entries.len(), r.spirals.len(), r.tangent.len()),
+        (1, 2, 2)
+    );
+    for id in [
+        "settles_on_steady_state",
+        "shorter_spiral_larger_peak",
+        "tangent_runs_match_critical_speed",
+    ] {
+        let f = r.finding(id).unwrap();
+        assert_eq!(f.verdict, Verdict::Agrees, "{id}: {}", f.detail);
+        assert!(f.of >= 1, "{id}");
+    }
+    assert_eq!(
+        r.finding("tangent_runs_match_critical_speed").unwrap().of,
+        2
+    );
+    let e = &r.entries[0];
+    assert!(
+        e.flange_onset_m().is_some_and(|s| s > 10.0),
+        "{:?}",
+        e.flange_onset_m()
+    );
+    let over = e.force_overshoot().unwrap();
+    assert!(over > 0.0 && over < 0.25, "{over}");
+}

@@ -97,14 +97,15 @@ pub fn table(run: &Run) -> Csv {
     csv
 }
 
-/// `events.csv`: time, distance, wheel, event, the threshold crossed (N for loads, the L/V
+/// `events.csv`: time, distance of the reference point and of the wheel, wheel, event, the threshold crossed (N for loads, the L/V
 /// limit for Nadal's), SI units.
 pub fn events_table(run: &Run) -> Csv {
-    let mut csv = Csv::new(&["t_s", "s_m", "wheel", "event", "threshold"]);
+    let mut csv = Csv::new(&["t_s", "s_m", "wheel_s_m", "wheel", "event", "threshold"]);
     for e in &run.events {
         csv.push(vec![
             num(e.t_s),
             num(e.s_m),
+            num(e.wheel_s_m),
             e.wheel.clone(),
             serde_json::to_value(e.kind)
                 .ok()

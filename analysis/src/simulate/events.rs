@@ -63,6 +63,8 @@ pub struct Event {
     pub t_s: f64,
     /// Distance of the vehicle reference point, m.
     pub s_m: f64,
+    /// Track position of the wheel's wheelset, m (`s_m` plus its offset in the vehicle).
+    pub wheel_s_m: f64,
     /// What happened.
     pub kind: EventKind,
     /// Which wheel (`ws[lead] left`).
@@ -75,8 +77,8 @@ impl std::fmt::Display for Event {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "t = {:.4} s, s = {:.2} m: {}, {}",
-            self.t_s, self.s_m, self.wheel, self.kind
+            "t = {:.4} s, s = {:.2} m (wheel at {:.2} m): {}, {}",
+            self.t_s, self.s_m, self.wheel_s_m, self.wheel, self.kind
         )?;
         match (self.kind, self.threshold) {
             (EventKind::WheelUnloading | EventKind::WheelReloading, Some(v)) => {
@@ -107,8 +109,15 @@ fn crossing(a: &Sample, b: &Sample, g0: f64, g1: f64) -> (f64, f64) {
 }
 
 /// The events of a grid of samples; `names` names the wheels in the order of
-/// [`Sample::wheels`], `mu` is the flange friction coefficient.
-pub fn detect(grid: &[Sample], names: &[String], settings: &EventSettings, mu: f64) -> Vec<Event> {
+/// [`Sample::wheels`] and `offsets` gives their wheelsets' positions in the vehicle (m, forward
+/// positive), `mu` is the flange friction coefficient.
+pub fn detect(
+    grid: &[Sample],
+    names: &[String],
+    offsets: &[f64],
+    settings: &EventSettings,
+    mu: f64,
+) -> Vec<Event> {
     let mut out = Vec::new();
     let Some(first) = grid.iter().find(|s| s.wheels.len() == names.len()) else {
         return out;
@@ -134,6 +143,7 @@ pub fn detect(grid: &[Sample], names: &[String], settings: &EventSettings, mu: f
                 out.push(Event {
                     t_s: t,
                     s_m: s,
+                    wheel_s_m: s + offsets[w],
                     kind,
                     wheel: name.clone(),
                     threshold,
@@ -235,7 +245,7 @@ mod tests {
             })
             .collect();
         let names = vec!["ws left".to_string(), "ws right".to_string()];
-        let ev = detect(&grid, &names, &EventSettings::default(), 0.5);
+        let ev = detect(&grid, &names, &[1.0, 1.0], &EventSettings::default(), 0.5);
         let find = |k: EventKind| {
             ev.iter()
                 .find(|e| e.kind == k)

@@ -397,7 +397,7 @@ impl DriveSpec {
                 .map_err(|message| SimulateError::Conflict { message })?;
         }
         for p in &self.perturb {
-            for one in p.split(',').filter(|s| !s.trim().is_empty()) {
+            for one in split_outside_brackets(p).filter(|s| !s.trim().is_empty()) {
                 d.perturb.push(
                     Perturbation::parse(one)
                         .map_err(|message| SimulateError::Conflict { message })?,
@@ -421,6 +421,27 @@ impl DriveSpec {
         })?;
         Ok(d)
     }
+}
+
+/// Split at commas that are not inside `[...]` (DOF names such as `ws[front, lead].y` contain
+/// commas).
+fn split_outside_brackets(s: &str) -> impl Iterator<Item = &str> {
+    let mut depth = 0i32;
+    let mut start = 0;
+    let mut parts = Vec::new();
+    for (i, c) in s.char_indices() {
+        match c {
+            '[' => depth += 1,
+            ']' => depth -= 1,
+            ',' if depth == 0 => {
+                parts.push(&s[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    parts.push(&s[start..]);
+    parts.into_iter()
 }
 
 /// Bad input to a simulation (outcomes are the [`Run::status`] instead).
@@ -1303,7 +1324,12 @@ pub fn drive_on(
             [format!("{n} left"), format!("{n} right")]
         })
         .collect();
-    let events = events::detect(&grid, &wheel_names, &drive.events, mu_flange);
+    let wheel_x: Vec<f64> = ws
+        .iter()
+        .filter(|&&b| info.externals.iter().any(|e| e.body == Some(b)))
+        .flat_map(|&b| [x_body[b], x_body[b]])
+        .collect();
+    let events = events::detect(&grid, &wheel_names, &wheel_x, &drive.events, mu_flange);
     let samples: Vec<Sample> = grid
         .iter()
         .enumerate()

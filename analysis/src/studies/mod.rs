@@ -8,12 +8,15 @@
 //!   curvature, cant deficiency, friction, creep coefficients, drive torque, rail flexibility,
 //!   steering gains, misalignments, single-wheelset force maps);
 //! * [`tradeoff`]: the curving/stability tradeoff (the seed's chapter 4: sweeps of critical
-//!   speed against work, designs tuned to 120 mph, design regions).
+//!   speed against work, designs tuned to 120 mph, design regions);
+//! * [`curve_entry`]: dynamic curve entry of the full vehicles (the seed's chapter 5: histories,
+//!   dynamic against steady peaks, spiral length, tangent-track runs against the critical speed).
 //!
 //! Magnitudes are not the seed's (its parameter table and profile coordinates are not public;
 //! railcurve's are representative); the trends are what the findings compare.
 
 pub mod baseline;
+pub mod curve_entry;
 pub mod parametric;
 pub mod tradeoff;
 

@@ -5,7 +5,7 @@ use super::{CliError, Out};
 use crate::outln;
 use clap::{Args, ValueEnum};
 use railcurve::setup::TableCache;
-use railcurve::studies::{baseline, parametric, tradeoff};
+use railcurve::studies::{baseline, curve_entry, parametric, tradeoff};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -21,12 +21,17 @@ pub enum StudyKind {
     /// The curving/stability tradeoff and designs tuned to 120 mph (the seed's chapter 4).
     #[value(alias = "chapter4")]
     Tradeoff,
+    /// Dynamic curve entry of the full vehicles, spiral length and tangent-track hunting runs
+    /// (the seed's chapter 5).
+    #[value(alias = "chapter5")]
+    CurveEntry,
 }
 
 /// `study` arguments.
 #[derive(Debug, Clone, Args)]
 pub struct StudyArgs {
-    /// Study to run (`chapter3` and `chapter4` are accepted for `parametric` and `tradeoff`;
+    /// Study to run (`chapter3`, `chapter4` and `chapter5` are accepted for `parametric`,
+    /// `tradeoff` and `curve-entry`;
     /// the Monte Carlo curve-entry study is its own command, `railcurve roughness`).
     #[arg(value_enum, default_value_t = StudyKind::Baseline)]
     pub kind: StudyKind,
@@ -104,6 +109,27 @@ pub fn run(a: &StudyArgs, out: &mut Out) -> Result<i32, CliError> {
                 out,
                 "\n{failures} analyses without a result (see summary.md); done in {:.2} s; report: {}/index.html",
                 t.elapsed().as_secs_f64(),
+                a.out.display()
+            );
+            failures
+        }
+        StudyKind::CurveEntry => {
+            eprintln!(
+                "railcurve: curve entry of the full vehicles (the seed's chapter 5) → {}",
+                a.out.display()
+            );
+            let r = curve_entry::curve_entry_study(&curve_entry::Config::default(), &cache)?;
+            railcurve_report::studies::curve_entry::write(&a.out, &r)?;
+            for (i, f) in r.findings.iter().enumerate() {
+                outln!(out, "{}", railcurve_report::studies::finding_line(i + 1, f));
+            }
+            let failures = r.failures();
+            outln!(
+                out,
+                "\n{} runs ({failures} did not complete) in {:.2} s; report: {}/index.html, summary: {}/summary.md",
+                r.entries.len() + r.spirals.len() + r.tangent.len(),
+                t.elapsed().as_secs_f64(),
+                a.out.display(),
                 a.out.display()
             );
             failures

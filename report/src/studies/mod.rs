@@ -2,6 +2,7 @@
 //! trend, with their evidence) and `index.html`.
 
 pub mod baseline;
+pub mod curve_entry;
 pub mod parametric;
 pub mod tradeoff;
 
