@@ -2,6 +2,7 @@
 //! integrated motion settles on the steady-state equilibrium of the curve (the seed's Table 5.1
 //! compares the two), and the integration reports its status.
 
+use railcurve::runtime::Model;
 use railcurve::setup::{Assembly, SetupSpec, TableCache};
 use railcurve::simulate::{curve_entry, CurveEntry};
 use railcurve::studies::balanced_case;
@@ -339,6 +340,23 @@ fn spec_route_equals_the_shorthand_and_flange_contact_begins_in_the_spiral() {
         .events
         .iter()
         .any(|e| e.kind == EventKind::FlangeContactLoss));
+    // The secondary yaw friction (T0 = 5000 lbf·ft) breaks away once, in the spiral, as the
+    // truck yaws against the carbody, and stays slipping on the curve.
+    let slips: Vec<_> = spec
+        .events
+        .iter()
+        .filter(|e| matches!(e.kind, EventKind::Breakaway | EventKind::Restick))
+        .collect();
+    assert_eq!(slips.len(), 1, "{slips:?}");
+    assert_eq!(
+        (slips[0].kind, slips[0].wheel.as_str()),
+        (EventKind::Breakaway, "syaw")
+    );
+    assert!(
+        slips[0].s_m > 10.0 && slips[0].s_m < 10.0 + spiral,
+        "{:?}",
+        slips[0]
+    );
     let s = spec.summary();
     assert!(s.peak_flange_force_n.is_some() && s.completed);
 }
@@ -357,5 +375,44 @@ fn a_run_started_on_the_steady_state_stays_there() {
     for s in &r.samples {
         let x = s.lead_outer_force_n.unwrap();
         assert!((x - f).abs() < 1e-6 * f, "at {} m: {x} vs {f}", s.s);
+    }
+}
+
+/// The breakaway states of the generated full vehicle equal the interpreter's (the reference
+/// evaluator) at random states to 1e-12 relative, name for name; the demand is k·δ of the
+/// secondary yaw friction: zero when centred, k_syaw × the truck-bolster relative yaw otherwise.
+#[test]
+fn breakaway_states_generated_equal_interpreted() {
+    let b = railcurve::models::find("vehicle-conventional").unwrap();
+    let generated = (b.build)();
+    let interpreted =
+        railcurve::interp::InterpretedModel::from_source(b.source, "vehicle_conventional.rcm")
+            .unwrap();
+    let info = generated.info();
+    assert_eq!(info.breakaways, vec!["syaw[front]", "syaw[rear]"]);
+    assert_eq!(interpreted.info().breakaways, info.breakaways);
+    let n = info.n_dof();
+    let u = vec![0.0; info.n_inputs()];
+    let zero = generated
+        .breakaway_states(&vec![0.0; n], &vec![0.0; n], &u)
+        .unwrap();
+    assert!(zero.iter().all(|(d, l)| *d == 0.0 && *l > 0.0), "{zero:?}");
+    let mut seed = 7u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
+    };
+    for _ in 0..5 {
+        let q: Vec<f64> = (0..n).map(|_| rnd()).collect();
+        let qd: Vec<f64> = (0..n).map(|_| rnd()).collect();
+        let a = generated.breakaway_states(&q, &qd, &u).unwrap();
+        let c = interpreted.breakaway_states(&q, &qd, &u).unwrap();
+        for ((d1, l1), (d2, l2)) in a.iter().zip(&c) {
+            assert!((d1 - d2).abs() <= 1e-12 * d1.abs().max(1.0), "{d1} vs {d2}");
+            assert_eq!(l1, l2);
+        }
+        assert!(a.iter().any(|(d, _)| d.abs() > 0.0));
     }
 }

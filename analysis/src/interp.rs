@@ -97,6 +97,7 @@ pub fn model_info(p: &Program) -> ModelInfo {
             .collect(),
         dfdq_pattern: p.pattern(&p.dfdq),
         dfdqd_pattern: p.pattern(&p.dfdqd),
+        breakaways: p.breakaways.iter().map(|b| b.name.clone()).collect(),
     }
 }
 
@@ -240,6 +241,20 @@ impl Model for InterpretedModel {
             }
         }
         v
+    }
+    fn breakaway_states(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        u: &[f64],
+    ) -> Result<Vec<(f64, f64)>, EvalError> {
+        let n = self.info.n_dof();
+        Self::check("q", q, n)?;
+        Self::check("qd", qd, n)?;
+        Self::check("u", u, self.info.n_inputs())?;
+        let mut flat = vec![0.0; 2 * self.program.breakaways.len()];
+        self.run(&self.tapes.breakaways, q, qd, u, &mut flat)?;
+        Ok(flat.chunks(2).map(|c| (c[0], c[1])).collect())
     }
     fn external_inputs(
         &self,

@@ -453,6 +453,28 @@ pub fn emit(prog: &Program, opts: EmitOptions) -> TokenStream {
     );
     let bx: Vec<ExprId> = prog.bodies.iter().map(|b| b.x).collect();
     let (bx_body, bx_h) = function_body(prog, &bx, opts, "body_x_chunk");
+    let br: Vec<ExprId> = prog
+        .breakaways
+        .iter()
+        .flat_map(|b| [b.demand, b.limit])
+        .collect();
+    let (br_body, br_h) = function_body(prog, &br, opts, "breakaway_chunk");
+    let n_br = br.len();
+    let br_names: Vec<&str> = prog.breakaways.iter().map(|b| b.name.as_str()).collect();
+    let n_in = prog.inputs.len();
+    let breakaway_fn = if n_br == 0 {
+        quote!()
+    } else {
+        quote! {
+            fn breakaway_states(&self, q: &[f64], qd: &[f64], u: &[f64]) -> Result<Vec<(f64, f64)>, ::railcurve_runtime::EvalError> {
+                Self::check_len("q", q, #n)?; Self::check_len("qd", qd, #n)?; Self::check_len("u", u, #n_in)?;
+                let p = &self.params;
+                let mut flat = [0.0f64; #n_br];
+                { let out = &mut flat[..]; #br_body }
+                Ok(flat.chunks(2).map(|c| (c[0], c[1])).collect())
+            }
+        }
+    };
     let ch: Vec<ExprId> = prog.checks.iter().map(|c| c.expr).collect();
     let (ch_body, ch_h) = function_body(prog, &ch, opts, "checks_chunk");
     let slot_args: Vec<ExprId> = prog.externals[..prog.n_slots]
@@ -471,7 +493,7 @@ pub fn emit(prog: &Program, opts: EmitOptions) -> TokenStream {
     let n_bodies = prog.bodies.len();
     let n_inputs = prog.inputs.len();
     let nn = n * n;
-    let helpers = [mass_h, f_h, j_h, s_h, sj_h, bx_h, ch_h, xa_h].concat();
+    let helpers = [mass_h, f_h, j_h, s_h, sj_h, bx_h, ch_h, xa_h, br_h].concat();
     let model_name = &prog.name;
     quote! {
         #[doc = #doc]
@@ -536,6 +558,7 @@ pub fn emit(prog: &Program, opts: EmitOptions) -> TokenStream {
                         externals: vec![#(#slots),*],
                         dfdq_pattern: DFDQ_PATTERN.to_vec(),
                         dfdqd_pattern: DFDQD_PATTERN.to_vec(),
+                        breakaways: vec![#(#br_names.to_string()),*],
                     };
                     let mut m = Model { params, blocks: (0..#n_slots).map(|_| None).collect(), info };
                     m.refresh_positions();
@@ -613,6 +636,7 @@ pub fn emit(prog: &Program, opts: EmitOptions) -> TokenStream {
                     for l in lens { res.push(flat[k..k + l].to_vec()); k += l; }
                     Ok(res)
                 }
+                #breakaway_fn
                 fn mass_matrix(&self, q: &[f64], u: &[f64], out: &mut [f64]) -> Result<(), ::railcurve_runtime::EvalError> {
                     Self::check_len("q", q, #n)?; Self::check_len("u", u, #n_inputs)?; Self::check_len("mass matrix", out, #nn)?;
                     let qd: &[f64] = &[];

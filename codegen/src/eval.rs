@@ -133,6 +133,8 @@ pub struct Tapes {
     pub checks: Tape,
     /// Arguments of the external calls, slot by slot (concatenated).
     pub external_args: Tape,
+    /// Breakaway elements: demand and limit, interleaved.
+    pub breakaways: Tape,
 }
 
 impl Tapes {
@@ -150,6 +152,13 @@ impl Tapes {
             steady: Tape::new(p, &p.steady),
             steady_jacobian: Tape::new(p, &cat(&[&p.steady, &p.steady_jac])),
             body_x: Tape::new(p, &bx),
+            breakaways: Tape::new(
+                p,
+                &p.breakaways
+                    .iter()
+                    .flat_map(|b| [b.demand, b.limit])
+                    .collect::<Vec<_>>(),
+            ),
             checks: Tape::new(p, &ch),
             external_args: Tape::new(
                 p,

@@ -328,6 +328,7 @@ struct Lowerer<'d> {
     gen: Vec<Vec<ExprId>>,
     mass_diag: Vec<Option<ExprId>>,
     checks: Vec<ParamCheck>,
+    breakaways: Vec<crate::program::Breakaway>,
     speed: usize,
     accel: usize,
     track_slot0: usize,
@@ -354,6 +355,7 @@ impl<'d> Lowerer<'d> {
             gen: Vec::new(),
             mass_diag: Vec::new(),
             checks: Vec::new(),
+            breakaways: Vec::new(),
             speed: 0,
             accel: 1,
             track_slot0: 2,
@@ -1046,6 +1048,11 @@ impl<'d> Lowerer<'d> {
                     let (lim, k) = (a[0], a[1]);
                     self.check_if_params(lim, true, format!("breakaway limit of `{name}`"));
                     let kd = self.a.mul2(k, delta);
+                    self.breakaways.push(crate::program::Breakaway {
+                        name: name.to_string(),
+                        demand: kd,
+                        limit: lim,
+                    });
                     if smooth {
                         // lim * tanh(k δ / lim): elastic at small deflection, saturating at ±lim.
                         let il = self.a.pow(lim, -1);
@@ -2135,6 +2142,7 @@ impl<'d> Lowerer<'d> {
             steady,
             steady_jac,
             checks: self.checks,
+            breakaways: self.breakaways,
         })
     }
 }

@@ -179,6 +179,19 @@ pub struct ParamCheck {
     pub what: String,
 }
 
+/// A breakaway element (the DSL's memoryless `friction(limit = .., k = ..)`, such as the
+/// secondary yaw friction): its elastic demand `k δ` and its limit; it slips while
+/// `|k δ| ≥ limit`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Breakaway {
+    /// Element name.
+    pub name: String,
+    /// `k δ`.
+    pub demand: ExprId,
+    /// The limit.
+    pub limit: ExprId,
+}
+
 /// The compiled model.
 #[derive(Debug, Clone)]
 pub struct Program {
@@ -215,6 +228,8 @@ pub struct Program {
     pub steady_jac: Vec<ExprId>,
     /// Parameter checks.
     pub checks: Vec<ParamCheck>,
+    /// Breakaway elements.
+    pub breakaways: Vec<Breakaway>,
 }
 
 impl Program {

@@ -163,6 +163,10 @@ pub struct ModelInfo {
     pub dfdq_pattern: Vec<(usize, usize)>,
     /// Structurally non-zero entries `(row, col)` of `∂f/∂q̇`.
     pub dfdqd_pattern: Vec<(usize, usize)>,
+    /// Names of the breakaway elements (memoryless friction such as the secondary yaw
+    /// friction), in the order of [`Model::breakaway_states`].
+    #[serde(default)]
+    pub breakaways: Vec<String>,
 }
 
 impl ModelInfo {
@@ -258,6 +262,19 @@ pub trait Model: Send + Sync {
         qd: &[f64],
         u: &[f64],
     ) -> Result<Vec<Vec<f64>>, EvalError> {
+        let _ = (q, qd, u);
+        Ok(Vec::new())
+    }
+
+    /// The elastic demand `k δ` and the limit of each breakaway element
+    /// ([`ModelInfo::breakaways`]); the element slips while `|k δ| ≥ limit`. The default (for
+    /// hand-written models without such elements) returns none.
+    fn breakaway_states(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        u: &[f64],
+    ) -> Result<Vec<(f64, f64)>, EvalError> {
         let _ = (q, qd, u);
         Ok(Vec::new())
     }

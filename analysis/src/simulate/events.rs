@@ -13,8 +13,9 @@
 //!   in flange contact: threshold crossings, located by linear interpolation between grid
 //!   points.
 //!
-//! Not detected: the secondary-yaw breakaway and re-stick (the model interface does not expose
-//! element forces); see the simulate docs.
+//! * **Breakaway and re-stick** of each memoryless friction element (the secondary yaw
+//!   friction `T0`): `|k δ|` crossing its limit, located by linear interpolation
+//!   ([`breakaways`]).
 
 use super::{EventSettings, Sample, WheelSample};
 use serde::Serialize;
@@ -39,6 +40,10 @@ pub enum EventKind {
     NadalExceeded,
     /// L/V fell below Nadal's limit (or flange contact ended).
     NadalRecovered,
+    /// A friction element's demand reached its limit: it slips.
+    Breakaway,
+    /// It sticks again.
+    Restick,
 }
 
 impl std::fmt::Display for EventKind {
@@ -52,6 +57,8 @@ impl std::fmt::Display for EventKind {
             EventKind::WheelReloading => "wheel load recovers above the threshold",
             EventKind::NadalExceeded => "L/V exceeds Nadal's limit",
             EventKind::NadalRecovered => "L/V back below Nadal's limit",
+            EventKind::Breakaway => "breaks away (slips)",
+            EventKind::Restick => "sticks again",
         })
     }
 }
@@ -67,7 +74,7 @@ pub struct Event {
     pub wheel_s_m: f64,
     /// What happened.
     pub kind: EventKind,
-    /// Which wheel (`ws[lead] left`).
+    /// Which wheel (`ws[lead] left`), or which element for breakaway events.
     pub wheel: String,
     /// The threshold crossed, where there is one: the load threshold (N) or Nadal's limit.
     pub threshold: Option<f64>,
@@ -75,11 +82,19 @@ pub struct Event {
 
 impl std::fmt::Display for Event {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "t = {:.4} s, s = {:.2} m (wheel at {:.2} m): {}, {}",
-            self.t_s, self.s_m, self.wheel_s_m, self.wheel, self.kind
-        )?;
+        if matches!(self.kind, EventKind::Breakaway | EventKind::Restick) {
+            write!(
+                f,
+                "t = {:.4} s, s = {:.2} m: {} {}",
+                self.t_s, self.s_m, self.wheel, self.kind
+            )?;
+        } else {
+            write!(
+                f,
+                "t = {:.4} s, s = {:.2} m (wheel at {:.2} m): {}, {}",
+                self.t_s, self.s_m, self.wheel_s_m, self.wheel, self.kind
+            )?;
+        }
         match (self.kind, self.threshold) {
             (EventKind::WheelUnloading | EventKind::WheelReloading, Some(v)) => {
                 write!(f, " ({:.1} kN)", v * 1e-3)
@@ -96,6 +111,38 @@ impl std::fmt::Display for Event {
 pub fn nadal_limit(delta: f64, mu: f64) -> f64 {
     let t = delta.tan();
     (t - mu) / (1.0 + mu * t)
+}
+
+/// Breakaway and re-stick events of the elements `names` (demand ratios in
+/// [`Sample::breakaway_ratio`]); their `wheel_s_m` is the reference point's distance.
+pub fn breakaways(grid: &[Sample], names: &[String]) -> Vec<Event> {
+    let mut out = Vec::new();
+    let valid: Vec<&Sample> = grid
+        .iter()
+        .filter(|s| s.breakaway_ratio.len() == names.len())
+        .collect();
+    for w in valid.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        for (k, name) in names.iter().enumerate() {
+            let (g0, g1) = (a.breakaway_ratio[k] - 1.0, b.breakaway_ratio[k] - 1.0);
+            if (g0 >= 0.0) != (g1 >= 0.0) {
+                let (t, s) = crossing(a, b, g0, g1);
+                out.push(Event {
+                    t_s: t,
+                    s_m: s,
+                    wheel_s_m: s,
+                    kind: if g1 >= 0.0 {
+                        EventKind::Breakaway
+                    } else {
+                        EventKind::Restick
+                    },
+                    wheel: name.clone(),
+                    threshold: None,
+                });
+            }
+        }
+    }
+    out
 }
 
 /// Linear interpolation of the crossing of `g` (from `g0` to `g1`) between two samples.
@@ -241,6 +288,7 @@ mod tests {
                         wheel(50e3 * (1.0 - f), 2.0 * f, flange),
                         wheel(50e3, 0.0, false),
                     ],
+                    breakaway_ratio: vec![2.0 * f],
                 }
             })
             .collect();
@@ -264,6 +312,10 @@ mod tests {
         let n = find(EventKind::NadalExceeded);
         assert!((n.t_s - lim / 2.0).abs() < 1e-12, "{n:?} vs {}", lim / 2.0);
         assert!(ev.iter().all(|e| e.wheel == "ws left"));
+        // The demand ratio 2t reaches 1 at t = 0.5.
+        let b = breakaways(&grid, &["syaw".to_string()]);
+        assert_eq!(b.len(), 1, "{b:?}");
+        assert!((b[0].t_s - 0.5).abs() < 1e-12 && b[0].kind == EventKind::Breakaway);
         assert!(ev.windows(2).all(|w| w[0].t_s <= w[1].t_s));
     }
 }

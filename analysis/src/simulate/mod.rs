@@ -544,6 +544,9 @@ pub struct Sample {
     /// Every wheel, leading wheelset first, left wheel before right (empty when a contact
     /// could not be evaluated).
     pub wheels: Vec<WheelSample>,
+    /// Each breakaway element's demand over its limit, `|k δ| / limit` (in the order of
+    /// [`Run::breakaways`]): at 1 or more the element slips.
+    pub breakaway_ratio: Vec<f64>,
 }
 
 /// Which integration method a run uses.
@@ -804,6 +807,8 @@ pub struct Run {
     pub status: IntegrationStatus,
     /// Wheelset names, leading first.
     pub names: Vec<String>,
+    /// Breakaway element names (the model's memoryless friction elements).
+    pub breakaways: Vec<String>,
     /// Samples.
     pub samples: Vec<Sample>,
     /// The steady-state solution of the final section at the run's speed (for comparison).
@@ -1297,6 +1302,14 @@ pub fn drive_on(
             }
         }
         let _ = outward;
+        let breakaway_ratio = model
+            .breakaway_states(q, qd, &u)
+            .map(|v| {
+                v.iter()
+                    .map(|(d, l)| if *l > 0.0 { d.abs() / l } else { f64::INFINITY })
+                    .collect()
+            })
+            .unwrap_or_default();
         let wsv = ws
             .iter()
             .map(|&b| {
@@ -1314,6 +1327,7 @@ pub fn drive_on(
             flanging_work_n: lead.map(|l| l.1),
             lead_outer_l_over_v: lead.and_then(|l| l.2),
             wheels,
+            breakaway_ratio,
         });
     }
     let wheel_names: Vec<String> = ws
@@ -1329,7 +1343,9 @@ pub fn drive_on(
         .filter(|&&b| info.externals.iter().any(|e| e.body == Some(b)))
         .flat_map(|&b| [x_body[b], x_body[b]])
         .collect();
-    let events = events::detect(&grid, &wheel_names, &wheel_x, &drive.events, mu_flange);
+    let mut events = events::detect(&grid, &wheel_names, &wheel_x, &drive.events, mu_flange);
+    events.extend(events::breakaways(&grid, &info.breakaways));
+    events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     let samples: Vec<Sample> = grid
         .iter()
         .enumerate()
@@ -1346,12 +1362,13 @@ pub fn drive_on(
         drive.distance_m,
         x_body.iter().fold(0.0f64, |m, x| m.max(-x)),
         &steady,
-        sol.status.is_completed().then(|| sol.x_last.as_slice()),
+        sol.status.is_completed().then_some(sol.x_last.as_slice()),
         samples.last().and_then(|s| s.lead_outer_force_n),
     );
     Ok(Run {
         status: sol.status,
         names: ws.iter().map(|&b| info.bodies[b].name.clone()).collect(),
+        breakaways: info.breakaways.clone(),
         samples,
         steady,
         statistics: sol.statistics,

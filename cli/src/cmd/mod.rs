@@ -57,7 +57,7 @@ pub enum Command {
     /// Studies: `baseline` (the default job), `parametric`, `tradeoff`; writes a report folder.
     Study(study::StudyArgs),
     /// Dynamic curve entry: time integration through a spiral into a curve.
-    Simulate(simulate::SimulateArgs),
+    Simulate(Box<simulate::SimulateArgs>),
     /// Sweep one parameter over a grid on several curves (CSV, SVG, resumable; `--shard I/N`
     /// for job arrays).
     Sweep(sweep::SweepArgs),

@@ -1348,6 +1348,7 @@ mod tests {
             steady: vec![],
             steady_jac: vec![],
             checks: vec![],
+            breakaways: Vec::new(),
         };
         let env = Env {
             q: &x[0..2],

@@ -44,6 +44,7 @@ fn info(name: &str, dofs: &[(&str, DofKind)], inputs: Vec<InputSlot>) -> ModelIn
         externals: Vec::new(),
         dfdq_pattern: all.clone(),
         dfdqd_pattern: all,
+        breakaways: Vec::new(),
     }
 }
 

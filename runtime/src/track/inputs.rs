@@ -201,6 +201,7 @@ mod tests {
             externals: vec![],
             dfdq_pattern: vec![],
             dfdqd_pattern: vec![],
+            breakaways: Vec::new(),
         }
     }
 
