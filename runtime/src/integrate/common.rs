@@ -3,7 +3,7 @@
 
 use super::{
     AdaptiveSettings, IntegrateError, IntegrationStatistics, IntegrationStatus, OdeError,
-    OdeSystem, Output, Solution,
+    OdeSystem, Output, Solution, StepController,
 };
 
 /// Check the interval, the initial state and the output specification.
@@ -302,6 +302,9 @@ pub(crate) struct StepControl {
     max_steps: usize,
     attempts: usize,
     rejected_last: bool,
+    /// Gustafsson's predictive control: the last accepted step and its error norm.
+    predictive: bool,
+    last_accepted: Option<(f64, f64)>,
 }
 
 /// What [`StepControl::next`] decides.
@@ -328,6 +331,8 @@ impl StepControl {
             max_steps: settings.max_steps,
             attempts: 0,
             rejected_last: false,
+            predictive: settings.controller == StepController::Gustafsson,
+            last_accepted: None,
         }
     }
 
@@ -364,7 +369,21 @@ impl StepControl {
 
     /// After an accepted step with error norm `en ≤ 1`.
     pub(crate) fn accept(&mut self, en: f64) {
-        let fac = self.factor(en);
+        let mut fac = self.factor(en);
+        if self.predictive {
+            // Gustafsson (1994), as in Hairer's RADAU5 and RODAS codes: the smaller of the
+            // standard factor and the one extrapolated from the last two accepted steps; the
+            // error norm is floored at 1e-2 for the extrapolation.
+            if let Some((h_prev, en_prev)) = self.last_accepted {
+                if en > 0.0 {
+                    let gus = Self::SAFETY
+                        * (self.h / h_prev)
+                        * (en_prev / (en * en)).powf(self.exponent);
+                    fac = fac.min(gus.clamp(Self::FAC_MIN, Self::FAC_MAX));
+                }
+            }
+            self.last_accepted = Some((self.h, en.max(1e-2)));
+        }
         let grow = if self.rejected_last {
             fac.min(1.0)
         } else {

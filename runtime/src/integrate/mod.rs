@@ -48,6 +48,7 @@ pub mod rk4;
 pub mod rosenbrock;
 
 mod common;
+mod linalg;
 
 pub use dopri5::dopri5;
 pub use model_ode::ModelOde;
@@ -98,6 +99,65 @@ pub trait OdeSystem {
     /// Number of mass-matrix factorisations done so far (zero for explicit systems).
     fn mass_factorisations(&self) -> usize {
         0
+    }
+
+    /// `Some(n)` when the system is second order: `x = (q, v)` with `n` positions and `n` rates,
+    /// `F = (v, M⁻¹ f(t, q, v))`, and [`OdeSystem::second_order_jacobian`] supplies `M`,
+    /// `∂f/∂q`, `∂f/∂v`. The Rosenbrock methods then solve their stage equations by an `n × n`
+    /// Schur complement instead of the `2n × 2n` iteration matrix (see `linalg.rs`). The
+    /// default is `None`.
+    fn second_order(&self) -> Option<usize> {
+        None
+    }
+
+    /// Evaluate `F(t, x)` into `dxdt` and the blocks of the second-order Jacobian into `blocks`
+    /// (so that `∂F/∂x = [[0, I], [M⁻¹ ∂f/∂q, M⁻¹ ∂f/∂v]]`). Called only when
+    /// [`OdeSystem::second_order`] is `Some`; the default builds the blocks from
+    /// [`OdeSystem::jacobian`] with `M = I`.
+    fn second_order_jacobian(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        dxdt: &mut [f64],
+        blocks: &mut SecondOrderJacobian,
+    ) -> Result<(), OdeError> {
+        let n = blocks.n;
+        let mut jac = DMatrix::zeros(2 * n, 2 * n);
+        self.jacobian(t, x, dxdt, &mut jac)?;
+        for i in 0..n {
+            for j in 0..n {
+                blocks.mass[i * n + j] = if i == j { 1.0 } else { 0.0 };
+                blocks.dfdq[i * n + j] = jac[(n + i, j)];
+                blocks.dfdqd[i * n + j] = jac[(n + i, n + j)];
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The blocks of a second-order system's Jacobian (row-major `n × n` each):
+/// `∂F/∂x = [[0, I], [M⁻¹ dfdq, M⁻¹ dfdqd]]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SecondOrderJacobian {
+    /// Number of positions.
+    pub n: usize,
+    /// Mass matrix `M` at the evaluation point.
+    pub mass: Vec<f64>,
+    /// `∂f/∂q`.
+    pub dfdq: Vec<f64>,
+    /// `∂f/∂v`.
+    pub dfdqd: Vec<f64>,
+}
+
+impl SecondOrderJacobian {
+    /// Zeroed blocks for `n` positions.
+    pub fn new(n: usize) -> Self {
+        Self {
+            n,
+            mass: vec![0.0; n * n],
+            dfdq: vec![0.0; n * n],
+            dfdqd: vec![0.0; n * n],
+        }
     }
 }
 
@@ -187,6 +247,38 @@ pub struct AdaptiveSettings {
     pub max_step: Option<f64>,
     /// Maximum number of attempted steps. Default `1 000 000`.
     pub max_steps: usize,
+    /// How the Rosenbrock methods solve their stage equations (ignored by explicit methods).
+    /// Default [`LinearSolve::Structured`].
+    pub linear_solve: LinearSolve,
+    /// The step-size controller. Default [`StepController::Standard`].
+    pub controller: StepController,
+}
+
+/// How a Rosenbrock method solves its stage equations `(I/(hγ) − J) u = r`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LinearSolve {
+    /// By the `n × n` Schur complement `α² M − α ∂f/∂v − ∂f/∂q` when the system is second
+    /// order ([`OdeSystem::second_order`]; a [`ModelOde`] is), densely otherwise.
+    #[default]
+    Structured,
+    /// Always by LU of the full `dim × dim` iteration matrix (the reference path).
+    Dense,
+}
+
+/// The step-size controller of the adaptive methods.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StepController {
+    /// `h · clamp(0.9 err^{−1/q}, 0.2, 5)`, no growth right after a rejection (Hairer, Nørsett
+    /// & Wanner I, eq. II.4.13).
+    #[default]
+    Standard,
+    /// Gustafsson's predictive PI controller (Gustafsson 1994, *ACM TOMS* 20, 496; Hairer &
+    /// Wanner II, eq. IV.8.21): after an accepted step the factor is multiplied by
+    /// `(h/h_prev) · (err_prev/err)^{1/q}`, which damps the accept/reject cycling of the
+    /// standard controller when the error is dominated by stiff, rapidly varying components.
+    Gustafsson,
 }
 
 impl Default for AdaptiveSettings {
@@ -199,6 +291,8 @@ impl Default for AdaptiveSettings {
             min_step: 1e-12,
             max_step: None,
             max_steps: 1_000_000,
+            linear_solve: LinearSolve::Structured,
+            controller: StepController::Standard,
         }
     }
 }

@@ -1,9 +1,10 @@
 //! A [`Model`] in first-order form `x = (q, q̇)`, `ẋ = (q̇, M⁻¹ f(q, q̇, u(t)))`.
 
-use super::{OdeError, OdeSystem};
+use super::linalg::DenseLu;
+use super::{OdeError, OdeSystem, SecondOrderJacobian};
 use crate::track::TrackError;
 use crate::{EvalError, Model};
-use nalgebra::{DMatrix, Dyn, LU};
+use nalgebra::DMatrix;
 
 /// Pivot-ratio threshold below which the mass matrix counts as singular: a rigid-body mass
 /// matrix is symmetric positive definite, so a ratio near machine precision means a missing
@@ -17,14 +18,22 @@ const MASS_SINGULAR_RATIO: f64 = 1e-14;
 ///
 /// The mass matrix is recomputed at every evaluation and compared bit for bit with the last
 /// factorised one; the LU factors are reused when it is unchanged, so constant mass matrices are
-/// factorised once ([`OdeSystem::mass_factorisations`] counts factorisations).
+/// factorised once ([`OdeSystem::mass_factorisations`] counts factorisations). Evaluations
+/// allocate nothing: the factors and work vectors are kept.
+///
+/// It is a second-order system ([`OdeSystem::second_order`]): the Rosenbrock methods receive
+/// `M`, `∂f/∂q`, `∂f/∂q̇` and solve their stage equations on `n × n` matrices.
 pub struct ModelOde<'m, M: Model + ?Sized, U: FnMut(f64, &mut [f64]) -> Result<(), TrackError>> {
     model: &'m M,
     inputs: U,
     n: usize,
     u: Vec<f64>,
     mass: Vec<f64>,
-    cached: Option<(Vec<f64>, LU<f64, Dyn, Dyn>)>,
+    /// The mass matrix whose factors are in `lu` (valid when `factored`).
+    factored_mass: Vec<f64>,
+    factored: bool,
+    lu: DenseLu,
+    work: Vec<f64>,
     factorisations: usize,
     f: Vec<f64>,
     dfdq: Vec<f64>,
@@ -44,7 +53,10 @@ impl<'m, M: Model + ?Sized, U: FnMut(f64, &mut [f64]) -> Result<(), TrackError>>
             n,
             u: vec![0.0; model.info().n_inputs()],
             mass: vec![0.0; n * n],
-            cached: None,
+            factored_mass: vec![0.0; n * n],
+            factored: false,
+            lu: DenseLu::new(n),
+            work: vec![0.0; n],
             factorisations: 0,
             f: vec![0.0; n],
             dfdq: vec![0.0; n * n],
@@ -90,27 +102,24 @@ impl<'m, M: Model + ?Sized, U: FnMut(f64, &mut [f64]) -> Result<(), TrackError>>
             }
             .into());
         }
-        let same = matches!(&self.cached, Some((m, _)) if m == &self.mass);
+        let same = self.factored && self.factored_mass == self.mass;
         if !same {
-            let n = self.n;
-            let m = DMatrix::from_row_slice(n, n, &self.mass);
             self.factorisations += 1;
-            let lu = m.lu();
-            let diag = lu.u().diagonal().map(f64::abs);
-            if diag.min().is_nan() || diag.min() <= MASS_SINGULAR_RATIO * diag.max() {
-                self.cached = None;
+            self.lu.matrix_mut().copy_from_slice(&self.mass);
+            let ratio = self.lu.factor();
+            if ratio.is_nan() || ratio <= MASS_SINGULAR_RATIO {
+                self.factored = false;
                 return Err(OdeError::SingularMass);
             }
-            self.cached = Some((self.mass.clone(), lu));
+            self.factored_mass.copy_from_slice(&self.mass);
+            self.factored = true;
         }
         Ok(())
     }
 
-    fn lu(&self) -> Result<&LU<f64, Dyn, Dyn>, OdeError> {
-        self.cached
-            .as_ref()
-            .map(|(_, lu)| lu)
-            .ok_or(OdeError::SingularMass)
+    /// `M⁻¹ v` in place with the factors of [`Self::prepare`].
+    fn mass_solve(&mut self, v: &mut [f64]) {
+        self.lu.solve(v, &mut self.work);
     }
 }
 
@@ -126,11 +135,10 @@ impl<M: Model + ?Sized, U: FnMut(f64, &mut [f64]) -> Result<(), TrackError>> Ode
         let n = self.n;
         let (q, qd) = x.split_at(n);
         self.prepare(t, q)?;
-        self.model.forces(q, qd, &self.u, &mut self.f)?;
-        let rhs = nalgebra::DVector::from_column_slice(&self.f);
-        let acc = self.lu()?.solve(&rhs).ok_or(OdeError::SingularMass)?;
-        dxdt[..n].copy_from_slice(qd);
-        dxdt[n..].copy_from_slice(acc.as_slice());
+        let (vel, acc) = dxdt.split_at_mut(n);
+        self.model.forces(q, qd, &self.u, acc)?;
+        self.mass_solve(acc);
+        vel.copy_from_slice(qd);
         Ok(())
     }
 
@@ -147,25 +155,52 @@ impl<M: Model + ?Sized, U: FnMut(f64, &mut [f64]) -> Result<(), TrackError>> Ode
         self.prepare(t, q)?;
         self.model
             .jacobians(q, qd, &self.u, &mut self.f, &mut self.dfdq, &mut self.dfdqd)?;
-        let lu = self.lu()?;
-        let rhs = nalgebra::DVector::from_column_slice(&self.f);
-        let acc = lu.solve(&rhs).ok_or(OdeError::SingularMass)?;
-        let kq = lu
-            .solve(&DMatrix::from_row_slice(n, n, &self.dfdq))
-            .ok_or(OdeError::SingularMass)?;
-        let kv = lu
-            .solve(&DMatrix::from_row_slice(n, n, &self.dfdqd))
-            .ok_or(OdeError::SingularMass)?;
-        dxdt[..n].copy_from_slice(qd);
-        dxdt[n..].copy_from_slice(acc.as_slice());
+        let (vel, acc) = dxdt.split_at_mut(n);
+        acc.copy_from_slice(&self.f);
+        self.mass_solve(acc);
+        vel.copy_from_slice(qd);
         jac.fill(0.0);
-        for i in 0..n {
-            jac[(i, n + i)] = 1.0;
+        // The lower blocks M⁻¹ ∂f/∂q and M⁻¹ ∂f/∂q̇, one column at a time.
+        let mut col = vec![0.0; n];
+        for (src, off) in [(0, 0), (1, n)] {
             for j in 0..n {
-                jac[(n + i, j)] = kq[(i, j)];
-                jac[(n + i, n + j)] = kv[(i, j)];
+                let d = if src == 0 { &self.dfdq } else { &self.dfdqd };
+                for i in 0..n {
+                    col[i] = d[i * n + j];
+                }
+                self.mass_solve(&mut col);
+                for i in 0..n {
+                    jac[(n + i, off + j)] = col[i];
+                }
             }
         }
+        for i in 0..n {
+            jac[(i, n + i)] = 1.0;
+        }
+        Ok(())
+    }
+
+    fn second_order(&self) -> Option<usize> {
+        Some(self.n)
+    }
+
+    fn second_order_jacobian(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        dxdt: &mut [f64],
+        blocks: &mut SecondOrderJacobian,
+    ) -> Result<(), OdeError> {
+        self.check_len(x)?;
+        let n = self.n;
+        let (q, qd) = x.split_at(n);
+        self.prepare(t, q)?;
+        let (vel, acc) = dxdt.split_at_mut(n);
+        self.model
+            .jacobians(q, qd, &self.u, acc, &mut blocks.dfdq, &mut blocks.dfdqd)?;
+        self.mass_solve(acc);
+        vel.copy_from_slice(qd);
+        blocks.mass.copy_from_slice(&self.mass);
         Ok(())
     }
 

@@ -43,11 +43,11 @@ use super::common::{
     all_finite, check_adaptive, check_common, error_norm, eval_status, hermite, initial_step, Next,
     Recorder, StepControl,
 };
+use super::linalg::StageSolver;
 use super::{
-    AdaptiveSettings, IntegrateError, IntegrationStatistics, IntegrationStatus, OdeSystem, Output,
-    Solution,
+    AdaptiveSettings, IntegrateError, IntegrationStatistics, IntegrationStatus, LinearSolve,
+    OdeSystem, Output, Solution,
 };
-use nalgebra::{DMatrix, DVector};
 
 /// Number of stages.
 const S: usize = 4;
@@ -147,13 +147,15 @@ pub fn rosenbrock<S: OdeSystem + ?Sized>(
     let mut t = t0;
     let mut x = x0.to_vec();
     let mut f0 = vec![0.0; n];
-    let mut jac = DMatrix::zeros(n, n);
+    let mut solver =
+        StageSolver::for_system(system, settings.linear_solve == LinearSolve::Structured);
     let mut ft = vec![0.0; n];
     let mut fs = vec![0.0; n];
     let mut xs = vec![0.0; n];
     let mut x1 = vec![0.0; n];
+    let mut f1 = vec![0.0; n];
     let mut err = vec![0.0; n];
-    let mut u: Vec<DVector<f64>> = vec![DVector::zeros(n); S];
+    let mut u: Vec<Vec<f64>> = vec![vec![0.0; n]; S];
 
     stats.rhs_evals += 1;
     if let Err(e) = system.rhs(t, &x, &mut f0) {
@@ -179,9 +181,10 @@ pub fn rosenbrock<S: OdeSystem + ?Sized>(
         // Jacobian and time derivative at (t, x), once per accepted state.
         if !jac_fresh {
             stats.jacobian_evals += 1;
-            if let Err(e) = system.jacobian(t, &x, &mut f0, &mut jac) {
-                return Ok(rec.finish(eval_status(t, e), t, x, stats, system));
-            }
+            let jac_finite = match solver.evaluate(system, t, &x, &mut f0) {
+                Ok(finite) => finite,
+                Err(e) => return Ok(rec.finish(eval_status(t, e), t, x, stats, system)),
+            };
             let dt = f64::EPSILON.sqrt() * t.abs().max(1.0);
             stats.rhs_evals += 1;
             if let Err(e) = system.rhs(t + dt, &x, &mut ft) {
@@ -190,21 +193,19 @@ pub fn rosenbrock<S: OdeSystem + ?Sized>(
             for i in 0..n {
                 ft[i] = (ft[i] - f0[i]) / dt;
             }
-            if !all_finite(&f0) || !all_finite(jac.as_slice()) || !all_finite(&ft) {
+            if !all_finite(&f0) || !jac_finite || !all_finite(&ft) {
                 return Ok(rec.finish(IntegrationStatus::NonFinite { t }, t, x, stats, system));
             }
             jac_fresh = true;
         }
 
         // Iteration matrix W = I/(hγ) − J.
-        let mut w = -&jac;
-        for i in 0..n {
-            w[(i, i)] += 1.0 / (h * GAMMA);
-        }
         stats.lu_factorisations += 1;
-        let lu = w.lu();
-        let mut ok = true;
+        let mut ok = solver.factor(1.0 / (h * GAMMA));
         for i in 0..S {
+            if !ok {
+                break;
+            }
             let reuse = tab.alpha[i] == 0.0 && tab.a[i].iter().take(i).all(|&a| a == 0.0);
             if reuse {
                 fs.copy_from_slice(&f0);
@@ -221,21 +222,17 @@ pub fn rosenbrock<S: OdeSystem + ?Sized>(
                     return Ok(rec.finish(eval_status(t, e), t, x, stats, system));
                 }
             }
-            let mut rhs = DVector::from_column_slice(&fs);
+            let (done, rest) = u.split_at_mut(i);
+            let ui = &mut rest[0];
             for l in 0..n {
-                let mut acc = tab.gamma_sum[i] * h * ft[l];
-                for (j, uj) in u.iter().enumerate().take(i) {
+                let mut acc = fs[l] + tab.gamma_sum[i] * h * ft[l];
+                for (j, uj) in done.iter().enumerate() {
                     acc += tab.c[i][j] / h * uj[l];
                 }
-                rhs[l] += acc;
+                ui[l] = acc;
             }
-            match lu.solve(&rhs) {
-                Some(sol) if all_finite(sol.as_slice()) => u[i] = sol,
-                _ => {
-                    ok = false;
-                    break;
-                }
-            }
+            solver.solve(ui);
+            ok = all_finite(ui);
         }
         if ok {
             for l in 0..n {
@@ -261,7 +258,6 @@ pub fn rosenbrock<S: OdeSystem + ?Sized>(
             stats.steps += 1;
             if rec.wants(t1) {
                 // F at the new point for the Hermite end slope.
-                let mut f1 = vec![0.0; n];
                 stats.rhs_evals += 1;
                 if let Err(e) = system.rhs(t1, &x1, &mut f1) {
                     return Ok(rec.finish(eval_status(t, e), t, x, stats, system));
