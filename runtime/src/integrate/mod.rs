@@ -101,6 +101,25 @@ pub trait OdeSystem {
         0
     }
 
+    /// `∂F/∂t` at `(t, x)` into `ft`, given `f = F(t, x)`, by the forward difference
+    /// `(F(t + dt, x) − f)/dt`. Returns the number of evaluations of `F` it made (the
+    /// default: one). A system that knows when it is locally autonomous may skip the
+    /// evaluation ([`ModelOde`] does when its inputs do not change over `dt`).
+    fn time_derivative(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        f: &[f64],
+        dt: f64,
+        ft: &mut [f64],
+    ) -> Result<usize, OdeError> {
+        self.rhs(t + dt, x, ft)?;
+        for (d, f) in ft.iter_mut().zip(f) {
+            *d = (*d - f) / dt;
+        }
+        Ok(1)
+    }
+
     /// `Some(n)` when the system is second order: `x = (q, v)` with `n` positions and `n` rates,
     /// `F = (v, M⁻¹ f(t, q, v))`, and [`OdeSystem::second_order_jacobian`] supplies `M`,
     /// `∂f/∂q`, `∂f/∂v`. The Rosenbrock methods then solve their stage equations by an `n × n`

@@ -28,6 +28,7 @@ pub struct ModelOde<'m, M: Model + ?Sized, U: FnMut(f64, &mut [f64]) -> Result<(
     inputs: U,
     n: usize,
     u: Vec<f64>,
+    u_later: Vec<f64>,
     mass: Vec<f64>,
     /// The mass matrix whose factors are in `lu` (valid when `factored`).
     factored_mass: Vec<f64>,
@@ -52,6 +53,7 @@ impl<'m, M: Model + ?Sized, U: FnMut(f64, &mut [f64]) -> Result<(), TrackError>>
             inputs,
             n,
             u: vec![0.0; model.info().n_inputs()],
+            u_later: vec![0.0; model.info().n_inputs()],
             mass: vec![0.0; n * n],
             factored_mass: vec![0.0; n * n],
             factored: false,
@@ -178,6 +180,32 @@ impl<M: Model + ?Sized, U: FnMut(f64, &mut [f64]) -> Result<(), TrackError>> Ode
             jac[(i, n + i)] = 1.0;
         }
         Ok(())
+    }
+
+    /// `∂F/∂t = 0` without evaluating the model when the inputs at `t + dt` equal those at `t`
+    /// bit for bit (the model depends on time only through them); the forward difference
+    /// otherwise.
+    fn time_derivative(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        f: &[f64],
+        dt: f64,
+        ft: &mut [f64],
+    ) -> Result<usize, OdeError> {
+        (self.inputs)(t, &mut self.u).map_err(|error| OdeError::Inputs { t, error })?;
+        let later = t + dt;
+        (self.inputs)(later, &mut self.u_later)
+            .map_err(|error| OdeError::Inputs { t: later, error })?;
+        if self.u == self.u_later {
+            ft.fill(0.0);
+            return Ok(0);
+        }
+        self.rhs(later, x, ft)?;
+        for (d, f) in ft.iter_mut().zip(f) {
+            *d = (*d - f) / dt;
+        }
+        Ok(1)
     }
 
     fn second_order(&self) -> Option<usize> {

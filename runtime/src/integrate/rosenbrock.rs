@@ -29,14 +29,19 @@
 //! stiffly accurate (`bᵢ = β₄ᵢ`, `b̂ᵢ = β₃ᵢ` with `β = α + Γ`), hence L-stable. The order
 //! conditions are verified in this file's tests.
 //!
-//! `∂F/∂t` is approximated by a forward difference with step `√ε · max(1, |t|)`, one extra
-//! evaluation per step (it vanishes identically for autonomous systems).
+//! `∂F/∂t` is approximated by a forward difference with step `√ε · max(1, |t|)`
+//! ([`OdeSystem::time_derivative`]): one extra evaluation per step, none where the system
+//! knows it is locally autonomous (a [`super::ModelOde`] whose inputs do not change over the
+//! difference step, as on tangent track and in the constant curve).
 //!
 //! # Step control
 //!
 //! Error estimate `x₁ − x̂₁ = Σ (mᵢ − m̂ᵢ) uᵢ`, weighted RMS norm, new step
-//! `h · clamp(0.9 err^{−1/3}, 0.2, 5)`. A singular iteration matrix or a non-finite stage
-//! halves the step. The Jacobian is evaluated once per accepted state and reused when a step
+//! `h · clamp(0.9 err^{−1/3}, 0.2, 5)` (or Gustafsson's predictive controller,
+//! [`super::StepController`]). A singular iteration matrix, a non-finite stage or a stage at
+//! which the system cannot be evaluated (a trial point beyond a contact table, an input beyond
+//! the route) halves the step; the integration stops with the failure only when the step falls
+//! below `min_step`. The Jacobian is evaluated once per accepted state and reused when a step
 //! from that state is rejected and retried with a smaller `h`.
 
 use super::common::{
@@ -127,6 +132,44 @@ fn tableau() -> Tableau {
     t
 }
 
+/// An accepted step whose output waits for `F` at its end point (which the next Jacobian
+/// evaluation supplies, so that interpolated output costs no extra evaluation).
+struct PendingOutput {
+    active: bool,
+    t0: f64,
+    h: f64,
+    x0: Vec<f64>,
+    f0: Vec<f64>,
+}
+
+impl PendingOutput {
+    fn new(n: usize) -> Self {
+        Self {
+            active: false,
+            t0: 0.0,
+            h: 0.0,
+            x0: vec![0.0; n],
+            f0: vec![0.0; n],
+        }
+    }
+
+    /// Hold the step `[t0, t0 + h]` from `(x0, f0)`.
+    fn hold(&mut self, t0: f64, h: f64, x0: &[f64], f0: &[f64]) {
+        self.active = true;
+        self.t0 = t0;
+        self.h = h;
+        self.x0.copy_from_slice(x0);
+        self.f0.copy_from_slice(f0);
+    }
+
+    /// Record the held step, ending at `(t1, x1)` with slope `f1`.
+    fn flush(&mut self, rec: &mut Recorder<'_>, t1: f64, x1: &[f64], f1: &[f64]) {
+        self.active = false;
+        let (t0, h, x0, f0) = (self.t0, self.h, &self.x0, &self.f0);
+        rec.step(t1, x1, |tt, out| hermite(tt, t0, h, [x0, f0, x1, f1], out));
+    }
+}
+
 /// Integrate `system` from `(t0, x0)` to `t_end` with adaptive Rodas3.
 pub fn rosenbrock<S: OdeSystem + ?Sized>(
     system: &mut S,
@@ -153,7 +196,7 @@ pub fn rosenbrock<S: OdeSystem + ?Sized>(
     let mut fs = vec![0.0; n];
     let mut xs = vec![0.0; n];
     let mut x1 = vec![0.0; n];
-    let mut f1 = vec![0.0; n];
+    let mut pending = PendingOutput::new(n);
     let mut err = vec![0.0; n];
     let mut u: Vec<Vec<f64>> = vec![vec![0.0; n]; S];
 
@@ -172,10 +215,18 @@ pub fn rosenbrock<S: OdeSystem + ?Sized>(
     let mut ctl = StepControl::new(h, 3.0, settings);
     let mut jac_fresh = false;
 
-    loop {
+    'steps: loop {
         let (h, t1) = match ctl.next(t, t_end) {
             Next::Step { h, t1 } => (h, t1),
-            Next::Stop(status) => return Ok(rec.finish(status, t, x, stats, system)),
+            Next::Stop(status) => {
+                if pending.active {
+                    stats.rhs_evals += 1;
+                    if system.rhs(t, &x, &mut f0).is_ok() {
+                        pending.flush(&mut rec, t, &x, &f0);
+                    }
+                }
+                return Ok(rec.finish(status, t, x, stats, system));
+            }
         };
 
         // Jacobian and time derivative at (t, x), once per accepted state.
@@ -185,13 +236,14 @@ pub fn rosenbrock<S: OdeSystem + ?Sized>(
                 Ok(finite) => finite,
                 Err(e) => return Ok(rec.finish(eval_status(t, e), t, x, stats, system)),
             };
-            let dt = f64::EPSILON.sqrt() * t.abs().max(1.0);
-            stats.rhs_evals += 1;
-            if let Err(e) = system.rhs(t + dt, &x, &mut ft) {
-                return Ok(rec.finish(eval_status(t, e), t, x, stats, system));
+            // The evaluation gave F at the end of the last step: its pending output.
+            if pending.active && all_finite(&f0) {
+                pending.flush(&mut rec, t, &x, &f0);
             }
-            for i in 0..n {
-                ft[i] = (ft[i] - f0[i]) / dt;
+            let dt = f64::EPSILON.sqrt() * t.abs().max(1.0);
+            match system.time_derivative(t, &x, &f0, dt, &mut ft) {
+                Ok(evals) => stats.rhs_evals += evals,
+                Err(e) => return Ok(rec.finish(eval_status(t, e), t, x, stats, system)),
             }
             if !all_finite(&f0) || !jac_finite || !all_finite(&ft) {
                 return Ok(rec.finish(IntegrationStatus::NonFinite { t }, t, x, stats, system));
@@ -219,6 +271,13 @@ pub fn rosenbrock<S: OdeSystem + ?Sized>(
                 }
                 stats.rhs_evals += 1;
                 if let Err(e) = system.rhs(t + tab.alpha[i] * h, &xs, &mut fs) {
+                    // A stage is a trial point, not the solution: a step too long for the
+                    // model (a wheelset thrown beyond its contact table) is retried shorter;
+                    // only when even the minimum step fails is the failure the outcome.
+                    stats.rejected_steps += 1;
+                    if ctl.reject_non_finite(0.5) {
+                        continue 'steps;
+                    }
                     return Ok(rec.finish(eval_status(t, e), t, x, stats, system));
                 }
             }
@@ -257,15 +316,8 @@ pub fn rosenbrock<S: OdeSystem + ?Sized>(
         if en <= 1.0 {
             stats.steps += 1;
             if rec.wants(t1) {
-                // F at the new point for the Hermite end slope.
-                stats.rhs_evals += 1;
-                if let Err(e) = system.rhs(t1, &x1, &mut f1) {
-                    return Ok(rec.finish(eval_status(t, e), t, x, stats, system));
-                }
-                let (xa, fa, t_start, hh) = (&x, &f0, t, h);
-                rec.step(t1, &x1, |tt, out| {
-                    hermite(tt, t_start, hh, [xa, fa, &x1, &f1], out)
-                });
+                // The Hermite end slope F(t₁, x₁) comes with the next Jacobian evaluation.
+                pending.hold(t, h, &x, &f0);
             } else {
                 rec.step(t1, &x1, |_, _| {});
             }
