@@ -281,4 +281,41 @@ mod tests {
             .copy_from_slice(&[1.0, 2.0, 0.0, 2.0, 4.0, 0.0, 0.0, 0.0, 1.0]);
         assert_eq!(lu.factor(), 0.0);
     }
+
+    /// The fast path against the obviously right one: for the linear wheelset with a
+    /// non-diagonal mass matrix (a [`super::super::ModelOde`], second order) the Schur-complement
+    /// stage solve gives the dense `2n × 2n` solve's `u` to rounding, at a small and a large
+    /// `α = 1/(hγ)` (`h = 10 s` and `h = 10 µs` with `γ = ½`): to `1e-12 ‖u‖ + 1e-14 ‖r‖`, the
+    /// second term the rounding of `u₂ = α u₁ − r₁`, which cancels in the stiff limit.
+    #[test]
+    fn schur_complement_solve_matches_the_dense_solve() {
+        use super::super::test_models::LinearModel;
+        use super::super::ModelOde;
+        let model = LinearModel::wheelset(1813.0, 1120.0, 1e7, 0.75, 0.46, 0.15, 1e6, 1e6)
+            .with_mass_coupling(0.3);
+        let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| {
+            u[0] = 30.0;
+            Ok(())
+        });
+        let dim = ode.dim();
+        let x: Vec<f64> = (0..dim).map(|i| 1e-3 * (i as f64 + 1.0)).collect();
+        let r: Vec<f64> = (0..dim).map(|i| (i as f64 - 1.5).sin()).collect();
+        let mut f = vec![0.0; dim];
+        let mut dense = StageSolver::for_system(&ode, false);
+        let mut fast = StageSolver::for_system(&ode, true);
+        assert!(matches!(fast, StageSolver::SecondOrder { .. }));
+        assert!(dense.evaluate(&mut ode, 0.0, &x, &mut f).unwrap());
+        assert!(fast.evaluate(&mut ode, 0.0, &x, &mut f).unwrap());
+        for alpha in [0.2, 2e5] {
+            assert!(dense.factor(alpha) && fast.factor(alpha));
+            let (mut a, mut b) = (r.clone(), r.clone());
+            dense.solve(&mut a);
+            fast.solve(&mut b);
+            let norm = |v: &[f64]| v.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let tol = 1e-12 * norm(&a) + 1e-14 * norm(&r);
+            for (p, q) in a.iter().zip(&b) {
+                assert!((p - q).abs() < tol, "α = {alpha}: {a:?} vs {b:?}");
+            }
+        }
+    }
 }

@@ -105,6 +105,20 @@ impl LinearModel {
         }
     }
 
+    /// The same model with inertial coupling: every off-diagonal mass entry set to
+    /// `c √(mᵢᵢ mⱼⱼ)` (`|c| < 1/(n−1)` keeps `M` positive definite).
+    pub(crate) fn with_mass_coupling(mut self, c: f64) -> Self {
+        let n = self.info.dofs.len();
+        for i in 0..n {
+            for j in 0..n {
+                if i != j {
+                    self.mass[i * n + j] = c * (self.mass[i * n + i] * self.mass[j * n + j]).sqrt();
+                }
+            }
+        }
+        self
+    }
+
     /// The wheelset of [`LinearModel::wheelset`] plus a third, unrestrained longitudinal DOF
     /// `m ẍ = 0` (a rigid-body mode with a double zero eigenvalue).
     #[allow(clippy::too_many_arguments)]

@@ -595,3 +595,108 @@ fn rosenbrock_matches_reference_on_duffing_oscillator() {
         );
     }
 }
+
+/// Rodas3 with a fixed step (`initial_step = max_step = h`, tolerances so loose that every step
+/// is accepted) on the damped oscillator [`msd`], with both stage solves: the global error at
+/// `t = 1 s` must fall by `2³ = 8` when the step is halved (order 3; at `ωh = 0.1 → 0.05`
+/// the ratio must lie in `[7, 9]`; at `0.2 → 0.1` it is still 6.7), and the two solves must give the same solution to 1e-12 x₀ —
+/// the Schur complement is the same linear system as the dense iteration matrix.
+#[test]
+fn rodas3_has_third_order_convergence_with_either_stage_solve() {
+    let solve = |h: f64, linear_solve: LinearSolve| {
+        let model = msd();
+        let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| {
+            u[0] = 0.0;
+            Ok(())
+        });
+        let x0 = ode.state(&[X0], &[0.0]).unwrap();
+        let s = AdaptiveSettings {
+            rtol: 1e3,
+            atol: 1e3,
+            initial_step: Some(h),
+            max_step: Some(h),
+            linear_solve,
+            ..Default::default()
+        };
+        let sol = rosenbrock(&mut ode, 0.0, 1.0, &x0, &s, &Output::EveryStep(1)).unwrap();
+        assert_eq!(sol.statistics.rejected_steps, 0);
+        sol.x_last[0]
+    };
+    let exact = msd_exact(1.0).0;
+    for ls in [LinearSolve::Structured, LinearSolve::Dense] {
+        let e: Vec<f64> = [0.01, 0.005, 0.0025]
+            .iter()
+            .map(|&h| (solve(h, ls) - exact).abs())
+            .collect();
+        let ratio = e[1] / e[2];
+        assert!(
+            (7.0..=9.0).contains(&ratio),
+            "{ls:?}: error ratios {} {ratio}",
+            e[0] / e[1]
+        );
+    }
+    let d = solve(0.01, LinearSolve::Structured) - solve(0.01, LinearSolve::Dense);
+    assert!(d.abs() < 1e-12 * X0, "{d:e}");
+}
+
+/// Gustafsson's predictive controller keeps the accuracy of the standard one on the free
+/// response (`rtol 1e-8`: error below 1e-7 x₀, as [`rosenbrock_matches_free_response`]).
+#[test]
+fn gustafsson_controller_matches_free_response() {
+    let s = AdaptiveSettings {
+        rtol: 1e-8,
+        atol: 1e-12,
+        controller: StepController::Gustafsson,
+        ..Default::default()
+    };
+    let sol = run(&Method::Rosenbrock(s), &Output::Times(grid(2.0, 40)));
+    assert_eq!(sol.status, IntegrationStatus::Completed);
+    let err = msd_error(&sol);
+    assert!(err < 1e-7 * X0, "error {err:e}; {:?}", sol.statistics);
+}
+
+/// `ẋ = 2π cos 2πt`, `x = sin 2πt`, that cannot be evaluated beyond `|x| > 1.5` — as a contact
+/// table cannot beyond its lateral range. Started with a 1 s step, Rodas3's stages land far
+/// outside (`x ≈ 3`); a stage is a trial point, so the step is halved and retried, and the
+/// run completes with the solution (to 1e-5 at `t = 2 s`, `rtol 1e-7`) instead of stopping with
+/// `EvalFailed`.
+#[test]
+fn rosenbrock_retries_a_step_whose_stages_cannot_be_evaluated() {
+    struct Bounded;
+    impl OdeSystem for Bounded {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&mut self, t: f64, x: &[f64], dxdt: &mut [f64]) -> Result<(), OdeError> {
+            if x[0].abs() > 1.5 {
+                return Err(EvalError::NotFinite {
+                    what: "x",
+                    index: 0,
+                }
+                .into());
+            }
+            dxdt[0] = 2.0 * std::f64::consts::PI * (2.0 * std::f64::consts::PI * t).cos();
+            Ok(())
+        }
+        fn jacobian(
+            &mut self,
+            t: f64,
+            x: &[f64],
+            dxdt: &mut [f64],
+            jac: &mut nalgebra::DMatrix<f64>,
+        ) -> Result<(), OdeError> {
+            jac[(0, 0)] = 0.0;
+            self.rhs(t, x, dxdt)
+        }
+    }
+    let s = AdaptiveSettings {
+        rtol: 1e-7,
+        atol: 1e-9,
+        initial_step: Some(1.0),
+        ..Default::default()
+    };
+    let sol = rosenbrock(&mut Bounded, 0.0, 2.0, &[0.0], &s, &Output::EveryStep(1)).unwrap();
+    assert_eq!(sol.status, IntegrationStatus::Completed);
+    assert!(sol.statistics.rejected_steps >= 1);
+    assert!(sol.x_last[0].abs() < 1e-5, "{}", sol.x_last[0]);
+}

@@ -1,0 +1,91 @@
+//! Speed and accuracy of dynamic curve entry (criterion): the seed's baseline entry
+//! (`railcurve simulate MODEL --speed-fps 45`: 10 m tangent, 150 ft spiral, 60 m of a 10° curve
+//! with 6 in superelevation; 8.4 s simulated) of the conventional truck with half carbody and of
+//! the full vehicle, per integrator configuration:
+//!
+//! * `driver`: the settings of `railcurve::simulate::curve_entry` (Rodas3, `rtol 1e-5`, `atol
+//!   1e-8` on every component, `max_step 0.02 s`), with the `n × n` Schur-complement stage
+//!   solve;
+//! * `driver_dense`: the same with the reference `2n × 2n` stage solve;
+//! * `recommended`: `rtol 1e-5`, `atol 1e-7` on positions (m, rad) and `1e-4` on rates (m/s,
+//!   rad/s), `max_step 0.05 s` — the settings this bench proposes for the driver;
+//! * `library`: the library call `railcurve::simulate::curve_entry` itself (its integration
+//!   time only is what the command line's real-time factor reports; criterion times the whole
+//!   call, steady reference solve included).
+//!
+//! Before measuring, each configuration is run once and its real-time factor (simulated over
+//! integration wall-clock time) and the relative deviation of its peak leading-outer-wheel lateral
+//! force and peak flanging-wheel work from a tight reference (`rtol 1e-9`, `atol 1e-12`) are
+//! printed. The configurations are a list of `(name, settings)`: when the driver gains an
+//! integrator choice, add its variants there.
+//!
+//! Run `cargo bench --bench dynamics -- --warm-up-time 1 --measurement-time 3`.
+
+#[path = "../tests/support/curve_entry.rs"]
+mod curve_entry;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use curve_entry::{case, driver, recommended, run, Case};
+use railcurve::runtime::integrate::{AdaptiveSettings, LinearSolve};
+use railcurve::simulate::curve_entry as library_curve_entry;
+
+/// The configurations measured, by name.
+fn configurations(c: &Case) -> Vec<(&'static str, AdaptiveSettings)> {
+    vec![
+        ("driver", driver()),
+        (
+            "driver_dense",
+            AdaptiveSettings {
+                linear_solve: LinearSolve::Dense,
+                ..driver()
+            },
+        ),
+        ("recommended", recommended(c)),
+    ]
+}
+
+fn bench(cr: &mut Criterion) {
+    for model in ["conventional", "vehicle-conventional"] {
+        let c = case(model);
+        let reference = run(
+            &c,
+            &AdaptiveSettings {
+                rtol: 1e-9,
+                atol: 1e-12,
+                ..driver()
+            },
+        );
+        assert!(reference.status.is_completed(), "{}", reference.status);
+        println!(
+            "{model}: reference peak force {:.3} N, peak work {:.4} N ({})",
+            reference.peak_force_n, reference.peak_work_n, reference.statistics
+        );
+        let configs = configurations(&c);
+        for (name, s) in &configs {
+            // The best of three runs, against the noise of a shared machine.
+            let o = (0..3)
+                .map(|_| run(&c, s))
+                .min_by(|a, b| a.elapsed_s.total_cmp(&b.elapsed_s))
+                .unwrap();
+            println!(
+                "{model} {name}: {:.0}x real time ({:.2} ms), peak error {:.1e} vs reference; {}",
+                o.real_time_factor(),
+                o.elapsed_s * 1e3,
+                o.peak_error(&reference),
+                o.statistics
+            );
+        }
+        let mut g = cr.benchmark_group(format!("curve_entry_{model}"));
+        g.sample_size(10);
+        for (name, s) in &configs {
+            g.bench_function(*name, |b| b.iter(|| run(&c, s)));
+        }
+        g.bench_function("library", |b| {
+            b.iter(|| library_curve_entry(c.asm.model.as_ref(), &c.asm.contact, &c.entry).unwrap())
+        });
+        g.finish();
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
