@@ -236,16 +236,16 @@ impl StageSolver {
                 let (n, alpha) = (*n, *alpha);
                 let (r1, r2) = r.split_at_mut(n);
                 // tmp = M (r₂ + α r₁) − F_v r₁.
-                for i in 0..n {
-                    let (m, c) = (
-                        &blocks.mass[i * n..(i + 1) * n],
-                        &blocks.dfdqd[i * n..][..n],
-                    );
+                let rows = blocks
+                    .mass
+                    .chunks_exact(n)
+                    .zip(blocks.dfdqd.chunks_exact(n));
+                for (ti, (m, c)) in tmp.iter_mut().zip(rows) {
                     let mut acc = 0.0;
                     for j in 0..n {
                         acc += m[j] * (r2[j] + alpha * r1[j]) - c[j] * r1[j];
                     }
-                    tmp[i] = acc;
+                    *ti = acc;
                 }
                 lu.solve(tmp, work);
                 for i in 0..n {

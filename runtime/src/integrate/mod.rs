@@ -17,6 +17,13 @@
 //! configuration-dependent `M` the local order of Rodas3 may drop; its error estimate still
 //! controls the step, at the price of smaller steps.
 //!
+//! A [`ModelOde`] is a second-order system ([`OdeSystem::second_order`]): it hands the
+//! Rosenbrock method `M`, `∂f/∂q` and `∂f/∂q̇`, and the stage equations
+//! `(I/(hγ) − J) u = r` are solved through the `n × n` Schur complement
+//! `α² M − α ∂f/∂q̇ − ∂f/∂q` (`α = 1/(hγ)`) instead of the `2n × 2n` iteration matrix — the
+//! same linear system, an eighth of the factorisation work, and no `M⁻¹ ∂f/∂q` products
+//! ([`LinearSolve`]; `linalg.rs` has the algebra). The inner loop allocates nothing.
+//!
 //! # Methods
 //!
 //! * [`rk4()`]: the classical 4th-order Runge–Kutta method (Kutta 1901; Hairer, Nørsett & Wanner,
@@ -31,15 +38,25 @@
 //!
 //! Adaptive methods control the RMS norm of the local error estimate weighted by
 //! `atol_i + rtol · max(|x_i|, |x̂_i|)` (Hairer, Nørsett & Wanner I, eq. II.4.11) with the step
-//! factor `0.9 · err^{−1/(q+1)}` clamped to `[0.2, 5]` (`q` the lower order of the pair), and
-//! Hairer's starting-step heuristic (ibid., §II.4).
+//! factor `0.9 · err^{−1/(q+1)}` clamped to `[0.2, 5]` (`q` the lower order of the pair), or
+//! Gustafsson's predictive controller ([`StepController`]), and Hairer's starting-step
+//! heuristic (ibid., §II.4).
+//!
+//! The weights decide the work. For a model in first-order form the rates are components too,
+//! and one `atol` for positions (m, rad) and rates (m/s, rad/s) alike makes a rate tolerance of
+//! `1e-8 m/s` force the resolution of stiff, lightly damped modes of negligible amplitude (a
+//! bolster on stiff anchor rods, a wheelset against its flange) that the L-stable Rosenbrock
+//! method would otherwise damp: give rates their own `atol_components` (for curve entry,
+//! `1e-7` on positions and `1e-4` on rates keep the peak wheel forces within 1e-4 of a
+//! tight reference with a twentieth of the steps; `benches/dynamics.rs`).
 //!
 //! # Output
 //!
 //! [`Output::Times`] samples the solution at requested times — by the method's continuous
 //! extension for Dormand–Prince, and by cubic Hermite interpolation between the step's end points
 //! and end derivatives for RK4 and Rodas3 (locally `O(h⁴)`, consistent with both methods'
-//! orders); [`Output::EveryStep`] records every `k`-th accepted step and the final point.
+//! orders; Rodas3 takes the end derivative from the next step's Jacobian evaluation, so output
+//! costs no evaluation); [`Output::EveryStep`] records every `k`-th accepted step and the final point.
 //! Integration runs forward in time, `t_end > t0`.
 
 pub mod dopri5;
