@@ -17,6 +17,13 @@
 //! configuration-dependent `M` the local order of Rodas3 may drop; its error estimate still
 //! controls the step, at the price of smaller steps.
 //!
+//! A [`ModelOde`] is a second-order system ([`OdeSystem::second_order`]): it hands the
+//! Rosenbrock method `M`, `∂f/∂q` and `∂f/∂q̇`, and the stage equations
+//! `(I/(hγ) − J) u = r` are solved through the `n × n` Schur complement
+//! `α² M − α ∂f/∂q̇ − ∂f/∂q` (`α = 1/(hγ)`) instead of the `2n × 2n` iteration matrix — the
+//! same linear system, an eighth of the factorisation work, and no `M⁻¹ ∂f/∂q` products
+//! ([`LinearSolve`]; `linalg.rs` has the algebra). The inner loop allocates nothing.
+//!
 //! # Methods
 //!
 //! * [`rk4()`]: the classical 4th-order Runge–Kutta method (Kutta 1901; Hairer, Nørsett & Wanner,
@@ -31,15 +38,25 @@
 //!
 //! Adaptive methods control the RMS norm of the local error estimate weighted by
 //! `atol_i + rtol · max(|x_i|, |x̂_i|)` (Hairer, Nørsett & Wanner I, eq. II.4.11) with the step
-//! factor `0.9 · err^{−1/(q+1)}` clamped to `[0.2, 5]` (`q` the lower order of the pair), and
-//! Hairer's starting-step heuristic (ibid., §II.4).
+//! factor `0.9 · err^{−1/(q+1)}` clamped to `[0.2, 5]` (`q` the lower order of the pair), or
+//! Gustafsson's predictive controller ([`StepController`]), and Hairer's starting-step
+//! heuristic (ibid., §II.4).
+//!
+//! The weights decide the work. For a model in first-order form the rates are components too,
+//! and one `atol` for positions (m, rad) and rates (m/s, rad/s) alike makes a rate tolerance of
+//! `1e-8 m/s` force the resolution of stiff, lightly damped modes of negligible amplitude (a
+//! bolster on stiff anchor rods, a wheelset against its flange) that the L-stable Rosenbrock
+//! method would otherwise damp: give rates their own `atol_components` (for curve entry,
+//! `1e-7` on positions and `1e-4` on rates keep the peak wheel forces within 1e-4 of a
+//! tight reference with a twentieth of the steps; `benches/dynamics.rs`).
 //!
 //! # Output
 //!
 //! [`Output::Times`] samples the solution at requested times — by the method's continuous
 //! extension for Dormand–Prince, and by cubic Hermite interpolation between the step's end points
 //! and end derivatives for RK4 and Rodas3 (locally `O(h⁴)`, consistent with both methods'
-//! orders); [`Output::EveryStep`] records every `k`-th accepted step and the final point.
+//! orders; Rodas3 takes the end derivative from the next step's Jacobian evaluation, so output
+//! costs no evaluation); [`Output::EveryStep`] records every `k`-th accepted step and the final point.
 //! Integration runs forward in time, `t_end > t0`.
 
 pub mod dopri5;
@@ -48,6 +65,7 @@ pub mod rk4;
 pub mod rosenbrock;
 
 mod common;
+mod linalg;
 
 pub use dopri5::dopri5;
 pub use model_ode::ModelOde;
@@ -98,6 +116,84 @@ pub trait OdeSystem {
     /// Number of mass-matrix factorisations done so far (zero for explicit systems).
     fn mass_factorisations(&self) -> usize {
         0
+    }
+
+    /// `∂F/∂t` at `(t, x)` into `ft`, given `f = F(t, x)`, by the forward difference
+    /// `(F(t + dt, x) − f)/dt`. Returns the number of evaluations of `F` it made (the
+    /// default: one). A system that knows when it is locally autonomous may skip the
+    /// evaluation ([`ModelOde`] does when its inputs do not change over `dt`).
+    fn time_derivative(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        f: &[f64],
+        dt: f64,
+        ft: &mut [f64],
+    ) -> Result<usize, OdeError> {
+        self.rhs(t + dt, x, ft)?;
+        for (d, f) in ft.iter_mut().zip(f) {
+            *d = (*d - f) / dt;
+        }
+        Ok(1)
+    }
+
+    /// `Some(n)` when the system is second order: `x = (q, v)` with `n` positions and `n` rates,
+    /// `F = (v, M⁻¹ f(t, q, v))`, and [`OdeSystem::second_order_jacobian`] supplies `M`,
+    /// `∂f/∂q`, `∂f/∂v`. The Rosenbrock methods then solve their stage equations by an `n × n`
+    /// Schur complement instead of the `2n × 2n` iteration matrix (see `linalg.rs`). The
+    /// default is `None`.
+    fn second_order(&self) -> Option<usize> {
+        None
+    }
+
+    /// Evaluate `F(t, x)` into `dxdt` and the blocks of the second-order Jacobian into `blocks`
+    /// (so that `∂F/∂x = [[0, I], [M⁻¹ ∂f/∂q, M⁻¹ ∂f/∂v]]`). Called only when
+    /// [`OdeSystem::second_order`] is `Some`; the default builds the blocks from
+    /// [`OdeSystem::jacobian`] with `M = I`.
+    fn second_order_jacobian(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        dxdt: &mut [f64],
+        blocks: &mut SecondOrderJacobian,
+    ) -> Result<(), OdeError> {
+        let n = blocks.n;
+        let mut jac = DMatrix::zeros(2 * n, 2 * n);
+        self.jacobian(t, x, dxdt, &mut jac)?;
+        for i in 0..n {
+            for j in 0..n {
+                blocks.mass[i * n + j] = if i == j { 1.0 } else { 0.0 };
+                blocks.dfdq[i * n + j] = jac[(n + i, j)];
+                blocks.dfdqd[i * n + j] = jac[(n + i, n + j)];
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The blocks of a second-order system's Jacobian (row-major `n × n` each):
+/// `∂F/∂x = [[0, I], [M⁻¹ dfdq, M⁻¹ dfdqd]]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SecondOrderJacobian {
+    /// Number of positions.
+    pub n: usize,
+    /// Mass matrix `M` at the evaluation point.
+    pub mass: Vec<f64>,
+    /// `∂f/∂q`.
+    pub dfdq: Vec<f64>,
+    /// `∂f/∂v`.
+    pub dfdqd: Vec<f64>,
+}
+
+impl SecondOrderJacobian {
+    /// Zeroed blocks for `n` positions.
+    pub fn new(n: usize) -> Self {
+        Self {
+            n,
+            mass: vec![0.0; n * n],
+            dfdq: vec![0.0; n * n],
+            dfdqd: vec![0.0; n * n],
+        }
     }
 }
 
@@ -187,6 +283,38 @@ pub struct AdaptiveSettings {
     pub max_step: Option<f64>,
     /// Maximum number of attempted steps. Default `1 000 000`.
     pub max_steps: usize,
+    /// How the Rosenbrock methods solve their stage equations (ignored by explicit methods).
+    /// Default [`LinearSolve::Structured`].
+    pub linear_solve: LinearSolve,
+    /// The step-size controller. Default [`StepController::Standard`].
+    pub controller: StepController,
+}
+
+/// How a Rosenbrock method solves its stage equations `(I/(hγ) − J) u = r`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LinearSolve {
+    /// By the `n × n` Schur complement `α² M − α ∂f/∂v − ∂f/∂q` when the system is second
+    /// order ([`OdeSystem::second_order`]; a [`ModelOde`] is), densely otherwise.
+    #[default]
+    Structured,
+    /// Always by LU of the full `dim × dim` iteration matrix (the reference path).
+    Dense,
+}
+
+/// The step-size controller of the adaptive methods.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StepController {
+    /// `h · clamp(0.9 err^{−1/q}, 0.2, 5)`, no growth right after a rejection (Hairer, Nørsett
+    /// & Wanner I, eq. II.4.13).
+    #[default]
+    Standard,
+    /// Gustafsson's predictive PI controller (Gustafsson 1994, *ACM TOMS* 20, 496; Hairer &
+    /// Wanner II, eq. IV.8.21): after an accepted step the factor is multiplied by
+    /// `(h/h_prev) · (err_prev/err)^{1/q}`, which damps the accept/reject cycling of the
+    /// standard controller when the error is dominated by stiff, rapidly varying components.
+    Gustafsson,
 }
 
 impl Default for AdaptiveSettings {
@@ -199,6 +327,8 @@ impl Default for AdaptiveSettings {
             min_step: 1e-12,
             max_step: None,
             max_steps: 1_000_000,
+            linear_solve: LinearSolve::Structured,
+            controller: StepController::Standard,
         }
     }
 }
