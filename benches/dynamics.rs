@@ -3,15 +3,18 @@
 //! with 6 in superelevation; 8.4 s simulated) of the conventional truck with half carbody and of
 //! the full vehicle, per integrator configuration:
 //!
-//! * `driver`: the settings of `railcurve::simulate::curve_entry` (Rodas3, `rtol 1e-5`, `atol
-//!   1e-8` on every component, `max_step 0.02 s`), with the `n × n` Schur-complement stage
-//!   solve;
+//! * `driver`: the settings `railcurve::simulate::curve_entry` used before this bench (Rodas3,
+//!   `rtol 1e-5`, `atol 1e-8` on every component, `max_step 0.02 s`), with the `n × n`
+//!   Schur-complement stage solve;
 //! * `driver_dense`: the same with the reference `2n × 2n` stage solve;
 //! * `recommended`: `rtol 1e-5`, `atol 1e-7` on positions (m, rad) and `1e-4` on rates (m/s,
-//!   rad/s), `max_step 0.05 s` — the settings this bench proposes for the driver;
-//! * `library`: the library call `railcurve::simulate::curve_entry` itself (its integration
-//!   time only is what the command line's real-time factor reports; criterion times the whole
-//!   call, steady reference solve included).
+//!   rad/s), `max_step 0.05 s` — the settings this bench proposed, now the library's default;
+//! * `library_rodas3`, `library_dopri5`, `library_rk4`: the library call
+//!   `railcurve::simulate::drive` with each integrator at its defaults
+//!   (`IntegratorSettings::defaults_for`), the run `railcurve simulate MODEL --speed-fps 45
+//!   --integrator M` makes; its real-time factor (integration time only, as the command line
+//!   reports it) and peak error against a library run at `rtol 1e-9`, `atol 1e-12`, rates
+//!   `1e-11` are printed; criterion times the whole call (events, steady reference included).
 //!
 //! Before measuring, each configuration is run once and its real-time factor (simulated over
 //! integration wall-clock time) and the relative deviation of its peak leading-outer-wheel lateral
@@ -27,7 +30,15 @@ mod curve_entry;
 use criterion::{criterion_group, criterion_main, Criterion};
 use curve_entry::{case, driver, recommended, run, Case};
 use railcurve::runtime::integrate::{AdaptiveSettings, LinearSolve};
-use railcurve::simulate::curve_entry as library_curve_entry;
+use railcurve::simulate::{Drive, Integrator, IntegratorSettings};
+
+/// The library's run of the case with `integrator`.
+fn library_drive(c: &Case, integrator: IntegratorSettings) -> Drive {
+    Drive {
+        integrator,
+        ..c.entry.drive()
+    }
+}
 
 /// The configurations measured, by name.
 fn configurations(c: &Case) -> Vec<(&'static str, AdaptiveSettings)> {
@@ -80,9 +91,45 @@ fn bench(cr: &mut Criterion) {
         for (name, s) in &configs {
             g.bench_function(*name, |b| b.iter(|| run(&c, s)));
         }
-        g.bench_function("library", |b| {
-            b.iter(|| library_curve_entry(c.asm.model.as_ref(), &c.asm.contact, &c.entry).unwrap())
-        });
+        // The library's runs, per integrator, against its own tight reference.
+        let (m, setup) = (c.asm.model.as_ref(), &c.asm.contact);
+        let tight = library_drive(
+            &c,
+            IntegratorSettings {
+                rtol: 1e-9,
+                atol: 1e-12,
+                atol_rate: 1e-11,
+                ..IntegratorSettings::default()
+            },
+        );
+        let r0 = railcurve::simulate::drive(m, setup, &tight).unwrap();
+        let (f0, w0) = (
+            r0.peak_lead_outer_force_n().unwrap(),
+            r0.peak_flanging_work_n().unwrap(),
+        );
+        let methods = [Integrator::Rodas3, Integrator::Dopri5, Integrator::Rk4];
+        for method in methods {
+            let d = library_drive(&c, IntegratorSettings::defaults_for(method));
+            let r = (0..3)
+                .map(|_| railcurve::simulate::drive(m, setup, &d).unwrap())
+                .min_by(|a, b| a.elapsed_s.total_cmp(&b.elapsed_s))
+                .unwrap();
+            let err = ((r.peak_lead_outer_force_n().unwrap() - f0) / f0)
+                .abs()
+                .max(((r.peak_flanging_work_n().unwrap() - w0) / w0).abs());
+            println!(
+                "{model} library {method}: {:.0}x real time ({:.2} ms integration), peak error {err:.1e} vs the library at rtol 1e-9; {}",
+                r.stats().real_time_factor,
+                r.elapsed_s * 1e3,
+                r.statistics
+            );
+        }
+        for method in methods {
+            let d = library_drive(&c, IntegratorSettings::defaults_for(method));
+            g.bench_function(format!("library_{method}"), |b| {
+                b.iter(|| railcurve::simulate::drive(m, setup, &d).unwrap())
+            });
+        }
         g.finish();
     }
 }

@@ -189,6 +189,7 @@ fn long_curve_settles_onto_the_steady_solution_to_1e_6() {
         |s| {
             s.rtol = Some(1e-8);
             s.atol = Some(1e-11);
+            s.atol_rate = Some(1e-10);
             s.entry.every_m = Some(5.0);
         },
     );
@@ -216,6 +217,7 @@ fn the_three_integrators_agree_on_a_curve_entry() {
             s.integrator = Some(m.to_string());
             s.rtol = Some(rtol);
             s.atol = Some(rtol * 1e-3);
+            s.atol_rate = Some(rtol * 1e-2);
             s.dt = Some(1e-4);
         });
         let r = railcurve::simulate::drive(a.model.as_ref(), &a.contact, &d).unwrap();

@@ -174,10 +174,12 @@ class EigenResult(Result):
 
 
 class Simulation(Result):
-    """A curve entry. Histories as NumPy arrays against time ``t`` (s) and distance ``s`` (m):
+    """A run. Histories as NumPy arrays against time ``t`` (s) and distance ``s`` (m):
     ``y[:, k]`` and ``angle_of_attack[:, k]`` for wheelset ``names[k]`` (leading first),
     ``lead_outer_force_n``, ``flanging_work_n``, ``lead_outer_l_over_v`` (NaN where the contact
-    could not be evaluated); ``status``, ``statistics``, ``steady`` (the curve's steady state)."""
+    could not be evaluated); ``events`` (time, distance, wheel or element, kind); ``summary``
+    (what ``railcurve simulate --json`` prints: peaks, the final-state check, events, work);
+    ``status``, ``statistics``, ``steady`` (the final section's steady state)."""
 
     def __init__(self, raw: Dict[str, Any]):
         super().__init__(raw)
@@ -192,6 +194,8 @@ class Simulation(Result):
         object.__setattr__(self, "lead_outer_force_n", arr("lead_outer_force_n"))
         object.__setattr__(self, "flanging_work_n", arr("flanging_work_n"))
         object.__setattr__(self, "lead_outer_l_over_v", arr("lead_outer_l_over_v"))
+        object.__setattr__(self, "events", raw.get("events", []))
+        object.__setattr__(self, "summary", raw.get("summary", {}))
 
     @property
     def completed(self) -> bool:
@@ -496,12 +500,38 @@ class Model:
         rail_spacing_m: Optional[float] = None,
         fra_class: Optional[int] = None,
         irregularity_seed: int = 1,
+        track: Optional[str] = None,
+        track_file: Optional[str] = None,
+        distance_m: Optional[float] = None,
+        duration_s: Optional[float] = None,
+        integrator: Optional[str] = None,
+        rtol: Optional[float] = None,
+        atol: Optional[float] = None,
+        atol_rate: Optional[float] = None,
+        max_step_s: Optional[float] = None,
+        dt: Optional[float] = None,
+        initial: Optional[str] = None,
+        perturb: Union[str, Sequence[str], None] = None,
+        unload_fraction: Optional[float] = None,
+        event_resolution_m: Optional[float] = None,
         check: bool = True,
     ) -> Simulation:
-        """Curve entry: tangent, spiral, constant curve (the keywords of ``railcurve simulate``;
-        defaults: the seed's 10° curve, 6 in, 150 ft spiral at balance speed), optionally over
-        the FRA alignment of ``fra_class`` with ``irregularity_seed``."""
+        """A run along a route (the keywords of ``railcurve simulate``): the curve-entry
+        shorthand (defaults: the seed's 10° curve, 6 in, 150 ft spiral at balance speed) or a
+        ``track`` spec (``"tangent:50ft,spiral:150ft,curve:10deg:600ft,superelevation:6in"``) or
+        ``track_file``; ``integrator`` ``rodas3`` | ``dopri5`` | ``rk4`` with ``rtol``, ``atol``,
+        ``max_step_s``, ``dt``; ``initial`` ``centred`` | ``steady``; ``perturb``
+        (``"ws[lead].y=5mm"`` or a list), optionally over the FRA alignment of ``fra_class``
+        with ``irregularity_seed``. ``summary`` has the peaks, events and work."""
         entry = _entry(locals())
+        for k in ("track", "track_file", "integrator", "initial"):
+            if locals()[k] is not None:
+                entry[k] = str(locals()[k])
+        for k in ("distance_m", "duration_s", "rtol", "atol", "atol_rate", "max_step_s", "dt", "unload_fraction", "event_resolution_m"):
+            if locals()[k] is not None:
+                entry[k] = _num(k, locals()[k])
+        if perturb is not None:
+            entry["perturb"] = [perturb] if isinstance(perturb, str) else [str(p) for p in perturb]
         r = Simulation(json.loads(_core.simulate(self._json, json.dumps(entry), fra_class, int(irregularity_seed))))
         if check and not r.completed:
             raise NotConverged(

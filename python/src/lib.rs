@@ -215,7 +215,9 @@ fn eigen(
     })
 }
 
-/// Curve entry (`EntrySpec` JSON), over FRA-class alignment (class, seed) if given.
+/// A run (`DriveSpec` JSON: the curve-entry shorthand or a route spec, the integrator, the
+/// start), over FRA-class alignment (class, seed) if given; the run's JSON with its
+/// `summary` added.
 #[pyfunction]
 #[pyo3(signature = (setup_json, entry_json, fra_class=None, irregularity_seed=1))]
 fn simulate(
@@ -227,8 +229,8 @@ fn simulate(
 ) -> PyResult<String> {
     let (s, e) = (setup_json.to_string(), entry_json.to_string());
     guarded(py, move || {
-        let spec: railcurve::simulate::EntrySpec = parse("curve entry", &e)?;
-        let entry = spec.resolve().map_err(|e| e.to_string())?;
+        let spec: railcurve::simulate::DriveSpec = parse("run", &e)?;
+        let drive = spec.resolve().map_err(|e| e.to_string())?;
         let irr = match fra_class {
             None => None,
             Some(c) => {
@@ -247,10 +249,21 @@ fn simulate(
             }
         };
         let a = setup(&s)?.build(cache()).map_err(|e| e.to_string())?;
-        let run = a
-            .curve_entry(&entry, irr.as_ref().map(|i| i as _))
-            .map_err(|e| e.to_string())?;
-        to_json(&run)
+        let run = railcurve::simulate::drive_on(
+            a.model.as_ref(),
+            &a.contact,
+            &drive,
+            irr.as_ref().map(|i| i as _),
+        )
+        .map_err(|e| e.to_string())?;
+        let mut v = serde_json::to_value(&run).map_err(|e| e.to_string())?;
+        if let Some(o) = v.as_object_mut() {
+            o.insert(
+                "summary".into(),
+                serde_json::to_value(run.summary()).map_err(|e| e.to_string())?,
+            );
+        }
+        to_json(&v)
     })
 }
 

@@ -106,6 +106,31 @@ def test_simulate_histories_are_arrays():
     assert s.lead_outer_force_n[-1] == pytest.approx(s.steady["wheelsets"][0]["outer_wheel_lateral_n"], rel=0.01)
 
 
+def test_simulate_a_route_spec_with_events_and_the_cli_summary(cli, tmp_path):
+    """A route spec, the integrator and the summary: the same numbers as `railcurve simulate
+    --json` (to 1e-9 relative: the same library call), and the flange-contact event in the
+    spiral."""
+    m = rc.Model("conventional")
+    route = "tangent:5m,spiral:20m,curve:10deg:10m,superelevation:6in"
+    s = m.simulate(track=route, speed_fps=45, integrator="dopri5", rtol=1e-7)
+    assert s.completed and s.summary["integrator"] == "dopri5"
+    kinds = [e["kind"] for e in s.events]
+    assert "flange_contact_onset" in kinds
+    code, out, err = run_cli(
+        cli, "simulate", "conventional", "--track", route, "--speed-fps", "45",
+        "--integrator", "dopri5", "--rtol", "1e-7", "--json", "--out", str(tmp_path / "sim"),
+    )
+    assert code == 0, err
+    j = json.loads(out)
+    for k in ("peak_flange_force_n", "peak_l_over_v", "max_flanging_work_n"):
+        assert s.summary[k] == pytest.approx(j[k], rel=1e-9)
+    assert len(j["events"]) == len(s.events)
+    with pytest.raises(rc.InputError, match="unknown integrator"):
+        m.simulate(track=route, speed_fps=45, integrator="euler")
+    with pytest.raises(rc.InputError, match="no DOF"):
+        m.simulate(track=route, speed_fps=45, perturb="ws[lead].q=1mm")
+
+
 def test_sweep_table():
     m = rc.Model("conventional")
     sw = m.sweep("k_px=1e4 lbf/ft:1e7 lbf/ft:20", log=True, curve_deg=[5, 10])

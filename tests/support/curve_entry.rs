@@ -23,7 +23,8 @@ use railcurve::simulate::{CurveEntry, EntrySpec};
 use railcurve::steady::CurveCase;
 use std::time::Instant;
 
-/// The settings of `railcurve::simulate::curve_entry_on`.
+/// The settings `railcurve::simulate::curve_entry_on` used before the library adopted
+/// [`recommended`] (kept as the baseline of the measurements).
 pub fn driver() -> AdaptiveSettings {
     AdaptiveSettings {
         rtol: 1e-5,

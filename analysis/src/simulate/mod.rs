@@ -228,8 +228,10 @@ pub struct DriveSpec {
     pub integrator: Option<String>,
     /// Relative tolerance (adaptive methods).
     pub rtol: Option<f64>,
-    /// Absolute tolerance (adaptive methods).
+    /// Absolute tolerance on positions (adaptive methods).
     pub atol: Option<f64>,
+    /// Absolute tolerance on rates (adaptive methods).
+    pub atol_rate: Option<f64>,
     /// Largest step, s (adaptive methods).
     pub max_step_s: Option<f64>,
     /// Fixed step, s (`rk4`).
@@ -377,13 +379,15 @@ impl DriveSpec {
             (None, None) => {}
         }
         if let Some(m) = &self.integrator {
-            d.integrator.method = m
+            let method = m
                 .parse()
                 .map_err(|message| SimulateError::Conflict { message })?;
+            d.integrator = IntegratorSettings::defaults_for(method);
         }
         for (v, slot) in [
             (self.rtol, &mut d.integrator.rtol),
             (self.atol, &mut d.integrator.atol),
+            (self.atol_rate, &mut d.integrator.atol_rate),
             (self.max_step_s, &mut d.integrator.max_step),
             (self.dt, &mut d.integrator.dt),
         ] {
@@ -595,8 +599,10 @@ pub struct IntegratorSettings {
     pub method: Integrator,
     /// Relative tolerance of the adaptive methods.
     pub rtol: f64,
-    /// Absolute tolerance of the adaptive methods (m, rad, m/s, rad/s alike).
+    /// Absolute tolerance of the adaptive methods on positions (m, rad).
     pub atol: f64,
+    /// Absolute tolerance of the adaptive methods on rates (m/s, rad/s).
+    pub atol_rate: f64,
     /// Largest step of the adaptive methods, s.
     pub max_step: f64,
     /// Step of `rk4`, s.
@@ -605,14 +611,42 @@ pub struct IntegratorSettings {
 
 /// Default relative tolerance of a run.
 pub const DEFAULT_RTOL: f64 = 1e-5;
-/// Default absolute tolerance of a run.
-pub const DEFAULT_ATOL: f64 = 1e-8;
+/// Default absolute tolerance of a run on positions, m or rad.
+pub const DEFAULT_ATOL: f64 = 1e-7;
+/// Default absolute tolerance of a run on rates, m/s or rad/s. Tighter rate tolerances make
+/// the step control resolve lightly damped stiff modes of negligible amplitude (the 65 Hz
+/// bolster yaw on its anchor rods, a wheelset against its flange) that the L-stable method
+/// damps anyway; at these defaults the baseline entry's peak force and work are within 1.1e-5
+/// (full vehicle) and 2.9e-6 (truck) of an rtol 1e-9 reference (`benches/dynamics.rs`).
+pub const DEFAULT_ATOL_RATE: f64 = 1e-4;
 /// Default largest adaptive step, s.
-pub const DEFAULT_MAX_STEP_S: f64 = 0.02;
+pub const DEFAULT_MAX_STEP_S: f64 = 0.05;
 /// Default `rk4` step, s.
 pub const DEFAULT_RK4_DT_S: f64 = 1e-4;
 /// Most `rk4` steps of one run (bounds its time: about a minute on the full vehicle).
 pub const MAX_RK4_STEPS: f64 = 2e7;
+
+/// Default absolute tolerance of `dopri5` on positions and rates alike: an explicit method
+/// runs at its stability limit where creep is stiff, and its error estimate only keeps the
+/// solution right with tight rate tolerances (at 1e-4 on rates the baseline entry's peak force
+/// comes out 39 % high; at 1e-8, within 2e-7 of the reference).
+pub const DOPRI5_ATOL: f64 = 1e-8;
+
+impl IntegratorSettings {
+    /// The default settings of `method` (the tolerances differ between the implicit and the
+    /// explicit methods: [`DEFAULT_ATOL_RATE`], [`DOPRI5_ATOL`]).
+    pub fn defaults_for(method: Integrator) -> Self {
+        let mut s = Self {
+            method,
+            ..Self::default()
+        };
+        if method == Integrator::Dopri5 {
+            s.atol = DOPRI5_ATOL;
+            s.atol_rate = DOPRI5_ATOL;
+        }
+        s
+    }
+}
 
 impl Default for IntegratorSettings {
     fn default() -> Self {
@@ -620,6 +654,7 @@ impl Default for IntegratorSettings {
             method: Integrator::Rodas3,
             rtol: DEFAULT_RTOL,
             atol: DEFAULT_ATOL,
+            atol_rate: DEFAULT_ATOL_RATE,
             max_step: DEFAULT_MAX_STEP_S,
             dt: DEFAULT_RK4_DT_S,
         }
@@ -1103,6 +1138,7 @@ fn prepare_route(drive: &Drive, x_max: f64) -> Result<Route, SimulateError> {
     for (name, v) in [
         ("rtol", it.rtol),
         ("atol", it.atol),
+        ("atol_rate", it.atol_rate),
         ("max_step", it.max_step),
     ] {
         if !(v.is_finite() && v > 0.0) {
@@ -1241,6 +1277,9 @@ pub fn drive_on(
     let adaptive = AdaptiveSettings {
         rtol: it.rtol,
         atol: it.atol,
+        atol_components: (0..2 * n)
+            .map(|i| if i < n { it.atol } else { it.atol_rate })
+            .collect(),
         max_step: Some(it.max_step),
         ..AdaptiveSettings::default()
     };

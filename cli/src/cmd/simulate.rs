@@ -48,10 +48,13 @@ pub struct SimulateArgs {
     /// Relative tolerance of the adaptive integrators [default: 1e-5].
     #[arg(long, allow_negative_numbers = true)]
     pub rtol: Option<f64>,
-    /// Absolute tolerance of the adaptive integrators, in each state's SI unit [default: 1e-8].
+    /// Absolute tolerance of the adaptive integrators on positions, m or rad [default: 1e-7].
     #[arg(long, allow_negative_numbers = true)]
     pub atol: Option<f64>,
-    /// Largest step of the adaptive integrators, s [default: 0.02].
+    /// Absolute tolerance of the adaptive integrators on rates, m/s or rad/s [default: 1e-4].
+    #[arg(long, allow_negative_numbers = true)]
+    pub atol_rate: Option<f64>,
+    /// Largest step of the adaptive integrators, s [default: 0.05].
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub max_step_s: Option<f64>,
     /// Step of `rk4`, s [default: 1e-4].
@@ -114,6 +117,7 @@ impl SimulateArgs {
             integrator: self.integrator.clone(),
             rtol: self.rtol,
             atol: self.atol,
+            atol_rate: self.atol_rate,
             max_step_s: self.max_step_s,
             dt: self.dt,
             initial: self.initial.clone(),
