@@ -217,7 +217,7 @@ fn the_three_integrators_agree_on_a_curve_entry() {
             s.integrator = Some(m.to_string());
             s.rtol = Some(rtol);
             s.atol = Some(rtol * 1e-3);
-            s.atol_rate = Some(rtol * 1e-2);
+            s.atol_rate = Some(rtol * 1e-3);
             s.dt = Some(1e-4);
         });
         let r = railcurve::simulate::drive(a.model.as_ref(), &a.contact, &d).unwrap();
