@@ -1,12 +1,14 @@
 //! Dynamic curve entry of the conventional truck (with half carbody) through the seed's 150 ft
 //! spiral into a 10° curve, compared with the steady state of the curve (the seed's Table
-//! 5.1); then 30 m of tangent track over an FRA class 6 alignment irregularity.
+//! 5.1); then 30 m of tangent track over an FRA class 6 alignment irregularity; then a route
+//! given as a spec (entry spiral, curve, a reverse transition, a left-hand curve), with its
+//! events and the summary `railcurve simulate --json` prints.
 //!
 //! `cargo run -p railcurve --example curve_entry`
 
 use railcurve::runtime::track::spectrum::{FraClass, SyntheticIrregularity};
 use railcurve::setup::{SetupSpec, TableCache};
-use railcurve::simulate::{curve_entry, curve_entry_on, CurveEntry};
+use railcurve::simulate::{curve_entry, curve_entry_on, drive, CurveEntry, DriveSpec};
 use railcurve::studies::balanced_case;
 use railcurve::units::M_PER_FT;
 
@@ -61,5 +63,28 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         r.status,
         y_max * 1e3
     );
+    // A general route, as `--track` takes it, with the integrator chosen.
+    let mut spec = DriveSpec {
+        track: Some(
+            "tangent:10m,spiral:30m,curve:R=300m:40m,spiral:60m,curve:R=300m:40m:left,superelevation:3in"
+                .into(),
+        ),
+        integrator: Some("rodas3".into()),
+        ..Default::default()
+    };
+    spec.entry.speed_fps = Some(40.0);
+    let d = spec.resolve()?;
+    let r = drive(truck.model.as_ref(), &truck.contact, &d)?;
+    let s = r.summary();
+    println!(
+        "reverse curves: {}; peak flange force {}, peak L/V {:.3}, {:.0}x real time",
+        s.status,
+        kn(s.peak_flange_force_n),
+        s.peak_l_over_v.unwrap_or(f64::NAN),
+        s.stats.real_time_factor
+    );
+    for e in &r.events {
+        println!("  {e}");
+    }
     Ok(())
 }

@@ -1,21 +1,29 @@
 //! Dynamic curving (the seed's §2.7.1 and chapter 5): time integration of a model with its
-//! contact blocks along a route — tangent, entry spiral (linear ramps of curvature and
-//! superelevation), constant curve — at constant speed, with the linearly implicit Rosenbrock
-//! method Rodas3 on the exact Jacobians (the creep forces make the equations stiff at low speed).
-//! The vehicle starts centred at rest relative to the track on the tangent.
+//! contact blocks along a route at constant speed — any sequence of tangents, spirals (linear
+//! ramps of curvature and superelevation) and constant curves, left or right ([`track`]) — with
+//! Rodas3 on the exact Jacobians (the creep forces make the equations stiff at low speed), or
+//! Dormand–Prince 5(4) or fixed-step RK4 ([`Integrator`]). A run starts centred at rest relative
+//! to the track, or on the steady-state solution of the track at its start ([`Initial`]), plus
+//! any [`Perturbation`]s. [`DriveSpec`] is a run as a user states it (the seed's units, the
+//! curve-entry shorthand [`EntrySpec`] or a route spec), [`Drive`] the same in SI; see
+//! `docs/dynamics.md`.
 //!
 //! Track irregularities enter through the model's irregularity inputs (the contract of
 //! [`crate::contracts::irregularity_inputs`]: `irr_left_front_lead` is sampled at the wheelset
 //! `ws[front, lead]`, at its own position along the route). They are faded in with a raised
-//! cosine ([`FadeIn`]) over the tangent (at least 1 m), from where the leading axle stands at the start, so that
-//! the vehicle, started centred on design track, starts in equilibrium (without the fade a rail
-//! offset at the first axle is an initial flange penetration: forces of MN at t = 0). An input that cannot be computed —
-//! a body beyond the route, an irregularity file that does not cover it — stops the integration
-//! with [`IntegrationStatus::InputFailed`], reported, never replaced by zero.
+//! cosine ([`FadeIn`]) over the first section (at least 1 m), from where the leading axle stands
+//! at the start, so that the vehicle, started centred on design track, starts in equilibrium
+//! (without the fade a rail offset at the first axle is an initial flange penetration: forces
+//! of MN at t = 0). An input that cannot be computed — a body beyond the route, an
+//! irregularity file that does not cover it — stops the integration with
+//! [`IntegrationStatus::InputFailed`], reported, never replaced by zero.
 //!
-//! Outputs (SI): per wheelset lateral displacement and angle of attack, the leading outer wheel's
-//! lateral force on the rail and the work at the flanging wheel, against distance; and the
-//! steady-state solution on the curve for comparison (the seed's Table 5.1).
+//! Outputs (SI), on a grid of the dense output every [`EventSettings::resolution_m`] (the
+//! samples are every output interval): per wheelset lateral displacement and angle of attack,
+//! per wheel its lateral force on the rail, vertical load, L/V, work, contact angle and regime,
+//! the breakaway elements' demand ratios; the [`events`] located on that grid; the steady-state
+//! solution of the final section and the last state compared with it ([`FinalCheck`]); work
+//! and speed ([`RunStats`]).
 
 use crate::contracts::{irregularity_inputs, ContractError, IrregularityInput, Rail};
 use crate::setup::{ContactError, ContactSetup};
@@ -858,9 +866,47 @@ pub struct Run {
     pub integrator: Integrator,
     /// Events in time order.
     pub events: Vec<Event>,
+    /// Largest values over the event grid.
+    pub peaks: Peaks,
     /// The last state against the steady solution (`None` when the route does not end on a
     /// constant curve or tangent with the whole vehicle on it, or the run did not finish).
     pub final_check: Option<FinalCheck>,
+}
+
+/// The largest values of a run, taken over the event grid (every
+/// [`EventSettings::resolution_m`], finer than the output samples).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Peaks {
+    /// Leading outer wheel lateral force, N.
+    pub lead_outer_force_n: Option<f64>,
+    /// Leading outer wheel L/V.
+    pub lead_outer_l_over_v: Option<f64>,
+    /// Flanging-wheel work, N.
+    pub flanging_work_n: Option<f64>,
+    /// Lateral force of a wheel in flange contact, N.
+    pub flange_force_n: Option<f64>,
+    /// L/V of any wheel.
+    pub l_over_v: Option<f64>,
+}
+
+impl Peaks {
+    fn of(grid: &[Sample]) -> Self {
+        let max = |it: &mut dyn Iterator<Item = f64>| it.reduce(f64::max);
+        Self {
+            lead_outer_force_n: max(&mut grid.iter().filter_map(|s| s.lead_outer_force_n)),
+            lead_outer_l_over_v: max(&mut grid.iter().filter_map(|s| s.lead_outer_l_over_v)),
+            flanging_work_n: max(&mut grid.iter().filter_map(|s| s.flanging_work_n)),
+            flange_force_n: max(&mut grid
+                .iter()
+                .flat_map(|s| s.wheels.iter())
+                .filter(|w| w.flange)
+                .map(|w| w.lateral_n)),
+            l_over_v: max(&mut grid
+                .iter()
+                .flat_map(|s| s.wheels.iter())
+                .filter_map(|w| w.l_over_v)),
+        }
+    }
 }
 
 /// What `--json` prints: the run's peaks, checks, events and work, SI.
@@ -900,47 +946,29 @@ impl Run {
         self.status.is_completed()
     }
 
-    /// Largest leading outer wheel lateral force of the run, N.
+    /// Largest leading outer wheel lateral force of the run, N (over the event grid).
     pub fn peak_lead_outer_force_n(&self) -> Option<f64> {
-        self.samples
-            .iter()
-            .filter_map(|s| s.lead_outer_force_n)
-            .reduce(f64::max)
+        self.peaks.lead_outer_force_n
     }
 
-    /// Largest L/V of the leading outer wheel in the run.
+    /// Largest L/V of the leading outer wheel in the run (over the event grid).
     pub fn peak_lead_outer_l_over_v(&self) -> Option<f64> {
-        self.samples
-            .iter()
-            .filter_map(|s| s.lead_outer_l_over_v)
-            .reduce(f64::max)
+        self.peaks.lead_outer_l_over_v
     }
 
-    /// Largest work at the flanging wheel of the run, N.
+    /// Largest work at the flanging wheel of the run, N (over the event grid).
     pub fn peak_flanging_work_n(&self) -> Option<f64> {
-        self.samples
-            .iter()
-            .filter_map(|s| s.flanging_work_n)
-            .reduce(f64::max)
+        self.peaks.flanging_work_n
     }
 
-    /// Largest lateral force of a wheel in flange contact, N.
+    /// Largest lateral force of a wheel in flange contact, N (over the event grid).
     pub fn peak_flange_force_n(&self) -> Option<f64> {
-        self.samples
-            .iter()
-            .flat_map(|s| s.wheels.iter())
-            .filter(|w| w.flange)
-            .map(|w| w.lateral_n)
-            .reduce(f64::max)
+        self.peaks.flange_force_n
     }
 
-    /// Largest L/V of any wheel.
+    /// Largest L/V of any wheel (over the event grid).
     pub fn peak_l_over_v(&self) -> Option<f64> {
-        self.samples
-            .iter()
-            .flat_map(|s| s.wheels.iter())
-            .filter_map(|w| w.l_over_v)
-            .reduce(f64::max)
+        self.peaks.l_over_v
     }
 
     /// Work and speed.
@@ -1385,6 +1413,7 @@ pub fn drive_on(
     let mut events = events::detect(&grid, &wheel_names, &wheel_x, &drive.events, mu_flange);
     events.extend(events::breakaways(&grid, &info.breakaways));
     events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+    let peaks = Peaks::of(&grid);
     let samples: Vec<Sample> = grid
         .iter()
         .enumerate()
@@ -1415,6 +1444,7 @@ pub fn drive_on(
         elapsed_s,
         integrator: it.method,
         events,
+        peaks,
         final_check,
     })
 }
