@@ -700,3 +700,32 @@ fn rosenbrock_retries_a_step_whose_stages_cannot_be_evaluated() {
     assert!(sol.statistics.rejected_steps >= 1);
     assert!(sol.x_last[0].abs() < 1e-5, "{}", sol.x_last[0]);
 }
+
+/// Order of convergence of Dormand–Prince 5(4) with local extrapolation: at a fixed step
+/// (`initial_step = max_step = h`, tolerances so loose that every step is accepted) on the
+/// damped oscillator [`msd`] the global error at `t = 1 s` must fall by `2⁵ = 32` when the step
+/// is halved; at `ωh = 0.2 → 0.1` (ω = 20 rad/s) the ratio must lie in `[28, 36]`.
+#[test]
+fn dopri5_has_fifth_order_convergence() {
+    let err = |h: f64| {
+        let model = msd();
+        let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| {
+            u[0] = 0.0;
+            Ok(())
+        });
+        let x0 = ode.state(&[X0], &[0.0]).unwrap();
+        let s = AdaptiveSettings {
+            rtol: 1e3,
+            atol: 1e3,
+            initial_step: Some(h),
+            max_step: Some(h),
+            ..Default::default()
+        };
+        let sol = dopri5(&mut ode, 0.0, 1.0, &x0, &s, &Output::EveryStep(1)).unwrap();
+        assert_eq!(sol.statistics.rejected_steps, 0);
+        assert_eq!(sol.statistics.steps, (1.0 / h).round() as usize);
+        (sol.x_last[0] - msd_exact(1.0).0).abs()
+    };
+    let ratio = err(0.01) / err(0.005);
+    assert!((28.0..=36.0).contains(&ratio), "error ratio {ratio}");
+}
