@@ -4,7 +4,8 @@
 use proc_macro2::Span;
 use syn::{Ident, LitStr};
 
-/// A whole model: `model NAME { items }`.
+/// A whole model file: `model NAME { items }`, with the components it may use (defined in the
+/// same file or pulled in by `use "file.rcm";` includes).
 #[derive(Debug, Clone)]
 pub struct ModelDef {
     /// Model name.
@@ -13,6 +14,66 @@ pub struct ModelDef {
     pub doc: String,
     /// Items in source order.
     pub items: Vec<Item>,
+    /// `use "file.rcm";` includes of the file, not yet resolved (see [`crate::include`]).
+    pub includes: Vec<LitStr>,
+    /// Components defined in the file, followed (after include resolution) by those of the
+    /// included files.
+    pub components: Vec<ComponentDef>,
+}
+
+/// A file that holds only components (and includes): what `use "file.rcm";` pulls in.
+#[derive(Debug, Clone, Default)]
+pub struct ComponentFile {
+    /// `use "file.rcm";` includes.
+    pub includes: Vec<LitStr>,
+    /// The components.
+    pub components: Vec<ComponentDef>,
+}
+
+/// A reusable sub-model: `component NAME(ATTACHMENT, ...) { items }`.
+#[derive(Debug, Clone)]
+pub struct ComponentDef {
+    /// Component name.
+    pub name: Ident,
+    /// Documentation from `///` comments.
+    pub doc: String,
+    /// What an instance connects to: bodies of the enclosing model and values passed in.
+    pub attachments: Vec<Attachment>,
+    /// Items in source order (parameters, inputs, lets, bodies, elements, contacts, forces,
+    /// loops and nested instances).
+    pub items: Vec<Item>,
+}
+
+/// One attachment of a component: `car: body`, `ws: wheelset` or `x_c: m`.
+#[derive(Debug, Clone)]
+pub struct Attachment {
+    /// Name used inside the component.
+    pub name: Ident,
+    /// What must be bound to it.
+    pub kind: AttachKind,
+}
+
+/// Kind of an attachment.
+#[derive(Debug, Clone)]
+pub enum AttachKind {
+    /// A body (or wheelset) of the enclosing model, or `track`.
+    Body,
+    /// A wheelset of the enclosing model.
+    Wheelset,
+    /// A value: an expression of the enclosing model with the dimension of the unit.
+    Value(UnitExpr),
+}
+
+/// An instance of a component: `use COMPONENT[LABEL, ...](NAME = EXPR, ...);`.
+#[derive(Debug, Clone)]
+pub struct UseDecl {
+    /// The component.
+    pub component: Ident,
+    /// Labels prepended to the index of every name the instance declares (`frame` →
+    /// `frame[front]`); loop variables are substituted.
+    pub labels: Vec<Ident>,
+    /// Bindings of attachments and parameters.
+    pub bindings: Vec<(Ident, Expr)>,
 }
 
 /// A possibly indexed name: `frame`, `ws[lead]`, `kpx[lead, left]`.
@@ -36,6 +97,24 @@ impl Name {
         } else {
             let idx: Vec<String> = self.index.iter().map(|i| i.to_string()).collect();
             format!("{}[{}]", self.base, idx.join(", "))
+        }
+    }
+    /// Flat form for run-time names: `irr_left[front, lead]` → `irr_left_front_lead`.
+    pub fn flat(&self) -> String {
+        let mut s = self.base.to_string();
+        for i in &self.index {
+            s.push('_');
+            s.push_str(&i.to_string());
+        }
+        s
+    }
+    /// This name with `labels` prepended to its index (`ws[lead]` → `ws[front, lead]`).
+    pub fn prefixed(&self, labels: &[Ident]) -> Name {
+        let mut index = labels.to_vec();
+        index.extend(self.index.iter().cloned());
+        Name {
+            base: self.base.clone(),
+            index,
         }
     }
 }
@@ -163,6 +242,8 @@ pub enum Item {
     Force(ForceDecl),
     /// `for VAR in [LABEL = EXPR, ...] { items }`
     For(ForLoop),
+    /// `use COMPONENT[LABELS](BINDINGS);`
+    Use(UseDecl),
 }
 
 /// A parameter declaration.
@@ -181,8 +262,8 @@ pub struct ParamDecl {
 /// A user input declaration.
 #[derive(Debug, Clone)]
 pub struct InputDecl {
-    /// Name.
-    pub name: Ident,
+    /// Name; an indexed name `irr_left[front, lead]` is the input `irr_left_front_lead`.
+    pub name: Name,
     /// Unit giving the dimension.
     pub unit: Option<UnitExpr>,
     /// Documentation string.
@@ -192,8 +273,8 @@ pub struct InputDecl {
 /// A named expression.
 #[derive(Debug, Clone)]
 pub struct LetDecl {
-    /// Name.
-    pub name: Ident,
+    /// Name (possibly indexed, `dq[lead]`).
+    pub name: Name,
     /// Value.
     pub value: Expr,
 }

@@ -63,11 +63,22 @@ impl Diagnostics {
     /// Render with `file:line:column:` prefixes (spans must come from `syn::parse_str` with
     /// proc-macro2's `span-locations`).
     pub fn render(&self, file: &str) -> String {
+        self.render_files(file, &[])
+    }
+    /// [`Diagnostics::render`] for a model spread over several files: a span whose source
+    /// (`Span::file()`) is listed in `files` is printed with that file's name, any other with
+    /// `file`.
+    pub fn render_files(&self, file: &str, files: &[(String, String)]) -> String {
         let mut s = String::new();
         for d in &self.items {
             let lc = d.span.start();
+            let source = d.span.file();
+            let shown = files
+                .iter()
+                .find(|(k, _)| *k == source)
+                .map_or(file, |(_, v)| v.as_str());
             s.push_str(&format!(
-                "{file}:{}:{}: error: {}\n",
+                "{shown}:{}:{}: error: {}\n",
                 lc.line,
                 lc.column + 1,
                 d.message
@@ -84,12 +95,18 @@ pub struct CompileError {
     pub diagnostics: Diagnostics,
     /// File name for rendering, if the source came from a file.
     pub file: Option<String>,
+    /// Included files: span source → file name (see [`crate::include::FileNames`]).
+    pub files: Vec<(String, String)>,
 }
 
 impl fmt::Display for CompileError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let file = self.file.as_deref().unwrap_or("<model>");
-        write!(f, "{}", self.diagnostics.render(file).trim_end())
+        write!(
+            f,
+            "{}",
+            self.diagnostics.render_files(file, &self.files).trim_end()
+        )
     }
 }
 

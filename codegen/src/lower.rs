@@ -34,7 +34,8 @@
 //! on yaw. A spin (cyclic) DOF adds `−I_y dΩ/dt`. The second time derivatives of the track inputs
 //! (roll acceleration of the canted frame) are neglected.
 
-use crate::ast::{self, BinOp, BodyKind, Direction, Expr, FieldValue, Item, ModelDef, Name, UnOp};
+use crate::ast::{self, BinOp, BodyKind, Direction, Expr, FieldValue, ModelDef, Name, UnOp};
+use crate::expand::{expand_model, BindingCheck, Flat};
 use crate::diag::{list, suggest, Diagnostics};
 use crate::program::*;
 use crate::signature::{WHEEL_RAIL, WHEEL_RAIL_INPUTS, WHEEL_RAIL_OUTPUTS};
@@ -46,11 +47,19 @@ use std::collections::{BTreeMap, HashMap};
 /// Standard gravity used by the `g` built-in, m/s² (CGPM 1901).
 pub const GRAVITY: f64 = 9.80665;
 
-/// Compile a parsed model.
+/// Compile a parsed model (its includes already resolved, see [`crate::include`]).
 pub fn compile(def: &ModelDef) -> Result<Program, Diagnostics> {
+    compile_with_rails(def, None)
+}
+
+/// Compile a parsed model, with `rails` (a component with bodies `rail_left` and `rail_right`)
+/// instantiated under the wheelset of every contact (see [`crate::expand`]).
+pub fn compile_with_rails(
+    def: &ModelDef,
+    rails: Option<&ast::ComponentDef>,
+) -> Result<Program, Diagnostics> {
     let mut diags = Diagnostics::default();
-    let mut flat = Flat::default();
-    expand(&def.items, &mut Vec::new(), &mut flat, &mut diags);
+    let flat = expand_model(def, rails, &mut diags);
     let mut l = Lowerer::new(&mut diags);
     l.run(&flat);
     let prog = l.finish(def);
@@ -58,230 +67,6 @@ pub fn compile(def: &ModelDef) -> Result<Program, Diagnostics> {
         Ok(prog.expect("no diagnostics implies a program"))
     } else {
         Err(diags)
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Expansion of `for` loops.
-
-#[derive(Default)]
-struct Flat {
-    params: Vec<ast::ParamDecl>,
-    inputs: Vec<ast::InputDecl>,
-    lets: Vec<ast::LetDecl>,
-    bodies: Vec<ast::BodyDecl>,
-    springs: Vec<ast::SpringDecl>,
-    elements: Vec<ast::ElementDecl>,
-    contacts: Vec<ast::ContactDecl>,
-    forces: Vec<ast::ForceDecl>,
-}
-
-struct LoopBinding {
-    var: syn::Ident,
-    label: syn::Ident,
-    value: Option<Expr>,
-}
-
-fn expand(items: &[Item], env: &mut Vec<LoopBinding>, out: &mut Flat, diags: &mut Diagnostics) {
-    for item in items {
-        match item {
-            Item::Param(p) => {
-                if !env.is_empty() {
-                    diags.error(p.name.span(), format!("parameter `{}` is declared inside a `for` loop; declare parameters at the top level of the model", p.name));
-                }
-                let mut p = p.clone();
-                p.default = p.default.map(|e| subst_expr(&e, env, diags));
-                out.params.push(p);
-            }
-            Item::Input(i) => {
-                if !env.is_empty() {
-                    diags.error(i.name.span(), format!("input `{}` is declared inside a `for` loop; declare inputs at the top level", i.name));
-                }
-                out.inputs.push(i.clone());
-            }
-            Item::Let(l) => out.lets.push(ast::LetDecl {
-                name: l.name.clone(),
-                value: subst_expr(&l.value, env, diags),
-            }),
-            Item::Body(b) => out.bodies.push(ast::BodyDecl {
-                kind: b.kind,
-                name: subst_name(&b.name, env),
-                fields: subst_fields(&b.fields, env, diags),
-            }),
-            Item::Spring(s) => out.springs.push(ast::SpringDecl {
-                name: subst_name(&s.name, env),
-                a: subst_point(&s.a, env, diags),
-                b: subst_point(&s.b, env, diags),
-                dir: match &s.dir {
-                    Direction::AlongVector(v, sp) => Direction::AlongVector(
-                        [
-                            subst_expr(&v[0], env, diags),
-                            subst_expr(&v[1], env, diags),
-                            subst_expr(&v[2], env, diags),
-                        ],
-                        *sp,
-                    ),
-                    d => d.clone(),
-                },
-                fields: subst_fields(&s.fields, env, diags),
-            }),
-            Item::Element(e) => out.elements.push(ast::ElementDecl {
-                name: subst_name(&e.name, env),
-                fields: subst_fields(&e.fields, env, diags),
-            }),
-            Item::Contact(c) => out.contacts.push(ast::ContactDecl {
-                name: subst_name(&c.name, env),
-                body: subst_name(&c.body, env),
-                fields: subst_fields(&c.fields, env, diags),
-            }),
-            Item::Force(f) => out.forces.push(ast::ForceDecl {
-                name: subst_name(&f.name, env),
-                body: subst_name(&f.body, env),
-                dof: f.dof.clone(),
-                value: subst_expr(&f.value, env, diags),
-            }),
-            Item::For(fl) => {
-                if fl.cases.is_empty() {
-                    diags.error(
-                        fl.var.span(),
-                        format!(
-                            "`for {} in []` has no cases; list at least one `label = value`",
-                            fl.var
-                        ),
-                    );
-                }
-                if env.iter().any(|b| b.var == fl.var) {
-                    diags.error(fl.var.span(), format!("loop variable `{}` shadows an enclosing loop variable; choose another name", fl.var));
-                }
-                let mut seen: Vec<String> = Vec::new();
-                for (label, value) in &fl.cases {
-                    if seen.contains(&label.to_string()) {
-                        diags.error(
-                            label.span(),
-                            format!("duplicate case `{label}` in `for {}`", fl.var),
-                        );
-                    }
-                    seen.push(label.to_string());
-                    let value = value.as_ref().map(|v| subst_expr(v, env, diags));
-                    env.push(LoopBinding {
-                        var: fl.var.clone(),
-                        label: label.clone(),
-                        value,
-                    });
-                    expand(&fl.items, env, out, diags);
-                    env.pop();
-                }
-            }
-        }
-    }
-}
-
-fn subst_name(n: &Name, env: &[LoopBinding]) -> Name {
-    let index = n
-        .index
-        .iter()
-        .map(|i| match env.iter().rev().find(|b| &b.var == i) {
-            Some(b) => syn::Ident::new(&b.label.to_string(), i.span()),
-            None => i.clone(),
-        })
-        .collect();
-    Name {
-        base: n.base.clone(),
-        index,
-    }
-}
-
-fn subst_point(p: &ast::Point, env: &[LoopBinding], diags: &mut Diagnostics) -> ast::Point {
-    ast::Point {
-        body: subst_name(&p.body, env),
-        offset: p.offset.as_ref().map(|o| {
-            [
-                subst_expr(&o[0], env, diags),
-                subst_expr(&o[1], env, diags),
-                subst_expr(&o[2], env, diags),
-            ]
-        }),
-    }
-}
-
-fn subst_fields(
-    fields: &[ast::Field],
-    env: &[LoopBinding],
-    diags: &mut Diagnostics,
-) -> Vec<ast::Field> {
-    fields
-        .iter()
-        .map(|f| ast::Field {
-            key: f.key.clone(),
-            value: subst_value(&f.value, env, diags),
-        })
-        .collect()
-}
-
-fn subst_value(v: &FieldValue, env: &[LoopBinding], diags: &mut Diagnostics) -> FieldValue {
-    match v {
-        FieldValue::Expr(e) => FieldValue::Expr(subst_expr(e, env, diags)),
-        FieldValue::List(es) => {
-            FieldValue::List(es.iter().map(|e| subst_expr(e, env, diags)).collect())
-        }
-        FieldValue::Law { args } => FieldValue::Law {
-            args: args
-                .iter()
-                .map(|(k, v)| (k.clone(), subst_value(v, env, diags)))
-                .collect(),
-        },
-        other => other.clone(),
-    }
-}
-
-fn subst_expr(e: &Expr, env: &[LoopBinding], diags: &mut Diagnostics) -> Expr {
-    match e {
-        Expr::Var(n) if n.index.is_empty() => {
-            if let Some(b) = env.iter().rev().find(|b| b.var == n.base) {
-                match &b.value {
-                    Some(v) => v.clone(),
-                    None => {
-                        diags.error(n.span(), format!(
-                            "loop variable `{}` has no value for case `{}`; give each case a value, e.g. `for {} in [{} = 1.0, ...]`",
-                            b.var, b.label, b.var, b.label
-                        ));
-                        Expr::Num {
-                            value: 0.0,
-                            unit: None,
-                            span: n.span(),
-                        }
-                    }
-                }
-            } else {
-                e.clone()
-            }
-        }
-        Expr::Var(n) => Expr::Var(subst_name(n, env)),
-        Expr::Field { base, field } => Expr::Field {
-            base: subst_name(base, env),
-            field: field.clone(),
-        },
-        Expr::Call { func, args } => Expr::Call {
-            func: func.clone(),
-            args: args.iter().map(|a| subst_expr(a, env, diags)).collect(),
-        },
-        Expr::Unary { op, expr, span } => Expr::Unary {
-            op: *op,
-            expr: Box::new(subst_expr(expr, env, diags)),
-            span: *span,
-        },
-        Expr::Binary { op, lhs, rhs, span } => Expr::Binary {
-            op: *op,
-            lhs: Box::new(subst_expr(lhs, env, diags)),
-            rhs: Box::new(subst_expr(rhs, env, diags)),
-            span: *span,
-        },
-        Expr::Pow { base, exp, span } => Expr::Pow {
-            base: Box::new(subst_expr(base, env, diags)),
-            exp: *exp,
-            span: *span,
-        },
-        Expr::Num { .. } => e.clone(),
     }
 }
 
@@ -370,7 +155,7 @@ impl<'d> Lowerer<'d> {
         self.declare_bodies(&flat.bodies);
         self.declare_inputs(&flat.inputs);
         for l in &flat.lets {
-            let name = l.name.to_string();
+            let name = l.name.text();
             if self.lets.contains_key(&name)
                 || self.param_index.contains_key(&name)
                 || self.user_inputs.contains_key(&name)
@@ -386,6 +171,7 @@ impl<'d> Lowerer<'d> {
             self.let_decls.push(l.clone());
         }
         self.param_defaults(&flat.params);
+        self.binding_checks(&flat.checks);
         self.body_properties(&flat.bodies);
         self.declare_contacts(&flat.contacts);
         for s in &flat.springs {
@@ -408,6 +194,56 @@ impl<'d> Lowerer<'d> {
     }
 
     // -- declarations ---------------------------------------------------------------------
+
+    /// The bindings of component instances: body attachments name bodies (wheelsets where
+    /// required), value attachments and bound parameters have the declared dimension.
+    fn binding_checks(&mut self, checks: &[BindingCheck]) {
+        for c in checks {
+            match c {
+                BindingCheck::Body {
+                    name,
+                    wheelset,
+                    what,
+                } => {
+                    let t = name.text();
+                    if t == "track" && !wheelset {
+                        continue;
+                    }
+                    match self.body_index.get(&t) {
+                        Some(&bi) => {
+                            if *wheelset && self.bodies[bi].kind != BodyKind::Wheelset {
+                                self.err(name.span(), format!("{what} must be a wheelset, but `{t}` is a body; declare it with `wheelset {t} {{ ... }}`"));
+                            }
+                        }
+                        None => {
+                            let names: Vec<&str> =
+                                self.body_index.keys().map(|s| s.as_str()).collect();
+                            let s = suggest(&t, names.iter().copied());
+                            let msg = format!(
+                                "{what} is bound to `{t}`, which is not a body{}; declared bodies are: {}",
+                                did_you_mean(s),
+                                list(names)
+                            );
+                            self.err(name.span(), msg);
+                        }
+                    }
+                }
+                BindingCheck::Value { expr, unit, what } => {
+                    let Some(want) = self.unit(unit).map(|c| c.dim) else {
+                        continue;
+                    };
+                    if let Some((_, d)) = self.expr(expr, Ctx::Any) {
+                        if d != want {
+                            self.err(
+                                expr.span(),
+                                format!("{what} must have dimension {want} (unit `{}`), found {d}", unit_text(unit)),
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
 
     fn declare_params(&mut self, ps: &[ast::ParamDecl]) {
         for p in ps {
@@ -482,9 +318,14 @@ impl<'d> Lowerer<'d> {
             self.inputs.push(InputKind::Cant(b));
             self.inputs.push(InputKind::CantRate(b));
         }
+        let mut flat_names = std::collections::BTreeSet::new();
         for i in is {
-            let name = i.name.to_string();
-            if self.user_inputs.contains_key(&name) || self.param_index.contains_key(&name) {
+            let name = i.name.text();
+            let flat = i.name.flat();
+            if self.user_inputs.contains_key(&name)
+                || self.param_index.contains_key(&name)
+                || !flat_names.insert(flat.clone())
+            {
                 self.err(
                     i.name.span(),
                     format!("duplicate name `{name}`: already a parameter or input"),
@@ -497,13 +338,13 @@ impl<'d> Lowerer<'d> {
             };
             let v = self.inputs.len();
             self.inputs.push(InputKind::User {
-                name: name.clone(),
+                name: flat.clone(),
                 dim,
                 rate: false,
             });
             let r = self.inputs.len();
             self.inputs.push(InputKind::User {
-                name: name.clone(),
+                name: flat,
                 dim: dim.div(Dim::TIME),
                 rate: true,
             });
@@ -1451,9 +1292,8 @@ impl<'d> Lowerer<'d> {
                 InputKind::Speed => Some(self.accel),
                 InputKind::Curvature(b) => Some(self.track_slot(*b, 1)),
                 InputKind::Cant(b) => Some(self.track_slot(*b, 3)),
-                InputKind::User {
-                    rate: false, name, ..
-                } => self.user_inputs.get(name).map(|x| x.1),
+                // Each user input's rate slot follows it (see `declare_inputs`).
+                InputKind::User { rate: false, .. } => Some(j + 1),
                 _ => None,
             };
             let Some(rs) = rate_slot else { continue };
@@ -1777,12 +1617,27 @@ impl<'d> Lowerer<'d> {
         let span = n.span();
         if !n.index.is_empty() {
             let t = n.text();
+            if self.lets.contains_key(&t) {
+                let v = self.let_value(&t, span)?;
+                if ctx == Ctx::Params && !self.params_only(v.0) {
+                    self.err(span, format!("`{t}` depends on DOFs or inputs, but this field must be a parameter expression"));
+                    return None;
+                }
+                return Some(v);
+            }
+            if let Some(&(i, _, d)) = self.user_inputs.get(&t) {
+                if ctx == Ctx::Params {
+                    self.err(span, format!("`{t}` is an input, but this field must be a parameter expression (body positions, masses and inertias are constant)"));
+                    return None;
+                }
+                return Some((self.a.input(i), d));
+            }
             if self.body_index.contains_key(&t) || self.contacts.contains_key(&t) {
                 self.err(span, format!("`{t}` is a body or contact; refer to one of its coordinates or outputs, e.g. `{t}.y`"));
             } else {
                 self.err(
                     span,
-                    format!("unknown name `{t}`; only bodies, contacts and elements are indexed"),
+                    format!("unknown name `{t}`; only bodies, contacts, elements, `let`s and inputs are indexed"),
                 );
             }
             return None;
@@ -2137,6 +1992,22 @@ impl<'d> Lowerer<'d> {
             checks: self.checks,
         })
     }
+}
+
+fn unit_text(u: &ast::UnitExpr) -> String {
+    let mut s = String::new();
+    for (k, (sym, p)) in u.factors.iter().enumerate() {
+        if k > 0 {
+            s.push(if *p < 0 { '/' } else { '*' });
+        } else if *p < 0 {
+            s.push_str("1/");
+        }
+        s.push_str(&sym.to_string());
+        if p.abs() != 1 {
+            s.push_str(&format!("^{}", p.abs()));
+        }
+    }
+    s
 }
 
 fn is_builtin(n: &str) -> bool {

@@ -25,6 +25,7 @@ mod kw {
     syn::custom_keyword!(about);
     syn::custom_keyword!(on);
     syn::custom_keyword!(doc);
+    syn::custom_keyword!(component);
 }
 
 /// Parse a model from a token stream (macro input).
@@ -41,29 +42,168 @@ pub fn parse_str(src: &str) -> syn::Result<ModelDef> {
     parse_tokens(tokens)
 }
 
+/// Parse a file of components (what `use "file.rcm";` pulls in).
+pub fn parse_component_file(src: &str) -> syn::Result<ComponentFile> {
+    let tokens: TokenStream = src.parse().map_err(|e: proc_macro2::LexError| {
+        syn::Error::new(e.span(), format!("cannot tokenize the file: {e}"))
+    })?;
+    syn::parse2::<ComponentFile>(tokens)
+}
+
+/// The items a file may hold at its top level.
+enum TopItem {
+    Include(LitStr),
+    Component(ComponentDef),
+    Model(Ident, String, Vec<Item>),
+}
+
+fn parse_top_items(input: ParseStream) -> syn::Result<Vec<TopItem>> {
+    let mut out = Vec::new();
+    loop {
+        let doc = collect_docs(input)?;
+        if input.is_empty() {
+            break;
+        }
+        if input.peek(Token![use]) {
+            input.parse::<Token![use]>()?;
+            if !input.peek(LitStr) {
+                return Err(input.error(
+                    "at the top of a file, `use` includes a file of components: `use \"trucks.rcm\";` (instances `use COMPONENT[...](...);` go inside the model)",
+                ));
+            }
+            out.push(TopItem::Include(input.parse()?));
+            input.parse::<Token![;]>()?;
+        } else if input.peek(kw::component) {
+            out.push(TopItem::Component(parse_component(input, doc)?));
+        } else if input.peek(kw::model) {
+            input.parse::<kw::model>()?;
+            let name: Ident = input.parse()?;
+            let content;
+            braced!(content in input);
+            let mut doc = doc;
+            let inner_doc = collect_docs(&content)?;
+            if !inner_doc.is_empty() {
+                if !doc.is_empty() {
+                    doc.push('\n');
+                }
+                doc.push_str(&inner_doc);
+            }
+            let items = parse_items(&content)?;
+            out.push(TopItem::Model(name, doc, items));
+        } else {
+            return Err(input.error(
+                "expected `model NAME { ... }`, `component NAME(...) { ... }` or `use \"file.rcm\";`",
+            ));
+        }
+    }
+    Ok(out)
+}
+
 impl Parse for ModelDef {
     fn parse(input: ParseStream) -> syn::Result<Self> {
-        let mut doc = collect_docs(input)?;
-        if !input.peek(kw::model) {
-            return Err(input.error("expected `model NAME { ... }`"));
-        }
-        input.parse::<kw::model>()?;
-        let name: Ident = input.parse()?;
-        let content;
-        braced!(content in input);
-        let inner_doc = collect_docs(&content)?;
-        if !inner_doc.is_empty() {
-            if !doc.is_empty() {
-                doc.push('\n');
+        let span = input.span();
+        let mut includes = Vec::new();
+        let mut components = Vec::new();
+        let mut model: Option<(Ident, String, Vec<Item>)> = None;
+        for item in parse_top_items(input)? {
+            match item {
+                TopItem::Include(l) => includes.push(l),
+                TopItem::Component(c) => components.push(c),
+                TopItem::Model(name, doc, items) => {
+                    if model.is_some() {
+                        return Err(syn::Error::new(
+                            name.span(),
+                            "a file holds one model; put other models in their own files",
+                        ));
+                    }
+                    model = Some((name, doc, items));
+                }
             }
-            doc.push_str(&inner_doc);
         }
-        let items = parse_items(&content)?;
-        if !input.is_empty() {
-            return Err(input.error("unexpected tokens after the model's closing brace"));
-        }
-        Ok(ModelDef { name, doc, items })
+        let Some((name, doc, items)) = model else {
+            return Err(syn::Error::new(span, "expected `model NAME { ... }`"));
+        };
+        Ok(ModelDef {
+            name,
+            doc,
+            items,
+            includes,
+            components,
+        })
     }
+}
+
+impl Parse for ComponentFile {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        let mut f = ComponentFile::default();
+        for item in parse_top_items(input)? {
+            match item {
+                TopItem::Include(l) => f.includes.push(l),
+                TopItem::Component(c) => f.components.push(c),
+                TopItem::Model(name, _, _) => {
+                    return Err(syn::Error::new(
+                        name.span(),
+                        "an included file holds components only; a `model` cannot be included (write the shared parts as a `component`)",
+                    ))
+                }
+            }
+        }
+        Ok(f)
+    }
+}
+
+/// `component NAME(ATTACHMENT, ...) { items }`; attachments are `NAME: body`, `NAME: wheelset`
+/// or `NAME: UNIT`.
+fn parse_component(input: ParseStream, doc: String) -> syn::Result<ComponentDef> {
+    input.parse::<kw::component>()?;
+    let name: Ident = input.parse()?;
+    let mut attachments = Vec::new();
+    if input.peek(syn::token::Paren) {
+        let list;
+        parenthesized!(list in input);
+        while !list.is_empty() {
+            let aname: Ident = list.parse()?;
+            list.parse::<Token![:]>()?;
+            let kind = if list.peek(kw::body) && (list.peek2(Token![,]) || peek_end(&list)) {
+                list.parse::<kw::body>()?;
+                AttachKind::Body
+            } else if list.peek(kw::wheelset) && (list.peek2(Token![,]) || peek_end(&list)) {
+                list.parse::<kw::wheelset>()?;
+                AttachKind::Wheelset
+            } else {
+                AttachKind::Value(parse_unit_expr(&list)?)
+            };
+            attachments.push(Attachment { name: aname, kind });
+            if list.is_empty() {
+                break;
+            }
+            list.parse::<Token![,]>()?;
+        }
+    }
+    let content;
+    braced!(content in input);
+    let mut doc = doc;
+    let inner_doc = collect_docs(&content)?;
+    if !inner_doc.is_empty() {
+        if !doc.is_empty() {
+            doc.push('\n');
+        }
+        doc.push_str(&inner_doc);
+    }
+    let items = parse_items(&content)?;
+    Ok(ComponentDef {
+        name,
+        doc,
+        attachments,
+        items,
+    })
+}
+
+/// Is the keyword just read followed by the end of the attachment list?
+fn peek_end(list: ParseStream) -> bool {
+    let fork = list.fork();
+    let _ = fork.call(Ident::parse_any);
+    fork.is_empty()
 }
 
 /// `///` comments arrive as `#[doc = "..."]` attributes; `doc = "...";` is also accepted.
@@ -147,7 +287,7 @@ fn parse_item(input: ParseStream) -> syn::Result<Item> {
         }))
     } else if la.peek(kw::input) {
         input.parse::<kw::input>()?;
-        let name: Ident = input.parse()?;
+        let name = parse_name(input)?;
         let unit = if input.peek(Token![:]) {
             input.parse::<Token![:]>()?;
             Some(parse_unit_expr(input)?)
@@ -163,7 +303,7 @@ fn parse_item(input: ParseStream) -> syn::Result<Item> {
         Ok(Item::Input(InputDecl { name, unit, doc }))
     } else if la.peek(Token![let]) {
         input.parse::<Token![let]>()?;
-        let name: Ident = input.parse()?;
+        let name = parse_name(input)?;
         input.parse::<Token![=]>()?;
         let value = parse_expr(input)?;
         input.parse::<Token![;]>()?;
@@ -243,6 +383,47 @@ fn parse_item(input: ParseStream) -> syn::Result<Item> {
             body,
             dof,
             value,
+        }))
+    } else if la.peek(Token![use]) {
+        input.parse::<Token![use]>()?;
+        if input.peek(LitStr) {
+            return Err(input.error(
+                "`use \"file.rcm\";` includes a file and belongs at the top of the file, before the model",
+            ));
+        }
+        let component: Ident = input.parse()?;
+        let mut labels = Vec::new();
+        if input.peek(syn::token::Bracket) {
+            let content;
+            bracketed!(content in input);
+            labels.extend(content.parse_terminated(Ident::parse, Token![,])?);
+            if labels.is_empty() {
+                return Err(syn::Error::new(
+                    component.span(),
+                    "an instance's label list `[...]` needs at least one label",
+                ));
+            }
+        }
+        let mut bindings = Vec::new();
+        if input.peek(syn::token::Paren) {
+            let list;
+            parenthesized!(list in input);
+            while !list.is_empty() {
+                let key: Ident = list.parse()?;
+                list.parse::<Token![=]>()?;
+                let value = parse_expr(&list)?;
+                bindings.push((key, value));
+                if list.is_empty() {
+                    break;
+                }
+                list.parse::<Token![,]>()?;
+            }
+        }
+        input.parse::<Token![;]>()?;
+        Ok(Item::Use(UseDecl {
+            component,
+            labels,
+            bindings,
         }))
     } else if la.peek(Token![for]) {
         input.parse::<Token![for]>()?;
