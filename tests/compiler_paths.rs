@@ -224,9 +224,7 @@ fn every_builtin_generated_equals_interpreted_and_fd() {
         .collect();
     for b in railcurve_models::BUILTINS {
         let g = with_blocks_boxed((b.build)());
-        let i = with_blocks(
-            InterpretedModel::from_source(b.source, &format!("{}.rcm", b.name)).unwrap(),
-        );
+        let i = with_blocks(InterpretedModel::from_program(b.program().unwrap()));
         let n = g.info().n_dof();
         let (q, qd) = state(n, &seed);
         let u = inputs(g.as_ref(), &seed);
@@ -317,9 +315,9 @@ fn builtin_models() -> Vec<(String, Box<dyn Model>)> {
         ));
         out.push((
             format!("{} (interpreted)", b.name),
-            Box::new(with_blocks(
-                InterpretedModel::from_source(b.source, &format!("{}.rcm", b.name)).unwrap(),
-            )),
+            Box::new(with_blocks(InterpretedModel::from_program(
+                b.program().unwrap(),
+            ))),
         ));
     }
     out

@@ -49,13 +49,20 @@ pub mod truck {
     pub const K_S2: &str = "k_s2";
 }
 
-/// Body of the left rail in the models with laterally flexible rails; a model without it runs
-/// on rigid rails (flange-force peaks over short irregularities are then upper bounds).
+/// Body of the left rail in the models with laterally flexible rails (`rail_left`, or
+/// `rail_left[TAGS]` under the wheelset `ws[TAGS]` of a flexible-rail variant); a model without
+/// it runs on rigid rails (flange-force peaks over short irregularities are then upper bounds).
 pub const FLEXIBLE_RAIL_BODY: &str = "rail_left";
 
-/// Whether `model` runs on laterally flexible rails ([`FLEXIBLE_RAIL_BODY`]).
+/// Whether `model` runs on laterally flexible rails ([`FLEXIBLE_RAIL_BODY`], indexed or not).
 pub fn has_flexible_rails(model: &dyn Model) -> bool {
-    model.info().body_index(FLEXIBLE_RAIL_BODY).is_some()
+    model.info().bodies.iter().any(|b| {
+        b.name == FLEXIBLE_RAIL_BODY
+            || b
+                .name
+                .strip_prefix(FLEXIBLE_RAIL_BODY)
+                .is_some_and(|rest| rest.starts_with('['))
+    })
 }
 
 /// The value of parameter `name` of `model`, if it has one.

@@ -101,9 +101,11 @@ pub fn model_info(p: &Program) -> ModelInfo {
 }
 
 impl InterpretedModel {
-    /// Compile model source text (`file` names it in diagnostics).
+    /// Compile model source text (`file` names it in diagnostics and locates its `use
+    /// "file.rcm";` includes: beside it on the file system, else in the built-in component
+    /// library, [`railcurve_models::LIBRARY`]).
     pub fn from_source(src: &str, file: &str) -> Result<Self, CompileError> {
-        let program = railcurve_codegen::compile_str(src, file)?;
+        let program = railcurve_models::compile(src, file, railcurve_models::Rails::Rigid)?;
         Ok(Self::from_program(program))
     }
 

@@ -127,6 +127,25 @@ pub struct LoadedModel {
     pub file: String,
     /// The deck it runs on when none is given.
     pub default_deck: String,
+    /// The built-in it is, if any (its source compiles with the built-in component library
+    /// and its rails variant, see [`railcurve_models::BuiltIn::program`]).
+    pub builtin: Option<&'static railcurve_models::BuiltIn>,
+}
+
+impl LoadedModel {
+    /// Compile the model's source again (to inspect or emit the program): a built-in as its
+    /// macro did, a file or text with its includes.
+    pub fn program(&self) -> Result<railcurve_codegen::Program, SetupError> {
+        match self.builtin {
+            Some(b) => b.program(),
+            None => railcurve_models::compile(
+                &self.source,
+                &self.file,
+                railcurve_models::Rails::Rigid,
+            ),
+        }
+        .map_err(|e| SetupError::Compile(e.to_string()))
+    }
 }
 
 impl ModelSource {
@@ -140,6 +159,7 @@ impl ModelSource {
                     source: b.source.to_string(),
                     file: format!("{}.rcm", b.name),
                     default_deck: b.default_deck.to_string(),
+                    builtin: Some(b),
                 }),
                 None => {
                     let names: Vec<&str> =
@@ -174,6 +194,7 @@ impl ModelSource {
             source: text.to_string(),
             file: file.to_string(),
             default_deck: "none".into(),
+            builtin: None,
         })
     }
 }

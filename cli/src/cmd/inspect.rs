@@ -191,8 +191,7 @@ pub fn params(a: &ParamsArgs, out: &mut Out) -> Result<i32, CliError> {
 
 pub fn expand(sel: &ModelSel, no_cse: bool, out: &mut Out) -> Result<i32, CliError> {
     let m = sel.source()?.load()?;
-    let prog = railcurve::codegen::compile_str(&m.source, &m.file)
-        .map_err(|e| CliError::input(e.to_string()))?;
+    let prog = m.program()?;
     let opts = if no_cse {
         EmitOptions {
             cse: false,
@@ -207,8 +206,7 @@ pub fn expand(sel: &ModelSel, no_cse: bool, out: &mut Out) -> Result<i32, CliErr
 
 pub fn check(sel: &ModelSel, out: &mut Out) -> Result<i32, CliError> {
     let m = sel.source()?.load()?;
-    let prog = railcurve::codegen::compile_str(&m.source, &m.file)
-        .map_err(|e| CliError::input(e.to_string()))?;
+    let prog = m.program()?;
     let info = m.model.info();
     outln!(
         out,
