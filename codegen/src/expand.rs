@@ -458,11 +458,19 @@ impl Expander<'_, '_> {
             );
             return;
         }
-        let Some(ws) = comp
-            .attachments
-            .iter()
-            .find(|a| matches!(a.kind, AttachKind::Wheelset | AttachKind::Body))
-        else {
+        let mut ws = None;
+        let mut x_ws = None;
+        for a in &comp.attachments {
+            match a.kind {
+                AttachKind::Wheelset | AttachKind::Body if ws.is_none() => ws = Some(&a.name),
+                AttachKind::Value(_) if a.name == "x_ws" => x_ws = Some(&a.name),
+                _ => {
+                    self.diags.error(a.name.span(), format!("a rails component's attachments are a wheelset and, optionally, `x_ws: m` (the wheelset's position); `{}` cannot be bound", a.name));
+                    return;
+                }
+            }
+        }
+        let Some(ws) = ws else {
             self.diags.error(
                 comp.name.span(),
                 format!("rails component `{}` needs a wheelset attachment, e.g. `component {}(ws: wheelset)`", comp.name, comp.name),
@@ -475,15 +483,14 @@ impl Expander<'_, '_> {
         for mut c in contacts {
             let labels = c.body.index.clone();
             if done.insert(c.body.text()) {
+                let mut bindings = vec![(ws.clone(), Expr::Var(c.body.clone()))];
+                if let Some(x) = x_ws {
+                    bindings.push((x.clone(), self.body_x(&c.body)));
+                }
                 let u = UseDecl {
                     component: comp.name.clone(),
                     labels: labels.clone(),
-                    bindings: vec![(ws.name.clone(), Expr::Var(c.body.clone()))],
-                };
-                // Instances under an unindexed wheelset have no labels.
-                let u = UseDecl {
-                    labels: if labels.is_empty() { Vec::new() } else { u.labels },
-                    ..u
+                    bindings,
                 };
                 self.instance(&u, &mut Vec::new(), &Scope::default());
             }
@@ -516,6 +523,29 @@ impl Expander<'_, '_> {
             out.push(c);
         }
         self.out.contacts = out;
+    }
+
+    /// The `x` field of the (flat) body `name`, `0 m` if it has none or is unknown.
+    fn body_x(&self, name: &Name) -> Expr {
+        let t = name.text();
+        let span = name.span();
+        self.out
+            .bodies
+            .iter()
+            .find(|b| b.name.text() == t)
+            .and_then(|b| b.fields.iter().find(|f| f.key == "x"))
+            .and_then(|f| match &f.value {
+                FieldValue::Expr(e) => Some(e.clone()),
+                _ => None,
+            })
+            .unwrap_or(Expr::Num {
+                value: 0.0,
+                unit: Some(ast::UnitExpr {
+                    factors: vec![(syn::Ident::new("m", span), 1)],
+                    span,
+                }),
+                span,
+            })
     }
 
     // -- renaming -------------------------------------------------------------------------
