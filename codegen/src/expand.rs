@@ -44,8 +44,11 @@ pub(crate) struct Flat {
     pub elements: Vec<ast::ElementDecl>,
     pub contacts: Vec<ast::ContactDecl>,
     pub forces: Vec<ast::ForceDecl>,
-    /// Bindings that can only be checked once bodies and dimensions are known.
+    /// Body bindings, checked once the bodies are known.
     pub checks: Vec<BindingCheck>,
+    /// The `let`s that hold bound values, by name: the declared unit and, for messages, what
+    /// was bound ("attachment `x_c` of `truck[front]`").
+    pub bound: BTreeMap<String, (ast::UnitExpr, String, proc_macro2::Span)>,
 }
 
 /// A binding of an instance, checked by the lowering.
@@ -57,15 +60,6 @@ pub(crate) enum BindingCheck {
         /// Whether a wheelset is required.
         wheelset: bool,
         /// For messages: "attachment `car` of `truck[front]`".
-        what: String,
-    },
-    /// A value attachment or bound parameter must have the dimension of `unit`.
-    Value {
-        /// The bound expression (in the enclosing model's names).
-        expr: Expr,
-        /// The declared unit.
-        unit: ast::UnitExpr,
-        /// For messages.
         what: String,
     },
 }
@@ -378,12 +372,8 @@ impl Expander<'_, '_> {
                         ),
                     },
                     AttachKind::Value(unit) => {
-                        self.out.checks.push(BindingCheck::Value {
-                            expr: value.clone(),
-                            unit: unit.clone(),
-                            what,
-                        });
-                        inner.values.insert(k, value);
+                        let v = self.bind(key, value, Some(unit.clone()), what, &inner.labels, &u.component);
+                        inner.values.insert(k, v);
                     }
                 }
             } else if let Some(p) = params.get(&k) {
@@ -391,14 +381,9 @@ impl Expander<'_, '_> {
                     Some(Expr::Num { unit, .. }) => unit.clone(),
                     _ => None,
                 });
-                if let Some(unit) = unit {
-                    self.out.checks.push(BindingCheck::Value {
-                        expr: value.clone(),
-                        unit,
-                        what: format!("parameter `{k}` of `{instance}`"),
-                    });
-                }
-                inner.values.insert(k, value);
+                let what = format!("parameter `{k}` of `{instance}`");
+                let v = self.bind(key, value, unit, what, &inner.labels, &u.component);
+                inner.values.insert(k, v);
             } else {
                 let cands: Vec<String> = comp
                     .attachments
@@ -445,6 +430,34 @@ impl Expander<'_, '_> {
         self.stack.push(cname);
         self.items(&comp.items, &mut Vec::new(), &inner);
         self.stack.pop();
+    }
+
+    /// A bound value becomes a `let` of the enclosing model, `KEY[LABELS, COMPONENT]`, lowered
+    /// once and checked against `unit`; the instance refers to it by name, so a binding of the
+    /// wrong dimension is reported once, at the binding, and its uses stay silent.
+    fn bind(
+        &mut self,
+        key: &syn::Ident,
+        value: Expr,
+        unit: Option<ast::UnitExpr>,
+        what: String,
+        labels: &[syn::Ident],
+        component: &syn::Ident,
+    ) -> Expr {
+        let mut index = labels.to_vec();
+        index.push(component.clone());
+        let name = Name {
+            base: syn::Ident::new(&key.to_string(), value.span()),
+            index,
+        };
+        if let Some(unit) = unit {
+            self.out.bound.insert(name.text(), (unit, what, key.span()));
+        }
+        self.out.lets.push(ast::LetDecl {
+            name: name.clone(),
+            value,
+        });
+        Expr::Var(name)
     }
 
     /// The rails component under the wheelset of every contact.

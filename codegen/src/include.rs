@@ -119,7 +119,10 @@ fn load(
         Err(e) => {
             diags.error(
                 inc.span(),
-                format!("cannot read included file `{}`: {e}", path.display()),
+                format!(
+                    "cannot read included file `{}` (paths are relative to the including file's directory): {e}",
+                    inc.value()
+                ),
             );
             return;
         }

@@ -117,6 +117,10 @@ struct Lowerer<'d> {
     accel: usize,
     track_slot0: usize,
     element_names: BTreeMap<String, Span>,
+    /// Bound bodies already reported unknown (their uses are not reported again).
+    silent_bodies: std::collections::BTreeSet<String>,
+    /// `let`s holding bound values: the unit they must have and what was bound.
+    bound: BTreeMap<String, (ast::UnitExpr, String, Span)>,
 }
 
 impl<'d> Lowerer<'d> {
@@ -143,6 +147,8 @@ impl<'d> Lowerer<'d> {
             accel: 1,
             track_slot0: 2,
             element_names: BTreeMap::new(),
+            silent_bodies: std::collections::BTreeSet::new(),
+            bound: BTreeMap::new(),
         }
     }
 
@@ -151,6 +157,7 @@ impl<'d> Lowerer<'d> {
     }
 
     fn run(&mut self, flat: &Flat) {
+        self.bound = flat.bound.clone();
         self.declare_params(&flat.params);
         self.declare_bodies(&flat.bodies);
         self.declare_inputs(&flat.inputs);
@@ -195,8 +202,8 @@ impl<'d> Lowerer<'d> {
 
     // -- declarations ---------------------------------------------------------------------
 
-    /// The bindings of component instances: body attachments name bodies (wheelsets where
-    /// required), value attachments and bound parameters have the declared dimension.
+    /// The body bindings of component instances name bodies (wheelsets where required). An
+    /// unknown body is reported here, once, and its uses inside the instance stay silent.
     fn binding_checks(&mut self, checks: &[BindingCheck]) {
         for c in checks {
             match c {
@@ -216,6 +223,9 @@ impl<'d> Lowerer<'d> {
                             }
                         }
                         None => {
+                            if !self.silent_bodies.insert(t.clone()) {
+                                continue;
+                            }
                             let names: Vec<&str> =
                                 self.body_index.keys().map(|s| s.as_str()).collect();
                             let s = suggest(&t, names.iter().copied());
@@ -225,19 +235,6 @@ impl<'d> Lowerer<'d> {
                                 list(names)
                             );
                             self.err(name.span(), msg);
-                        }
-                    }
-                }
-                BindingCheck::Value { expr, unit, what } => {
-                    let Some(want) = self.unit(unit).map(|c| c.dim) else {
-                        continue;
-                    };
-                    if let Some((_, d)) = self.expr(expr, Ctx::Any) {
-                        if d != want {
-                            self.err(
-                                expr.span(),
-                                format!("{what} must have dimension {want} (unit `{}`), found {d}", unit_text(unit)),
-                            );
                         }
                     }
                 }
@@ -1431,6 +1428,9 @@ impl<'d> Lowerer<'d> {
         if let Some(&b) = self.body_index.get(&t) {
             return Some(b);
         }
+        if self.silent_bodies.contains(&t) {
+            return None;
+        }
         let names: Vec<&str> = self.body_index.keys().map(|s| s.as_str()).collect();
         let mut sorted = names.clone();
         sorted.sort();
@@ -1544,7 +1544,19 @@ impl<'d> Lowerer<'d> {
                 let i = *i;
                 self.lets.insert(name.to_string(), LetState::Busy);
                 let decl = self.let_decls[i].clone();
-                let v = self.expr(&decl.value, Ctx::Any);
+                let mut v = self.expr(&decl.value, Ctx::Any);
+                if let (Some((_, d)), Some((unit, what, key))) = (v, self.bound.get(name).cloned())
+                {
+                    if let Some(want) = self.unit(&unit).map(|c| c.dim) {
+                        if d != want {
+                            self.err(
+                                key,
+                                format!("{what} must have dimension {want}, found {d}{}", pound_hint_expr(&decl.value, d, want)),
+                            );
+                            v = None;
+                        }
+                    }
+                }
                 self.lets.insert(name.to_string(), LetState::Done(v));
                 v
             }
@@ -1992,22 +2004,6 @@ impl<'d> Lowerer<'d> {
             checks: self.checks,
         })
     }
-}
-
-fn unit_text(u: &ast::UnitExpr) -> String {
-    let mut s = String::new();
-    for (k, (sym, p)) in u.factors.iter().enumerate() {
-        if k > 0 {
-            s.push(if *p < 0 { '/' } else { '*' });
-        } else if *p < 0 {
-            s.push_str("1/");
-        }
-        s.push_str(&sym.to_string());
-        if p.abs() != 1 {
-            s.push_str(&format!("^{}", p.abs()));
-        }
-    }
-    s
 }
 
 fn is_builtin(n: &str) -> bool {
