@@ -15,7 +15,10 @@ use railcurve::steady::{solve, CurveCase, SteadySettings};
 use railcurve::InterpretedModel;
 
 fn temp_dir(tag: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("railcurve-composition-{tag}-{}", std::process::id()));
+    let d = std::env::temp_dir().join(format!(
+        "railcurve-composition-{tag}-{}",
+        std::process::id()
+    ));
     std::fs::create_dir_all(&d).unwrap();
     d
 }
@@ -158,7 +161,10 @@ fn flexible_rails_reduce_to_rigid_rails_as_the_rail_stiffness_grows() {
             .find(|(n, _)| n == "rail_left[lead].y")
             .unwrap()
             .1;
-        assert!(rail.abs() < 1e5 / k_r, "k_r = {k_r}: rail deflection {rail}");
+        assert!(
+            rail.abs() < 1e5 / k_r,
+            "k_r = {k_r}: rail deflection {rail}"
+        );
         println!("k_r = {k_r:e} N/m: rail_left[lead].y = {rail:e} m, largest relative difference {worst:e}");
         errors.push(worst);
     }

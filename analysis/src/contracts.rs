@@ -58,8 +58,7 @@ pub const FLEXIBLE_RAIL_BODY: &str = "rail_left";
 pub fn has_flexible_rails(model: &dyn Model) -> bool {
     model.info().bodies.iter().any(|b| {
         b.name == FLEXIBLE_RAIL_BODY
-            || b
-                .name
+            || b.name
                 .strip_prefix(FLEXIBLE_RAIL_BODY)
                 .is_some_and(|rest| rest.starts_with('['))
     })

@@ -347,10 +347,8 @@ impl Expander<'_, '_> {
         for (key, value) in &u.bindings {
             let k = key.to_string();
             if !bound.insert(k.clone()) {
-                self.diags.error(
-                    key.span(),
-                    format!("`{k}` is bound twice in `use {cname}`"),
-                );
+                self.diags
+                    .error(key.span(), format!("`{k}` is bound twice in `use {cname}`"));
                 continue;
             }
             let value = self.expr(value, env, sc);
@@ -372,7 +370,14 @@ impl Expander<'_, '_> {
                         ),
                     },
                     AttachKind::Value(unit) => {
-                        let v = self.bind(key, value, Some(unit.clone()), what, &inner.labels, &u.component);
+                        let v = self.bind(
+                            key,
+                            value,
+                            Some(unit.clone()),
+                            what,
+                            &inner.labels,
+                            &u.component,
+                        );
                         inner.values.insert(k, v);
                     }
                 }
@@ -394,7 +399,11 @@ impl Expander<'_, '_> {
                 let hint = suggest(&k, cands.iter().map(|s| s.as_str()))
                     .map(|h| format!(" (did you mean `{h}`?)"))
                     .unwrap_or_default();
-                let atts: Vec<String> = comp.attachments.iter().map(|a| a.name.to_string()).collect();
+                let atts: Vec<String> = comp
+                    .attachments
+                    .iter()
+                    .map(|a| a.name.to_string())
+                    .collect();
                 self.diags.error(
                     key.span(),
                     format!(
@@ -426,7 +435,12 @@ impl Expander<'_, '_> {
             return;
         }
         let mut visiting = vec![cname.clone()];
-        collect_locals(&comp.items, &self.components, &mut visiting, &mut inner.locals);
+        collect_locals(
+            &comp.items,
+            &self.components,
+            &mut visiting,
+            &mut inner.locals,
+        );
         self.stack.push(cname);
         self.items(&comp.items, &mut Vec::new(), &inner);
         self.stack.pop();
@@ -597,7 +611,12 @@ impl Expander<'_, '_> {
         }
     }
 
-    fn fields(&mut self, fields: &[ast::Field], env: &[LoopBinding], sc: &Scope) -> Vec<ast::Field> {
+    fn fields(
+        &mut self,
+        fields: &[ast::Field],
+        env: &[LoopBinding],
+        sc: &Scope,
+    ) -> Vec<ast::Field> {
         fields
             .iter()
             .map(|f| ast::Field {
@@ -610,7 +629,9 @@ impl Expander<'_, '_> {
     fn value(&mut self, v: &FieldValue, env: &[LoopBinding], sc: &Scope) -> FieldValue {
         match v {
             FieldValue::Expr(e) => FieldValue::Expr(self.expr(e, env, sc)),
-            FieldValue::List(es) => FieldValue::List(es.iter().map(|e| self.expr(e, env, sc)).collect()),
+            FieldValue::List(es) => {
+                FieldValue::List(es.iter().map(|e| self.expr(e, env, sc)).collect())
+            }
             FieldValue::Law { args } => FieldValue::Law {
                 args: args
                     .iter()

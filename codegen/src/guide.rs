@@ -127,3 +127,85 @@
 //! let names: Vec<&str> = p.dofs.iter().map(|d| d.name.as_str()).collect();
 //! assert_eq!(names, ["frame.y", "frame.yaw", "ws[lead].y", "ws[lead].yaw", "ws[trail].y", "ws[trail].yaw"]);
 //! ```
+//!
+//! # Components: instances with labels, attachments and shared parameters
+//!
+//! Each instance's names get its labels first; the attachment `car` is the model's body, `x_c`
+//! the bound expression; the parameter `m_f` is declared once for both trucks; the indexed input
+//! `irr[ax]` becomes `irr_front_lead`, ...:
+//!
+//! ```
+//! let p = railcurve_codegen::compile_str(r#"
+//!     component truck(car: body, x_c: m) {
+//!         param m_f = 2500 kg "truck frame mass";
+//!         body frame { x = x_c; mass = m_f; dofs = [y]; }
+//!         spring sy between car @ (x_c, 0 m, 0 m) and frame along y { k = 3e5 N/m; }
+//!         for ax in [lead = 1, trail = -1] {
+//!             input irr[ax]: m "irregularity at this axle";
+//!             wheelset ws[ax] { x = x_c + ax * 1.25 m; mass = 1500 kg; dofs = [y]; }
+//!             spring py[ax] between frame @ (ax * 1.25 m, 0 m, 0 m) and ws[ax] along y { k = 1e6 N/m; }
+//!             element rail[ax] { deflection = ws[ax].y - irr[ax]; k = 1e7 N/m; }
+//!         }
+//!     }
+//!     model vehicle {
+//!         param l_s = 7.5 m;
+//!         body car { mass = 30000 kg; dofs = [y]; }
+//!         for t in [front = 1, rear = -1] {
+//!             use truck[t](car = car, x_c = t * l_s);
+//!         }
+//!     }"#, "vehicle.rcm").unwrap();
+//! let bodies: Vec<&str> = p.bodies.iter().map(|b| b.name.as_str()).collect();
+//! assert_eq!(bodies, ["car", "frame[front]", "ws[front, lead]", "ws[front, trail]",
+//!                     "frame[rear]", "ws[rear, lead]", "ws[rear, trail]"]);
+//! let params: Vec<&str> = p.params.iter().map(|q| q.name.as_str()).collect();
+//! assert_eq!(params, ["l_s", "m_f"]);
+//! let inputs = p.inputs.iter().filter_map(|i| match i {
+//!     railcurve_codegen::program::InputKind::User { name, rate: false, .. } => Some(name.as_str()),
+//!     _ => None,
+//! });
+//! assert_eq!(inputs.collect::<Vec<_>>(),
+//!            ["irr_front_lead", "irr_front_trail", "irr_rear_lead", "irr_rear_trail"]);
+//! ```
+//!
+//! A missing attachment is an error at the instance:
+//!
+//! ```
+//! let e = railcurve_codegen::compile_str(r#"
+//!     component truck(car: body) { body frame { mass = 1 kg; dofs = [y]; } }
+//!     model m {
+//!         body car { mass = 1 kg; dofs = [y]; }
+//!         use truck[front]();
+//!     }"#, "m.rcm").unwrap_err();
+//! assert!(e.to_string().contains("m.rcm:5:13: error: `use truck` does not bind attachment `car`"), "{e}");
+//! ```
+//!
+//! # Flexible rails under every wheelset
+//!
+//! ```
+//! use railcurve_codegen::{compile_str_with, NoSources, Options, RailsComponent, Sources};
+//! struct One;
+//! impl Sources for One {
+//!     fn read(&self, _: &std::path::Path) -> Result<String, String> {
+//!         Ok(r#"component flexible_rails(ws: wheelset, x_ws: m) {
+//!             param k_r = 4e7 N/m;
+//!             body rail_left { x = x_ws; mass = 50 kg; dofs = [y]; moving_frame_forces = 0; }
+//!             body rail_right { x = x_ws; mass = 50 kg; dofs = [y]; moving_frame_forces = 0; }
+//!             spring support_left between track and rail_left along y { k = k_r; }
+//!             spring support_right between track and rail_right along y { k = k_r; }
+//!         }"#.to_string())
+//!     }
+//! }
+//! let src = r#"model m {
+//!     for ax in [lead = 1, trail = -1] {
+//!         wheelset ws[ax] { x = ax * 1.25 m; mass = 1500 kg; inertia_yaw = 700 kg*m^2; dofs = [y, yaw]; }
+//!         contact wr[ax] on ws[ax] { load_left = 55 kN; load_right = 55 kN; }
+//!     }
+//! }"#;
+//! let rails = RailsComponent { file: "rails.rcm", component: "flexible_rails" };
+//! let p = compile_str_with(src, "m.rcm", &Options { sources: &One, rails: Some(rails) }).unwrap();
+//! assert_eq!(p.name, "m_flexible_rails");
+//! assert!(p.dofs.iter().any(|d| d.name == "rail_left[trail].y"));
+//! // Without a file system the include cannot be read, and says so.
+//! let e = compile_str_with(src, "m.rcm", &Options { sources: &NoSources, rails: Some(rails) });
+//! assert!(e.unwrap_err().to_string().contains("cannot read the rails component file"));
+//! ```

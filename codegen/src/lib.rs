@@ -135,7 +135,8 @@ fn compile_def(
         match load_rails(r, opts.sources, &mut files) {
             Ok((c, path)) => {
                 read.push(path);
-                def.name = syn::Ident::new(&format!("{}_{}", def.name, r.component), def.name.span());
+                def.name =
+                    syn::Ident::new(&format!("{}_{}", def.name, r.component), def.name.span());
                 def.doc = format!(
                     "{}\n\nWith laterally flexible rails under every wheelset (component `{}` of `{}`).",
                     def.doc, r.component, r.file
@@ -244,7 +245,12 @@ pub fn expand_include(
         }
     };
     let full_str = full.display().to_string();
-    let rails_file = rails.map(|r| Path::new(manifest_dir).join(r.value()).display().to_string());
+    let rails_file = rails.map(|r| {
+        Path::new(manifest_dir)
+            .join(r.value())
+            .display()
+            .to_string()
+    });
     let opts = Options {
         sources: &FileSystem,
         rails: rails_file.as_deref().map(|file| RailsComponent {
@@ -271,7 +277,9 @@ pub fn expand_include(
                     *shown = r.to_string();
                 }
             }
-            let span = rails.filter(|_| e.to_string().contains("rails component")).map_or(path.span(), |r| r.span());
+            let span = rails
+                .filter(|_| e.to_string().contains("rails component"))
+                .map_or(path.span(), |r| r.span());
             syn::Error::new(span, e.to_string()).to_compile_error()
         }
     }

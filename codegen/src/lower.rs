@@ -35,8 +35,8 @@
 //! (roll acceleration of the canted frame) are neglected.
 
 use crate::ast::{self, BinOp, BodyKind, Direction, Expr, FieldValue, ModelDef, Name, UnOp};
-use crate::expand::{expand_model, BindingCheck, Flat};
 use crate::diag::{list, suggest, Diagnostics};
+use crate::expand::{expand_model, BindingCheck, Flat};
 use crate::program::*;
 use crate::signature::{WHEEL_RAIL, WHEEL_RAIL_INPUTS, WHEEL_RAIL_OUTPUTS};
 use crate::sym::{Arena, Diff, ExprId, Func, Node, Var};
@@ -1551,7 +1551,10 @@ impl<'d> Lowerer<'d> {
                         if d != want {
                             self.err(
                                 key,
-                                format!("{what} must have dimension {want}, found {d}{}", pound_hint_expr(&decl.value, d, want)),
+                                format!(
+                                    "{what} must have dimension {want}, found {d}{}",
+                                    pound_hint_expr(&decl.value, d, want)
+                                ),
                             );
                             v = None;
                         }

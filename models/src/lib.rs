@@ -35,10 +35,7 @@ railcurve_model_dsl::include_model!(
 );
 railcurve_model_dsl::include_model!("rcm/conventional.rcm", rails = "rcm/flexible_rails.rcm");
 railcurve_model_dsl::include_model!("rcm/self_steered.rcm", rails = "rcm/flexible_rails.rcm");
-railcurve_model_dsl::include_model!(
-    "rcm/forced_steered_i.rcm",
-    rails = "rcm/flexible_rails.rcm"
-);
+railcurve_model_dsl::include_model!("rcm/forced_steered_i.rcm", rails = "rcm/flexible_rails.rcm");
 railcurve_model_dsl::include_model!(
     "rcm/forced_steered_ii.rcm",
     rails = "rcm/flexible_rails.rcm"
@@ -73,7 +70,10 @@ pub enum Rails {
 /// beside it (see [`Library`]).
 pub const LIBRARY: &[(&str, &str)] = &[
     ("rcm/trucks.rcm", include_str!("../rcm/trucks.rcm")),
-    (FLEXIBLE_RAILS_FILE, include_str!("../rcm/flexible_rails.rcm")),
+    (
+        FLEXIBLE_RAILS_FILE,
+        include_str!("../rcm/flexible_rails.rcm"),
+    ),
 ];
 
 /// The file of the flexible-rails component, a key of [`LIBRARY`].

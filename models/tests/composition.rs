@@ -192,7 +192,9 @@ fn compare(reference: &mut dyn Model, composed: &mut dyn Model, n_states: usize)
         reference
             .steady_jacobian(&q, &urs, &mut ra, &mut sa)
             .unwrap();
-        composed.steady_jacobian(&q, &ucs, &mut rb, &mut sb).unwrap();
+        composed
+            .steady_jacobian(&q, &ucs, &mut rb, &mut sb)
+            .unwrap();
         let (xa, xb) = (
             reference.external_inputs(&q, &qd, &ur).unwrap(),
             composed.external_inputs(&q, &qd, &uc).unwrap(),
@@ -303,7 +305,10 @@ fn every_wheelset_gets_its_rails_in_the_variants() {
         n_variants += 1;
         assert_eq!(v.name, format!("{}-flexible-rails", b.name));
         assert_eq!(variant(v.name, Rails::Rigid).map(|x| x.name), Some(b.name));
-        assert_eq!(variant(v.name, Rails::Flexible).map(|x| x.name), Some(v.name));
+        assert_eq!(
+            variant(v.name, Rails::Flexible).map(|x| x.name),
+            Some(v.name)
+        );
         let m = (v.build)();
         let info = m.info();
         assert_eq!(info.n_dof(), base.info().n_dof() + 2 * wheelsets.len());
@@ -334,9 +339,7 @@ fn every_wheelset_gets_its_rails_in_the_variants() {
 #[test]
 fn builtin_programs_match_their_generated_models() {
     for b in railcurve_models::BUILTINS {
-        let p = b
-            .program()
-            .unwrap_or_else(|e| panic!("{}: {e}", b.name));
+        let p = b.program().unwrap_or_else(|e| panic!("{}: {e}", b.name));
         let m = (b.build)();
         let names: Vec<&str> = p.dofs.iter().map(|d| d.name.as_str()).collect();
         let want: Vec<&str> = m.info().dofs.iter().map(|d| d.name.as_str()).collect();

@@ -138,11 +138,9 @@ impl LoadedModel {
     pub fn program(&self) -> Result<railcurve_codegen::Program, SetupError> {
         match self.builtin {
             Some(b) => b.program(),
-            None => railcurve_models::compile(
-                &self.source,
-                &self.file,
-                railcurve_models::Rails::Rigid,
-            ),
+            None => {
+                railcurve_models::compile(&self.source, &self.file, railcurve_models::Rails::Rigid)
+            }
         }
         .map_err(|e| SetupError::Compile(e.to_string()))
     }
