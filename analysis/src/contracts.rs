@@ -276,4 +276,30 @@ mod tests {
         let osc = (railcurve_models::find("oscillator").unwrap().build)();
         assert_eq!(shear_bending(osc.as_ref()), None);
     }
+
+    /// The flexible-rail variants run on flexible rails whether their rail bodies are indexed
+    /// (`rail_left[front, lead]` in the full vehicle) or not (`rail_left` under the single
+    /// wheelset); their rigid bases do not; the composed vehicle's irregularity inputs still
+    /// find their wheelsets.
+    #[test]
+    fn flexible_rails_are_found_in_every_variant() {
+        use railcurve_models::{variant, Rails, BUILTINS};
+        for b in BUILTINS.iter().filter(|b| b.rails == Rails::Flexible) {
+            assert!(has_flexible_rails((b.build)().as_ref()), "{}", b.name);
+            let base = variant(b.name, Rails::Rigid).unwrap();
+            assert!(
+                !has_flexible_rails((base.build)().as_ref()),
+                "{}",
+                base.name
+            );
+        }
+        let v = (variant("vehicle-conventional", Rails::Flexible)
+            .unwrap()
+            .build)();
+        let irr = irregularity_inputs(v.info()).unwrap();
+        assert_eq!(irr.len(), 8);
+        assert!(irr
+            .iter()
+            .all(|i| v.info().bodies[i.body].name.starts_with("ws[")));
+    }
 }

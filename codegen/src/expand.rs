@@ -22,10 +22,11 @@
 //!
 //! # Flexible rails under every wheelset
 //!
-//! [`crate::Rails::Flexible`] instantiates a rails component under the wheelset of every contact, with
-//! the wheelset's index as labels and its `ws` attachment bound to the wheelset, and adds the
-//! lateral displacement of the component's bodies `rail_left` and `rail_right` to the contact's
-//! `rail_left` / `rail_right` inputs (after any irregularity already there).
+//! [`crate::Options::rails`] instantiates a rails component under the wheelset of every
+//! contact, with the wheelset's index as labels, its wheelset attachment bound to the wheelset
+//! and its optional `x_ws: m` to the wheelset's position, and adds the lateral displacement of
+//! the component's bodies `rail_left` and `rail_right` to the contact's `rail_left` /
+//! `rail_right` inputs (after any irregularity already there).
 
 use crate::ast::{
     self, AttachKind, ComponentDef, Direction, Expr, FieldValue, Item, ModelDef, Name, UseDecl,
@@ -285,7 +286,7 @@ impl Expander<'_, '_> {
     }
 
     /// Inline one instance of a component.
-    fn instance(&mut self, u: &UseDecl, env: &mut Vec<LoopBinding>, sc: &Scope) {
+    fn instance(&mut self, u: &UseDecl, env: &[LoopBinding], sc: &Scope) {
         let cname = u.component.to_string();
         let Some(&comp) = self.components.get(&cname) else {
             let names: Vec<&str> = self.components.keys().map(|s| s.as_str()).collect();
@@ -519,7 +520,7 @@ impl Expander<'_, '_> {
                     labels: labels.clone(),
                     bindings,
                 };
-                self.instance(&u, &mut Vec::new(), &Scope::default());
+                self.instance(&u, &[], &Scope::default());
             }
             for side in ["rail_left", "rail_right"] {
                 let span = c.name.span();

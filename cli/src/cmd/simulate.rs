@@ -91,9 +91,14 @@ pub fn run(a: &SimulateArgs, out: &mut Out) -> Result<i32, CliError> {
     let asm = a.contact.apply(a.model.spec()?).build(&TableCache::new())?;
     super::notes(&asm.notes);
     if irregularity.is_some() && !has_flexible_rails(asm.model.as_ref()) {
+        let flexible = railcurve::models::variant(asm.name(), railcurve::models::Rails::Flexible)
+            .map(|v| format!("the model `{}` has laterally flexible rails", v.name))
+            .unwrap_or_else(|| {
+                "see the `*-flexible-rails` models for lateral rail flexibility".into()
+            });
         eprintln!(
             "note: `{}` runs on rigid rails: flange-contact force peaks over irregularities are \
-             upper bounds (see `wheelset-flexible-rails` for lateral rail flexibility)",
+             upper bounds ({flexible})",
             asm.name()
         );
     }
