@@ -297,7 +297,8 @@ mod tests {
             .unwrap()
             .build)();
         let irr = irregularity_inputs(v.info()).unwrap();
-        assert_eq!(irr.len(), 8);
+        // Two rails at four axles, each value with its rate.
+        assert_eq!(irr.len(), 16);
         assert!(irr
             .iter()
             .all(|i| v.info().bodies[i.body].name.starts_with("ws[")));

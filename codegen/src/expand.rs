@@ -96,6 +96,7 @@ pub(crate) fn expand_model(
         declared_params: BTreeSet::new(),
         out: Flat::default(),
         diags,
+        reported_clashes: BTreeSet::new(),
     };
     x.items(&def.items, &mut Vec::new(), &Scope::default());
     if let Some(r) = rails {
@@ -147,6 +148,8 @@ struct Expander<'a, 'd> {
     declared_params: BTreeSet<String>,
     out: Flat,
     diags: &'d mut Diagnostics,
+    /// Components whose name clashes were reported (once, not per instance).
+    reported_clashes: BTreeSet<String>,
 }
 
 impl Expander<'_, '_> {
@@ -345,31 +348,39 @@ impl Expander<'_, '_> {
         let mut params: BTreeMap<String, &ast::ParamDecl> = BTreeMap::new();
         collect_param_decls(&comp.items, &mut params);
         let mut bound: BTreeSet<String> = BTreeSet::new();
+        // A binding error stops this instance (its items would only repeat the error).
+        let mut failed = false;
         for (key, value) in &u.bindings {
             let k = key.to_string();
             if !bound.insert(k.clone()) {
                 self.diags
                     .error(key.span(), format!("`{k}` is bound twice in `use {cname}`"));
+                failed = true;
                 continue;
             }
             let value = self.expr(value, env, sc);
             if let Some(a) = comp.attachments.iter().find(|a| a.name == *key) {
                 let what = format!("attachment `{k}` of `{instance}`");
                 match &a.kind {
-                    AttachKind::Body | AttachKind::Wheelset => match value {
-                        Expr::Var(n) => {
-                            self.out.checks.push(BindingCheck::Body {
-                                name: n.clone(),
-                                wheelset: matches!(a.kind, AttachKind::Wheelset),
-                                what,
-                            });
-                            inner.bodies.insert(k, n);
+                    AttachKind::Body | AttachKind::Wheelset => {
+                        match value {
+                            Expr::Var(n) => {
+                                self.out.checks.push(BindingCheck::Body {
+                                    name: n.clone(),
+                                    wheelset: matches!(a.kind, AttachKind::Wheelset),
+                                    what,
+                                });
+                                inner.bodies.insert(k, n);
+                            }
+                            _ => {
+                                self.diags.error(
+                                key.span(),
+                                format!("{what} is a body; bind it to a body's name, e.g. `{k} = car`"),
+                            );
+                                failed = true;
+                            }
                         }
-                        other => self.diags.error(
-                            other.span(),
-                            format!("{what} is a body; bind it to a body's name, e.g. `{k} = car`"),
-                        ),
-                    },
+                    }
                     AttachKind::Value(unit) => {
                         let v = self.bind(
                             key,
@@ -405,6 +416,7 @@ impl Expander<'_, '_> {
                     .iter()
                     .map(|a| a.name.to_string())
                     .collect();
+                failed = true;
                 self.diags.error(
                     key.span(),
                     format!(
@@ -414,7 +426,7 @@ impl Expander<'_, '_> {
                 );
             }
         }
-        let mut missing = false;
+        let mut missing = failed;
         for a in &comp.attachments {
             if !bound.contains(&a.name.to_string()) {
                 let kind = match &a.kind {
@@ -442,6 +454,24 @@ impl Expander<'_, '_> {
             &mut visiting,
             &mut inner.locals,
         );
+        // Names the component declares itself (its instances' names carry their labels).
+        let mut own = BTreeSet::new();
+        collect_locals(&comp.items, &BTreeMap::new(), &mut Vec::new(), &mut own);
+        let mut clash = false;
+        for a in &comp.attachments {
+            if own.contains(&a.name.to_string()) {
+                if self.reported_clashes.insert(cname.clone()) {
+                    self.diags.error(a.name.span(), format!(
+                        "component `{cname}` declares a name `{}` that is also one of its attachments; rename one of them",
+                        a.name
+                    ));
+                }
+                clash = true;
+            }
+        }
+        if clash {
+            return;
+        }
         self.stack.push(cname);
         self.items(&comp.items, &mut Vec::new(), &inner);
         self.stack.pop();
