@@ -49,13 +49,19 @@ pub mod truck {
     pub const K_S2: &str = "k_s2";
 }
 
-/// Body of the left rail in the models with laterally flexible rails; a model without it runs
-/// on rigid rails (flange-force peaks over short irregularities are then upper bounds).
+/// Body of the left rail in the models with laterally flexible rails (`rail_left`, or
+/// `rail_left[TAGS]` under the wheelset `ws[TAGS]` of a flexible-rail variant); a model without
+/// it runs on rigid rails (flange-force peaks over short irregularities are then upper bounds).
 pub const FLEXIBLE_RAIL_BODY: &str = "rail_left";
 
-/// Whether `model` runs on laterally flexible rails ([`FLEXIBLE_RAIL_BODY`]).
+/// Whether `model` runs on laterally flexible rails ([`FLEXIBLE_RAIL_BODY`], indexed or not).
 pub fn has_flexible_rails(model: &dyn Model) -> bool {
-    model.info().body_index(FLEXIBLE_RAIL_BODY).is_some()
+    model.info().bodies.iter().any(|b| {
+        b.name == FLEXIBLE_RAIL_BODY
+            || b.name
+                .strip_prefix(FLEXIBLE_RAIL_BODY)
+                .is_some_and(|rest| rest.starts_with('['))
+    })
 }
 
 /// The value of parameter `name` of `model`, if it has one.
@@ -269,5 +275,32 @@ mod tests {
         assert!((ks - ks0).abs() <= 1e-12 * ks);
         let osc = (railcurve_models::find("oscillator").unwrap().build)();
         assert_eq!(shear_bending(osc.as_ref()), None);
+    }
+
+    /// The flexible-rail variants run on flexible rails whether their rail bodies are indexed
+    /// (`rail_left[front, lead]` in the full vehicle) or not (`rail_left` under the single
+    /// wheelset); their rigid bases do not; the composed vehicle's irregularity inputs still
+    /// find their wheelsets.
+    #[test]
+    fn flexible_rails_are_found_in_every_variant() {
+        use railcurve_models::{variant, Rails, BUILTINS};
+        for b in BUILTINS.iter().filter(|b| b.rails == Rails::Flexible) {
+            assert!(has_flexible_rails((b.build)().as_ref()), "{}", b.name);
+            let base = variant(b.name, Rails::Rigid).unwrap();
+            assert!(
+                !has_flexible_rails((base.build)().as_ref()),
+                "{}",
+                base.name
+            );
+        }
+        let v = (variant("vehicle-conventional", Rails::Flexible)
+            .unwrap()
+            .build)();
+        let irr = irregularity_inputs(v.info()).unwrap();
+        // Two rails at four axles, each value with its rate.
+        assert_eq!(irr.len(), 16);
+        assert!(irr
+            .iter()
+            .all(|i| v.info().bodies[i.body].name.starts_with("ws[")));
     }
 }
