@@ -200,3 +200,61 @@ fn bad_run_settings_name_the_flag() {
         "nothing written on bad input"
     );
 }
+
+/// `--rails flexible` runs the model's flexible-rail variant (the seed's §2.3.1 rail masses on
+/// springs and dampers under every wheelset): the same entry completes with the flange force
+/// peak below the rigid-rail one (a rail in series with the contact can only soften it);
+/// `--rails` names its choices, and a model without wheelsets has no such variant.
+#[test]
+fn flexible_rails_flag_selects_the_variant() {
+    let dir = out_dir("rails");
+    let run = |rails: &str| {
+        let o = rc(&[
+            "simulate",
+            "conventional",
+            "--rails",
+            rails,
+            "--track",
+            "tangent:5m,spiral:20m,curve:10deg:10m",
+            "--speed-fps",
+            "45",
+            "--json",
+            "--out",
+            &dir,
+        ]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let (rigid, flexible) = (run("rigid"), run("flexible"));
+    assert_eq!(flexible["model"], "conventional_flexible_rails");
+    let (fr, ff) = (
+        rigid["peak_flange_force_n"].as_f64().unwrap(),
+        flexible["peak_flange_force_n"].as_f64().unwrap(),
+    );
+    assert!(ff < fr && ff > 0.8 * fr, "flexible {ff} vs rigid {fr}");
+    fails_with(
+        &["simulate", "conventional", "--rails", "soft", "--out", &dir],
+        &["--rails soft", "`rigid` or `flexible`"],
+    );
+    fails_with(
+        &[
+            "simulate",
+            "oscillator",
+            "--rails",
+            "flexible",
+            "--track",
+            "tangent:5m",
+            "--speed-fps",
+            "10",
+            "--out",
+            &dir,
+        ],
+        &["no flexible-rail variant"],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -55,7 +55,8 @@ railcurve_model_dsl::include_model!(
 );
 
 /// The rails a model runs on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Rails {
     /// Rigid rails: the rail heads follow the track geometry (and its irregularities).
     #[default]

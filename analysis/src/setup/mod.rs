@@ -86,6 +86,12 @@ pub enum DeckSource {
 /// Why a model could not be set up. Names the model, deck, key or setting and the fix.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SetupError {
+    /// Flexible rails were asked for a built-in model that has no wheelsets to put them under.
+    #[error("model `{name}` has no flexible-rail variant (it has no wheel/rail contact); use `rails = rigid`")]
+    NoFlexibleVariant {
+        /// The model.
+        name: String,
+    },
     /// No built-in model of that name.
     #[error("unknown model `{name}`{hint}; built-in models are: {known}; or load a file with `--model-file`")]
     UnknownModel {
@@ -130,6 +136,8 @@ pub struct LoadedModel {
     /// The built-in it is, if any (its source compiles with the built-in component library
     /// and its rails variant, see [`railcurve_models::BuiltIn::program`]).
     pub builtin: Option<&'static railcurve_models::BuiltIn>,
+    /// The rails a file or text was compiled for (a built-in's are its variant's).
+    pub rails: railcurve_models::Rails,
 }
 
 impl LoadedModel {
@@ -138,9 +146,7 @@ impl LoadedModel {
     pub fn program(&self) -> Result<railcurve_codegen::Program, SetupError> {
         match self.builtin {
             Some(b) => b.program(),
-            None => {
-                railcurve_models::compile(&self.source, &self.file, railcurve_models::Rails::Rigid)
-            }
+            None => railcurve_models::compile(&self.source, &self.file, self.rails),
         }
         .map_err(|e| SetupError::Compile(e.to_string()))
     }
@@ -149,6 +155,20 @@ impl LoadedModel {
 impl ModelSource {
     /// Load the model: generated code for a built-in, the interpreter for a file or text.
     pub fn load(&self) -> Result<LoadedModel, SetupError> {
+        self.load_on(railcurve_models::Rails::Rigid)
+    }
+
+    /// Load the model on `rails`: a built-in's flexible-rail variant, or a file or text
+    /// compiled with flexible rails under every wheelset.
+    pub fn load_on(&self, rails: railcurve_models::Rails) -> Result<LoadedModel, SetupError> {
+        use railcurve_models::Rails;
+        if let (ModelSource::Builtin(name), Rails::Flexible) = (self, rails) {
+            if railcurve_models::find(name).is_some() {
+                let v = railcurve_models::variant(name, Rails::Flexible)
+                    .ok_or_else(|| SetupError::NoFlexibleVariant { name: name.clone() })?;
+                return ModelSource::Builtin(v.name.to_string()).load_on(Rails::Rigid);
+            }
+        }
         match self {
             ModelSource::Builtin(name) => match railcurve_models::find(name) {
                 Some(b) => Ok(LoadedModel {
@@ -158,6 +178,7 @@ impl ModelSource {
                     file: format!("{}.rcm", b.name),
                     default_deck: b.default_deck.to_string(),
                     builtin: Some(b),
+                    rails: b.rails,
                 }),
                 None => {
                     let names: Vec<&str> =
@@ -177,15 +198,20 @@ impl ModelSource {
                     path: file.clone(),
                     message: e.to_string(),
                 })?;
-                Self::from_text(&text, &file)
+                Self::from_text(&text, &file, rails)
             }
-            ModelSource::Text { name, text } => Self::from_text(text, name),
+            ModelSource::Text { name, text } => Self::from_text(text, name, rails),
         }
     }
 
-    fn from_text(text: &str, file: &str) -> Result<LoadedModel, SetupError> {
-        let m = InterpretedModel::from_source(text, file)
+    fn from_text(
+        text: &str,
+        file: &str,
+        rails: railcurve_models::Rails,
+    ) -> Result<LoadedModel, SetupError> {
+        let program = railcurve_models::compile(text, file, rails)
             .map_err(|e| SetupError::Compile(e.to_string()))?;
+        let m = InterpretedModel::from_program(program);
         Ok(LoadedModel {
             model: Box::new(m),
             label: file.to_string(),
@@ -193,6 +219,7 @@ impl ModelSource {
             file: file.to_string(),
             default_deck: "none".into(),
             builtin: None,
+            rails,
         })
     }
 }
@@ -464,6 +491,15 @@ pub struct SetupSpec {
     pub set: Vec<(String, String)>,
     /// Contact overrides `(key, value)` (the keys of [`CONTACT_KEYS`]).
     pub contact: Vec<(String, String)>,
+    /// The rails: rigid (the model as written) or laterally flexible under every wheelset
+    /// (the built-in's `-flexible-rails` variant; a model file compiled with the
+    /// `flexible_rails` component under each contact's wheelset).
+    #[serde(default, skip_serializing_if = "is_rigid")]
+    pub rails: railcurve_models::Rails,
+}
+
+fn is_rigid(r: &railcurve_models::Rails) -> bool {
+    *r == railcurve_models::Rails::Rigid
 }
 
 impl SetupSpec {
@@ -475,7 +511,14 @@ impl SetupSpec {
             extra_decks: Vec::new(),
             set: Vec::new(),
             contact: Vec::new(),
+            rails: railcurve_models::Rails::Rigid,
         }
+    }
+
+    /// Run on these rails (flexible: see [`SetupSpec::rails`]).
+    pub fn with_rails(mut self, rails: railcurve_models::Rails) -> Self {
+        self.rails = rails;
+        self
     }
 
     /// A built-in model by name on its default deck.
@@ -542,7 +585,7 @@ impl SetupSpec {
 
     /// Load the model and apply decks and overrides; lay out the contact settings.
     pub fn configure(&self) -> Result<Configured, SetupError> {
-        let mut loaded = self.model.load()?;
+        let mut loaded = self.model.load_on(self.rails)?;
         let mut sources = vec![self
             .deck
             .clone()

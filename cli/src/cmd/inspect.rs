@@ -9,9 +9,14 @@ use railcurve::setup::{ContactKey, ParamEntry, CONTACT_KEYS};
 use serde::Serialize;
 
 pub fn models(out: &mut Out) -> Result<i32, CliError> {
+    let w = railcurve::models::BUILTINS
+        .iter()
+        .map(|b| b.name.len())
+        .max()
+        .unwrap_or(5);
     outln!(
         out,
-        "{:<22} {:>6} {:>6} {:>7}  {:<26} description",
+        "{:<w$} {:>6} {:>6} {:>7}  {:<26} description",
         "model",
         "bodies",
         "DOFs",
@@ -23,7 +28,7 @@ pub fn models(out: &mut Out) -> Result<i32, CliError> {
         let i = m.info();
         outln!(
             out,
-            "{:<22} {:>6} {:>6} {:>7}  {:<26} {}",
+            "{:<w$} {:>6} {:>6} {:>7}  {:<26} {}",
             b.name,
             i.bodies.len(),
             i.n_dof(),

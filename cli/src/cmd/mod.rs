@@ -128,12 +128,28 @@ pub struct ModelArgs {
     /// Override a parameter: `--set k_px=5e5 lbf/ft` (value with or without a unit; SI if none).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// Rails: `rigid` (the model as written; default) or `flexible` (laterally flexible rails
+    /// under every wheelset: rail mass `m_r`, stiffness `k_r`, damping `c_r` per rail, the
+    /// seed's §2.3.1; a built-in's `-flexible-rails` variant).
+    #[arg(long, value_name = "RAILS")]
+    pub rails: Option<String>,
 }
 
 impl ModelArgs {
     /// The set-up these arguments ask for (without contact overrides).
     pub fn spec(&self) -> Result<SetupSpec, CliError> {
         let mut s = SetupSpec::new(self.sel.source()?);
+        if let Some(r) = &self.rails {
+            s = s.with_rails(match r.trim().to_ascii_lowercase().as_str() {
+                "rigid" => railcurve::models::Rails::Rigid,
+                "flexible" => railcurve::models::Rails::Flexible,
+                other => {
+                    return Err(CliError::input(format!(
+                        "--rails {other}: use `rigid` or `flexible`"
+                    )))
+                }
+            });
+        }
         if let Some(d) = &self.deck {
             s = s.deck(DeckSource::Builtin(d.clone()));
         }
