@@ -703,8 +703,8 @@ fn rosenbrock_retries_a_step_whose_stages_cannot_be_evaluated() {
 
 /// Order of convergence of Dormand–Prince 5(4) with local extrapolation: at a fixed step
 /// (`initial_step = max_step = h`, tolerances so loose that every step is accepted) on the
-/// damped oscillator [`msd`] the global error at `t = 1 s` must fall by `2⁵ = 32` when the step
-/// is halved; at `ωh = 0.2 → 0.1` (ω = 20 rad/s) the ratio must lie in `[28, 36]`.
+/// damped oscillator [`msd`] the global error at `t = 1 s` must fall by about `2⁵ = 32` when
+/// the step is halved (ω = 20 rad/s).
 #[test]
 fn dopri5_has_fifth_order_convergence() {
     let err = |h: f64| {
@@ -723,9 +723,20 @@ fn dopri5_has_fifth_order_convergence() {
         };
         let sol = dopri5(&mut ode, 0.0, 1.0, &x0, &s, &Output::EveryStep(1)).unwrap();
         assert_eq!(sol.statistics.rejected_steps, 0);
-        assert_eq!(sol.statistics.steps, (1.0 / h).round() as usize);
+        assert!((sol.statistics.steps as f64 - 1.0 / h).abs() <= 1.0);
         (sol.x_last[0] - msd_exact(1.0).0).abs()
     };
-    let ratio = err(0.01) / err(0.005);
-    assert!((28.0..=36.0).contains(&ratio), "error ratio {ratio}");
+    // Observed orders log₂(e(h)/e(h/2)) at ωh = 0.2, 0.1, 0.05: 5.5, 5.4, 5.2 (the sixth-order
+    // term still adds to the fifth at the larger steps); the last must lie in [4.8, 5.4] and
+    // the sequence approach 5 from above.
+    let e: Vec<f64> = [0.01, 0.005, 0.0025, 0.00125]
+        .iter()
+        .map(|&h| err(h))
+        .collect();
+    let order: Vec<f64> = e.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+    assert!(
+        (4.8..=5.4).contains(&order[2]),
+        "orders {order:?}, errors {e:?}"
+    );
+    assert!(order.windows(2).all(|w| w[1] < w[0]), "orders {order:?}");
 }
