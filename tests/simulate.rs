@@ -418,3 +418,46 @@ fn breakaway_states_generated_equal_interpreted() {
         assert!(a.iter().any(|(d, _)| d.abs() > 0.0));
     }
 }
+
+/// Over track irregularities the rates are held tighter by default (`ROUGH_ATOL_RATE`, 1e-6
+/// m/s, rad/s): the conventional truck through a 30 ft spiral into 5 m of 10° curve over FRA
+/// class 6 alignment (seed 10451216379200822465, μ = 0.449), whose leading wheel impacts its
+/// flange, gives a peak lateral force within 5e-4 of a run with every tolerance at 1e-8
+/// (measured 1.6e-4; with the smooth-track rate tolerance 1e-4 it was 1 % off).
+#[test]
+fn rough_track_peaks_are_held_to_their_tolerance() {
+    use railcurve::runtime::track::spectrum::{FraClass, SyntheticIrregularity};
+    let a = SetupSpec::builtin("conventional")
+        .contact("wheel", "aar-1in20")
+        .contact("rail", "worn-aar")
+        .contact("mu", "0.4491564")
+        .build(&TableCache::new())
+        .unwrap();
+    let irr = SyntheticIrregularity::fra_alignment(
+        FraClass::Class6,
+        1.5,
+        150.0,
+        200,
+        10451216379200822465,
+    )
+    .unwrap();
+    let run = |tight: bool| {
+        let mut spec = railcurve::simulate::DriveSpec::default();
+        spec.entry.tangent_m = Some(5.0);
+        spec.entry.spiral_ft = Some(30.0);
+        spec.entry.curve_m = Some(5.0);
+        spec.entry.every_m = Some(1.0);
+        if tight {
+            spec.atol = Some(1e-8);
+            spec.atol_rate = Some(1e-8);
+            spec.max_step_s = Some(0.02);
+        }
+        let d = spec.resolve().unwrap();
+        let r =
+            railcurve::simulate::drive_on(a.model.as_ref(), &a.contact, &d, Some(&irr)).unwrap();
+        assert!(r.completed(), "{}", r.status);
+        r.peak_lead_outer_force_n().unwrap()
+    };
+    let (f, f0) = (run(false), run(true));
+    assert!((f - f0).abs() < 5e-4 * f0, "{f} vs {f0}");
+}

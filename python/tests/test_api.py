@@ -237,5 +237,6 @@ def test_roughness_percentiles_are_numpys():
             assert metric["percentiles"][f"p{p}"] == pytest.approx(np.percentile(x, p), rel=1e-12)
         assert metric["mean"] == pytest.approx(x.mean(), rel=1e-12)
         assert metric["std"] == pytest.approx(x.std(ddof=1), rel=1e-9)
-    # Friction drives the flanging-wheel force: the highest μ gives the highest peak force.
-    assert df["peak_lateral_force_n"].idxmax() == df["mu"].idxmax()
+    # Friction drives the work at the flanging wheel: the highest μ gives the most work. (The
+    # peak lateral force over FRA class 6 alignment is set by flange impacts, not by μ.)
+    assert df["peak_flanging_work_n"].idxmax() == df["mu"].idxmax()

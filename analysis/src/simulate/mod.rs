@@ -396,6 +396,7 @@ impl DriveSpec {
             (self.rtol, &mut d.integrator.rtol),
             (self.atol, &mut d.integrator.atol),
             (self.atol_rate, &mut d.integrator.atol_rate),
+            (self.atol_rate, &mut d.integrator.rough_atol_rate),
             (self.max_step_s, &mut d.integrator.max_step),
             (self.dt, &mut d.integrator.dt),
         ] {
@@ -611,6 +612,9 @@ pub struct IntegratorSettings {
     pub atol: f64,
     /// Absolute tolerance of the adaptive methods on rates (m/s, rad/s).
     pub atol_rate: f64,
+    /// Absolute tolerance on rates over track irregularities (m/s, rad/s): flange impacts
+    /// make the peaks sensitive to the rates ([`ROUGH_ATOL_RATE`]).
+    pub rough_atol_rate: f64,
     /// Largest step of the adaptive methods, s.
     pub max_step: f64,
     /// Step of `rk4`, s.
@@ -627,6 +631,11 @@ pub const DEFAULT_ATOL: f64 = 1e-7;
 /// damps anyway; at these defaults the baseline entry's peak force and work are within 1.1e-5
 /// (full vehicle) and 2.9e-6 (truck) of an rtol 1e-9 reference (`benches/dynamics.rs`).
 pub const DEFAULT_ATOL_RATE: f64 = 1e-4;
+/// Default absolute tolerance on rates over track irregularities, m/s or rad/s. Over FRA
+/// class 6 alignment (a 30 ft spiral into 10°, the leading wheel impacting its flange) the
+/// peak force at [`DEFAULT_ATOL_RATE`] is up to 1 % off a run at rtol 1e-8; at 1e-6 it is
+/// within 1.6e-4, at about five times the steps.
+pub const ROUGH_ATOL_RATE: f64 = 1e-6;
 /// Default largest adaptive step, s.
 pub const DEFAULT_MAX_STEP_S: f64 = 0.05;
 /// Default `rk4` step, s.
@@ -651,6 +660,7 @@ impl IntegratorSettings {
         if method == Integrator::Dopri5 {
             s.atol = DOPRI5_ATOL;
             s.atol_rate = DOPRI5_ATOL;
+            s.rough_atol_rate = DOPRI5_ATOL;
         }
         s
     }
@@ -663,6 +673,7 @@ impl Default for IntegratorSettings {
             rtol: DEFAULT_RTOL,
             atol: DEFAULT_ATOL,
             atol_rate: DEFAULT_ATOL_RATE,
+            rough_atol_rate: ROUGH_ATOL_RATE,
             max_step: DEFAULT_MAX_STEP_S,
             dt: DEFAULT_RK4_DT_S,
         }
@@ -1167,6 +1178,7 @@ fn prepare_route(drive: &Drive, x_max: f64) -> Result<Route, SimulateError> {
         ("rtol", it.rtol),
         ("atol", it.atol),
         ("atol_rate", it.atol_rate),
+        ("atol_rate", it.rough_atol_rate),
         ("max_step", it.max_step),
     ] {
         if !(v.is_finite() && v > 0.0) {
@@ -1306,7 +1318,15 @@ pub fn drive_on(
         rtol: it.rtol,
         atol: it.atol,
         atol_components: (0..2 * n)
-            .map(|i| if i < n { it.atol } else { it.atol_rate })
+            .map(|i| {
+                if i < n {
+                    it.atol
+                } else if irregularity.is_some() {
+                    it.rough_atol_rate
+                } else {
+                    it.atol_rate
+                }
+            })
             .collect(),
         max_step: Some(it.max_step),
         ..AdaptiveSettings::default()
