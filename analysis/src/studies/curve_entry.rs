@@ -33,6 +33,13 @@ pub const SPIRALS_FT: [f64; 5] = [50.0, 100.0, 150.0, 250.0, 400.0];
 pub const TANGENT_SPEEDS_FPS: [f64; 3] = [150.0, 175.0, 200.0];
 /// Length of the tangent-track runs, m.
 pub const TANGENT_RUN_M: f64 = 400.0;
+/// Tolerances of the study's runs (rtol, atol on positions, atol on rates), tighter than the
+/// command line's defaults: the findings compare differences of a few per cent at forces of
+/// 2 kN (the 2.5° entries with single-point wheels), where the defaults' integration error,
+/// about 1e-3 of the force, can move a case across the 2 % threshold of "settles on the steady
+/// state"; at these the force is within 1e-6 of a run at rtol 1e-8.
+pub const TOLERANCES: (f64, f64, f64) = (1e-6, 1e-9, 1e-6);
+
 /// Factor on the linear critical speed of the extra tangent run of each vehicle.
 pub const ABOVE_CRITICAL: f64 = 1.2;
 /// Initial lateral perturbation of the leading wheelset in the tangent runs, m.
@@ -234,6 +241,9 @@ fn entry_drive(
             speed_fps: Some(speed_fps),
             ..Default::default()
         },
+        rtol: Some(TOLERANCES.0),
+        atol: Some(TOLERANCES.1),
+        atol_rate: Some(TOLERANCES.2),
         ..Default::default()
     }
     .resolve()
@@ -325,6 +335,9 @@ pub fn curve_entry_study(
                     let mut spec = DriveSpec {
                         track: Some(format!("tangent:{}m", config.tangent_run_m)),
                         perturb: vec![format!("ws[front, lead].y={PERTURBATION_M}m")],
+                        rtol: Some(TOLERANCES.0),
+                        atol: Some(TOLERANCES.1),
+                        atol_rate: Some(TOLERANCES.2),
                         ..Default::default()
                     };
                     spec.entry.speed_fps = Some(fps);

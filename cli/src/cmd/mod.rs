@@ -54,9 +54,9 @@ pub enum Command {
     },
     /// Steady-state curving: equilibrium on a constant curve, contact forces and work.
     Steady(steady::SteadyArgs),
-    /// Studies: `baseline` (the default job), `parametric`, `tradeoff`; writes a report folder.
+    /// Studies: `baseline` (the default job), `parametric`, `tradeoff`, `curve-entry`; writes a report folder.
     Study(study::StudyArgs),
-    /// Dynamic curve entry: time integration through a spiral into a curve.
+    /// Dynamic runs along a route (curve entry, any tangent/spiral/curve sequence, hunting from a perturbation): time integration with events.
     Simulate(Box<simulate::SimulateArgs>),
     /// Sweep one parameter over a grid on several curves (CSV, SVG, resumable; `--shard I/N`
     /// for job arrays).
