@@ -680,7 +680,7 @@ fn contact_tools_refuse_inputs_beyond_their_physical_range() {
             "|spin_per_m| ≤ 100",
         ),
     ] {
-        for law in ["linear", "she", "polach", "fastsim"] {
+        for law in ["linear", "she", "polach", "fastsim", "fastsim-elliptic"] {
             let mut a: Vec<&str> = patch.to_vec();
             a.extend_from_slice(&extra);
             a.extend_from_slice(&["--law", law]);
@@ -704,7 +704,7 @@ fn contact_tools_refuse_inputs_beyond_their_physical_range() {
         "{err}"
     );
     // At ξ = 1 (the edge of the range) every law saturates: |Fx| = μN = 24 kN, Fy = +0.
-    for law in ["she", "polach", "fastsim"] {
+    for law in ["she", "polach", "fastsim", "fastsim-elliptic"] {
         let mut a: Vec<&str> = patch.to_vec();
         a.extend_from_slice(&[
             "--xi",

@@ -54,7 +54,7 @@ pub const DEFAULT_TABLE_Y_MAX_MM: f64 = 15.0;
 pub const CONTACT_KEYS: &[ContactKey] = &[
     ContactKey { key: "wheel", unit: "spec", default: "aar-1in20", meaning: "wheel profile of the main pair (aar-1in20, heumann, s1002, s1002-benchmark, cone:LAMBDA, or a profile file)" },
     ContactKey { key: "rail", unit: "spec", default: "worn-aar", meaning: "rail profile of the main pair (worn-aar, uic60, knife-edge, or a profile file)" },
-    ContactKey { key: "law", unit: "-", default: "she", meaning: "creep-force law: linear, she (Shen-Hedrick-Elkins), polach, fastsim" },
+    ContactKey { key: "law", unit: "-", default: "she", meaning: "creep-force law: linear, she (Shen-Hedrick-Elkins), polach, fastsim (Kalker's, parabolic bound), fastsim-elliptic" },
     ContactKey { key: "mu", unit: "-", default: "0.5", meaning: "tread coefficient of friction" },
     ContactKey { key: "flange_mu", unit: "-", default: "= mu", meaning: "flange coefficient of friction" },
     ContactKey { key: "kalker_factor", unit: "-", default: "1", meaning: "factor on Kalker's creep coefficients (the seed's fraction of Kalker)" },
@@ -401,7 +401,7 @@ impl ContactConfig {
                 setting_error(
                     "law",
                     l,
-                    format!("{e}; choose linear, she, polach or fastsim"),
+                    format!("{e}; choose linear, she, polach, fastsim or fastsim-elliptic"),
                 )
             })?;
         }

@@ -282,7 +282,7 @@ pub struct CreepArgs {
     /// Coefficient of friction μ (≥ 0).
     #[arg(long, value_name = "MU", allow_hyphen_values = true)]
     pub mu: f64,
-    /// Creep law: `linear`, `she` (Shen–Hedrick–Elkins), `polach`, `fastsim`.
+    /// Creep law: `linear`, `she` (Shen–Hedrick–Elkins), `polach`, `fastsim` (Kalker's FASTSIM, parabolic traction bound), `fastsim-elliptic` (Hertzian bound).
     #[arg(long, value_name = "LAW", default_value = "she")]
     pub law: String,
     /// Poisson's ratio ν for Kalker's coefficients, in [0, 0.5].

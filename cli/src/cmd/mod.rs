@@ -169,7 +169,7 @@ pub struct ContactArgs {
     /// Rail profile (`worn-aar`, `uic60`, `knife-edge`, a file, ...).
     #[arg(long)]
     pub rail: Option<String>,
-    /// Creep law: `linear`, `she`, `polach`, `fastsim`.
+    /// Creep law: `linear`, `she`, `polach`, `fastsim` (parabolic bound), `fastsim-elliptic`.
     #[arg(long)]
     pub law: Option<String>,
     /// Coefficient of friction.

@@ -12,9 +12,23 @@
 //!   ∂px/∂x = ξ/L1 − φ y/L3,     ∂py/∂x = η/L2 + φ x/L3      (traction on the wheel, p = u/L)
 //! ```
 //!
-//! and wherever `|p|` would exceed the traction bound `μ p_n(x, y)`, with the Hertzian
-//! pressure `p_n ∝ √(1 − x²/a² − y²/b²)`, it slides and `p` is projected back onto the bound.
-//! Forces `Fx = ∬px`, `Fy = ∬py`, spin moment `Mz = ∬(x py − y px)`.
+//! and wherever `|p|` would exceed the traction bound `μ p_n(x, y)`, it slides and `p` is
+//! projected back onto the bound. Forces `Fx = ∬px`, `Fy = ∬py`, spin moment
+//! `Mz = ∬(x py − y px)`.
+//!
+//! ## The traction bound
+//!
+//! * [`TractionBound::Parabolic`] (`fastsim`, the default): `p_n = 2N/(πab) (1 − x²/a² − y²/b²)`.
+//!   This is the bound of Kalker's FASTSIM (Kalker 1982, *A fast algorithm for the simplified
+//!   theory of rolling contact*, VSD 11, 1–13; Kalker 1990, §3.3): the simplified theory with one
+//!   flexibility is too stiff in the transition from adhesion to slip, and the parabolic
+//!   pressure, which saturates the leading part of the patch sooner, compensates it. It is what
+//!   Kalker's own codes, CONTACT (Vollebregt's "original FASTSIM") and the seed-era vehicle
+//!   codes call FASTSIM, and what a user comparing against "FASTSIM" expects.
+//! * [`TractionBound::Elliptic`] (`fastsim-elliptic`): the Hertzian pressure
+//!   `p_n = 3N/(2πab) √(1 − x²/a² − y²/b²)` as the bound. It saturates more slowly in
+//!   longitudinal creep (several per cent, up to about 10 %, above the exact theory in the
+//!   transition); kept for comparison.
 //!
 //! ## Discretisation
 //!
@@ -38,19 +52,58 @@
 use super::dual::Real;
 use super::{CreepError, CreepForces, Creepages, PatchInput};
 
-/// Grid of the FASTSIM discretisation.
+/// The pressure distribution whose `μ` multiple bounds the tractions (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TractionBound {
+    /// Parabolic, `2N/(πab) (1 − x²/a² − y²/b²)`: Kalker's FASTSIM.
+    #[default]
+    Parabolic,
+    /// Hertzian (ellipsoidal), `3N/(2πab) √(1 − x²/a² − y²/b²)`.
+    Elliptic,
+}
+
+impl TractionBound {
+    /// The bound's shape at `r² = x²/a² + y²/b²` (zero outside the ellipse).
+    fn shape(self, r2: f64) -> f64 {
+        let s = (1.0 - r2).max(0.0);
+        match self {
+            TractionBound::Parabolic => s,
+            TractionBound::Elliptic => s.sqrt(),
+        }
+    }
+}
+
+/// Grid and traction bound of the FASTSIM discretisation.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Fastsim {
     /// Elements per strip in the rolling direction (at least 2).
     pub nx: usize,
     /// Number of strips across the patch.
     pub ny: usize,
+    /// The traction bound.
+    #[serde(default)]
+    pub bound: TractionBound,
 }
 
 impl Default for Fastsim {
-    /// 20 × 20.
+    /// 20 × 20, parabolic bound (Kalker's FASTSIM).
     fn default() -> Self {
-        Self { nx: 20, ny: 20 }
+        Self {
+            nx: 20,
+            ny: 20,
+            bound: TractionBound::Parabolic,
+        }
+    }
+}
+
+impl Fastsim {
+    /// The default grid with the Hertzian (elliptic) bound.
+    pub fn elliptic() -> Self {
+        Self {
+            bound: TractionBound::Elliptic,
+            ..Self::default()
+        }
     }
 }
 
@@ -97,7 +150,7 @@ impl Fastsim {
             for k in 0..=self.nx {
                 let xr = cj * (1.0 - 2.0 * k as f64 / nx);
                 let w = if k == 0 || k == self.nx { 0.5 } else { 1.0 };
-                t += w * (1.0 - xr * xr - eta * eta).max(0.0).sqrt();
+                t += w * self.bound.shape(xr * xr + eta * eta);
             }
             pn += 2.0 / ny * t * 2.0 * cj / nx;
         }
@@ -124,7 +177,7 @@ impl Fastsim {
                 let xm = a * (cj * (1.0 - (2.0 * kk as f64 - 1.0) / nx));
                 px = px - wx * dx;
                 py = py - (k2 * c.eta + k3 * c.phi * xm) * dx;
-                let bound = gmax * (1.0 - xr * xr - eta * eta).max(0.0).sqrt();
+                let bound = gmax * self.bound.shape(xr * xr + eta * eta);
                 let mag2 = px.sq() + py.sq();
                 if mag2.val() > bound.val() * bound.val() {
                     let f = bound / mag2.sqrt();
@@ -175,7 +228,13 @@ mod tests {
             fs.fx,
             she.fx
         );
-        let fine = Fastsim { nx: 60, ny: 60 }.forces(&c, &p).expect("valid");
+        let fine = Fastsim {
+            nx: 60,
+            ny: 60,
+            ..Fastsim::default()
+        }
+        .forces(&c, &p)
+        .expect("valid");
         // In the small-creep limit the discrete stiffnesses are Kalker's f33 and f11 exactly
         // (the flexibilities are normalised on the discrete grid; the module docs).
         let tiny = 1e-6 * xi;
@@ -206,11 +265,123 @@ mod tests {
             fs.fx
         );
         assert!(matches!(
-            Fastsim { nx: 0, ny: 5 }.forces(&c, &p),
+            Fastsim {
+                nx: 0,
+                ny: 5,
+                ..Fastsim::default()
+            }
+            .forces(&c, &p),
             Err(CreepError::Argument {
                 what: "fastsim.nx",
                 ..
             })
         ));
+    }
+
+    /// Kalker's simplified theory with the parabolic bound has a closed form in pure
+    /// longitudinal creep, strip by strip: with the flexibility `L = 8a²b/(3 f33)`,
+    /// `p0 = 2N/(πab)` and a strip of half-length `c = a√(1 − y²/b²)`, the traction
+    /// `(ξ/L)(c − x)` adheres from the leading edge down to `x_s = u − c`, `u = ξa²/(Lμp0)`, where
+    /// it meets the bound `μp0(c² − x²)/a²`, and slides behind it (whole strip sliding for
+    /// `u ≥ 2c`):
+    /// `F(y) = (ξ/L)(c − x_s)²/2 + μp0/a² (c² x_s − x_s³/3 + 2c³/3)`.
+    /// FASTSIM on a 200 × 200 grid reproduces `∫F(y) dy` (2,000-point midpoint rule) within
+    /// 0.5 % from 10 % to 95 % of μN (the discrete flexibility differs from Kalker's by the grid's
+    /// O(1/n) terms).
+    #[test]
+    fn parabolic_bound_matches_the_closed_form_of_the_simplified_theory() {
+        let p = tread_patch(0.3);
+        let (a, b, n, mu) = (p.a, p.b, p.normal_force, p.friction);
+        let f33 = p.coefficients.f33;
+        let l = 8.0 * a * a * b / (3.0 * f33);
+        let p0 = 2.0 * n / (std::f64::consts::PI * a * b);
+        let closed = |xi: f64| {
+            let m = 2000;
+            let dy = 2.0 * b / m as f64;
+            (0..m)
+                .map(|j| {
+                    let y = -b + (j as f64 + 0.5) * dy;
+                    let c = a * (1.0 - (y / b).powi(2)).max(0.0).sqrt();
+                    let u = xi * a * a / (l * mu * p0);
+                    let f = if u >= 2.0 * c {
+                        mu * p0 / (a * a) * 4.0 * c.powi(3) / 3.0
+                    } else {
+                        let xs = u - c;
+                        xi / l * (c - xs).powi(2) / 2.0
+                            + mu * p0 / (a * a)
+                                * (c * c * xs - xs.powi(3) / 3.0 + 2.0 * c.powi(3) / 3.0)
+                    };
+                    f * dy
+                })
+                .sum::<f64>()
+        };
+        let fine = Fastsim {
+            nx: 200,
+            ny: 200,
+            bound: TractionBound::Parabolic,
+        };
+        let xi_sat = mu * n / f33;
+        for beta in [0.1, 0.25, 0.5, 1.0, 2.0] {
+            let xi = beta * xi_sat;
+            let c = Creepages {
+                xi,
+                eta: 0.0,
+                phi: 0.0,
+            };
+            let fs = -fine.forces(&c, &p).expect("valid").fx;
+            let cf = closed(xi);
+            assert!(
+                (fs - cf).abs() < 5e-3 * cf,
+                "ξ = {beta} μN/f33: FASTSIM {fs} vs closed form {cf}"
+            );
+            assert!(
+                cf / (mu * n) > 0.09 && cf / (mu * n) < 0.97,
+                "{}",
+                cf / (mu * n)
+            );
+        }
+    }
+
+    /// The two bounds agree where they must and differ where the issue says: both give Kalker's
+    /// linear stiffness at vanishing creepage (1e-6) and exactly μN in full sliding (ξ = 100 ×
+    /// μN/f33, to 1e-3); in the transition the elliptic bound saturates more slowly, its force
+    /// several per cent (3–15 %) above the parabolic one at half of the saturation creepage.
+    #[test]
+    fn parabolic_and_elliptic_bounds() {
+        let p = tread_patch(0.3);
+        let mu_n = p.friction * p.normal_force;
+        let xi_sat = mu_n / p.coefficients.f33;
+        let f = |law: Fastsim, xi: f64| {
+            -law.forces(
+                &Creepages {
+                    xi,
+                    eta: 0.0,
+                    phi: 0.0,
+                },
+                &p,
+            )
+            .expect("valid")
+            .fx
+        };
+        for law in [Fastsim::default(), Fastsim::elliptic()] {
+            let tiny = 1e-6 * xi_sat;
+            assert!((f(law, tiny) / (p.coefficients.f33 * tiny) - 1.0).abs() < 1e-6);
+            assert!((f(law, 100.0 * xi_sat) / mu_n - 1.0).abs() < 1e-3);
+        }
+        let (par, ell) = (
+            f(Fastsim::default(), 0.5 * xi_sat),
+            f(Fastsim::elliptic(), 0.5 * xi_sat),
+        );
+        let ratio = ell / par;
+        assert!(ratio > 1.03 && ratio < 1.15, "elliptic/parabolic = {ratio}");
+        assert_eq!(
+            "fastsim-elliptic".parse::<CreepLaw>(),
+            Ok(CreepLaw::Fastsim(Fastsim::elliptic()))
+        );
+        assert_eq!(
+            CreepLaw::Fastsim(Fastsim::elliptic()).to_string(),
+            "fastsim-elliptic"
+        );
+        assert_eq!(CreepLaw::Fastsim(Fastsim::default()).to_string(), "fastsim");
     }
 }

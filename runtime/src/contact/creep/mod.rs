@@ -112,7 +112,9 @@ pub enum CreepError {
         value: f64,
     },
     /// A creep-law name did not parse.
-    #[error("unknown creep law `{token}`; expected one of: linear, she, polach, fastsim")]
+    #[error(
+        "unknown creep law `{token}`; expected one of: linear, she, polach, fastsim, fastsim-elliptic"
+    )]
     UnknownLaw {
         /// The token given.
         token: String,
@@ -191,19 +193,22 @@ pub enum CreepLaw {
     ShenHedrickElkins,
     /// Polach (2000, 2005).
     Polach(Polach),
-    /// Kalker's FASTSIM (simplified theory).
+    /// Kalker's FASTSIM (simplified theory), with the parabolic (Kalker's) or the elliptic
+    /// traction bound.
     Fastsim(Fastsim),
 }
 
 impl FromStr for CreepLaw {
     type Err = CreepError;
-    /// `linear`, `she`, `polach` or `fastsim` (default parameters), case-insensitive.
+    /// `linear`, `she`, `polach`, `fastsim` (parabolic bound) or `fastsim-elliptic` (default
+    /// parameters), case-insensitive.
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s.trim().to_ascii_lowercase().as_str() {
             "linear" => Ok(CreepLaw::Linear),
             "she" => Ok(CreepLaw::ShenHedrickElkins),
             "polach" => Ok(CreepLaw::Polach(Polach::default())),
             "fastsim" => Ok(CreepLaw::Fastsim(Fastsim::default())),
+            "fastsim-elliptic" => Ok(CreepLaw::Fastsim(Fastsim::elliptic())),
             _ => Err(CreepError::UnknownLaw {
                 token: s.to_string(),
             }),
@@ -217,6 +222,9 @@ impl fmt::Display for CreepLaw {
             CreepLaw::Linear => "linear",
             CreepLaw::ShenHedrickElkins => "she",
             CreepLaw::Polach(_) => "polach",
+            CreepLaw::Fastsim(f) if f.bound == fastsim::TractionBound::Elliptic => {
+                "fastsim-elliptic"
+            }
             CreepLaw::Fastsim(_) => "fastsim",
         })
     }
@@ -390,7 +398,7 @@ mod tests {
             eta: 0.0,
             phi: 0.0,
         };
-        for law in ["linear", "she", "polach", "fastsim"] {
+        for law in ["linear", "she", "polach", "fastsim", "fastsim-elliptic"] {
             let law: CreepLaw = law.parse().expect("known");
             let o = law.evaluate(&zero, &p).expect("valid");
             assert_eq!((o.fx, o.fy, o.mz), (0.0, 0.0, 0.0), "{law}");
@@ -419,7 +427,12 @@ mod tests {
     fn saturation_at_mu_n() {
         let mu = 0.35;
         let p = test_support::tread_patch(mu);
-        for (law, tol) in [("she", 1e-3), ("polach", 1e-3), ("fastsim", 1e-9)] {
+        for (law, tol) in [
+            ("she", 1e-3),
+            ("polach", 1e-3),
+            ("fastsim", 1e-9),
+            ("fastsim-elliptic", 1e-9),
+        ] {
             let law: CreepLaw = law.parse().expect("known");
             for (xi, eta) in [(1.0, 0.0), (0.0, -1.0), (0.6, 0.8)] {
                 let c = Creepages { xi, eta, phi: 0.0 };
@@ -448,7 +461,7 @@ mod tests {
             eta: -0.8e-3,
             phi: 0.05,
         };
-        for law in ["linear", "she", "polach", "fastsim"] {
+        for law in ["linear", "she", "polach", "fastsim", "fastsim-elliptic"] {
             let law: CreepLaw = law.parse().expect("known");
             let o = law.evaluate(&c0, &p).expect("valid");
             for j in 0..3 {
