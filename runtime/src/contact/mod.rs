@@ -5,6 +5,7 @@
 
 pub mod block;
 pub mod creep;
+pub mod exact;
 pub mod geometry;
 pub mod hertz;
 pub mod kalker;
