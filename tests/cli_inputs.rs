@@ -570,3 +570,71 @@ fn unbounded_work_from_one_flag_is_refused() {
         &["--curve-m", "100 km"],
     );
 }
+
+/// Pathologically deep or long DSL expressions never crash the tool (they aborted with a stack
+/// overflow, exit 134): 10,000 nested parentheses and a chain of 10,000 `let`s are refused with
+/// the limit named (`MAX_NESTING` = 256 brackets, `MAX_LET_CHAIN` = 1000), exit 2; 10,000 unary
+/// minus signs and a flat sum of 10,000 terms compile (exit 0).
+#[test]
+fn deep_and_long_expressions_are_refused_or_compiled_never_crash() {
+    let n = 10_000;
+    let head = "model deep { ";
+    let tail =
+        " body b { mass = 1 kg; dofs = [y]; } spring s between track and b along y { k = k; } }";
+    let cases = [
+        (
+            "paren",
+            format!(
+                "{head}param k = {}1{} N/m \"k\";{tail}",
+                "(".repeat(n),
+                ")".repeat(n)
+            ),
+            Some("brackets nested more than 256 levels"),
+        ),
+        (
+            "lets",
+            format!(
+                "{head}param k0 = 1 N/m \"k0\"; let l0 = k0; {} let k = l{};{tail}",
+                (1..n)
+                    .map(|i| format!("let l{i} = l{} + k0;", i - 1))
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                n - 1
+            ),
+            Some("chain of more than 1000 `let`s"),
+        ),
+        (
+            "neg",
+            format!(
+                "{head}param k0 = 1 N/m \"k0\"; let k = {}k0;{tail}",
+                "-".repeat(n)
+            ),
+            None,
+        ),
+        (
+            "sum",
+            format!(
+                "{head}param k0 = 1 N/m \"k0\"; let k = {};{tail}",
+                vec!["k0"; n].join(" + ")
+            ),
+            None,
+        ),
+    ];
+    for (name, text, refused) in cases {
+        let f = temp_file(&format!("deep-{name}.rcm"), &text);
+        let o = rc(&["check", "--model-file", &f.display().to_string()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        match refused {
+            Some(needle) => {
+                assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+                assert!(err.contains(needle), "{name}: {err}");
+            }
+            None => assert_eq!(o.status.code(), Some(0), "{name}: {err}"),
+        }
+        assert!(
+            !err.contains("overflow") && !err.contains("panicked"),
+            "{name}: {err}"
+        );
+        let _ = std::fs::remove_file(&f);
+    }
+}

@@ -6,6 +6,11 @@ use clap::{CommandFactory, FromArgMatches};
 
 mod cmd;
 
+/// Stack of the thread the command runs on: model files are compiled recursively (to the
+/// limits `railcurve_codegen::parse::MAX_NESTING` and `lower::MAX_LET_CHAIN`, which need more
+/// than the main thread's 8 MiB in a debug build). Reserved, not committed, memory.
+const STACK_BYTES: usize = 256 << 20;
+
 fn main() {
     // Behave like other command-line tools when the reader of our output goes away
     // (`railcurve eigen ... | head`): end quietly instead of reporting a broken pipe.
@@ -14,6 +19,21 @@ fn main() {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    let code = match std::thread::Builder::new()
+        .name("railcurve".into())
+        .stack_size(STACK_BYTES)
+        .spawn(run)
+    {
+        Ok(handle) => handle.join().unwrap_or(101),
+        Err(e) => {
+            eprintln!("error: cannot start the command thread: {e}");
+            101
+        }
+    };
+    std::process::exit(code);
+}
+
+fn run() -> i32 {
     let args = match cmd::Cli::from_arg_matches(&command().get_matches()) {
         Ok(args) => args,
         Err(e) => e.exit(),
@@ -26,14 +46,13 @@ fn main() {
             2
         }
     };
-    let code = match out.flush() {
+    match out.flush() {
         Ok(()) => code,
         Err(e) => {
             eprintln!("error: cannot write the output: {e}");
             3
         }
-    };
-    std::process::exit(code);
+    }
 }
 
 /// The command line, with every option's value allowed to be a negative number. `--v-max-mps -3`

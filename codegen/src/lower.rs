@@ -88,6 +88,9 @@ struct BodyRec {
     dofs: BTreeMap<DofKind, usize>,
 }
 
+/// Longest chain of `let`s each defined through the next (they resolve recursively).
+pub const MAX_LET_CHAIN: usize = 1000;
+
 enum LetState {
     Pending(usize),
     Busy,
@@ -114,6 +117,8 @@ struct Lowerer<'d> {
     mass_diag: Vec<Option<ExprId>>,
     checks: Vec<ParamCheck>,
     breakaways: Vec<crate::program::Breakaway>,
+    /// Depth of the `let` being resolved (they resolve recursively).
+    let_depth: usize,
     speed: usize,
     accel: usize,
     track_slot0: usize,
@@ -145,6 +150,7 @@ impl<'d> Lowerer<'d> {
             mass_diag: Vec::new(),
             checks: Vec::new(),
             breakaways: Vec::new(),
+            let_depth: 0,
             speed: 0,
             accel: 1,
             track_slot0: 2,
@@ -1549,9 +1555,21 @@ impl<'d> Lowerer<'d> {
             }
             Some(LetState::Pending(i)) => {
                 let i = *i;
+                if self.let_depth >= MAX_LET_CHAIN {
+                    self.err(
+                        span,
+                        format!(
+                            "`let {name}` ends a chain of more than {MAX_LET_CHAIN} `let`s, each \
+                             defined by the next (the limit): shorten the chain"
+                        ),
+                    );
+                    return None;
+                }
                 self.lets.insert(name.to_string(), LetState::Busy);
                 let decl = self.let_decls[i].clone();
+                self.let_depth += 1;
                 let mut v = self.expr(&decl.value, Ctx::Any);
+                self.let_depth -= 1;
                 if let (Some((_, d)), Some((unit, what, key))) = (v, self.bound.get(name).cloned())
                 {
                     if let Some(want) = self.unit(&unit).map(|c| c.dim) {

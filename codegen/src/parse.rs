@@ -28,14 +28,114 @@ mod kw {
     syn::custom_keyword!(component);
 }
 
+/// Deepest nesting of brackets `(`, `[`, `{` a model may use: tokenizing, parsing, lowering and
+/// differentiation recurse on it, and an input nested thousands deep would exhaust the stack.
+/// Real models nest a few levels; a deeper one is refused with its position.
+pub const MAX_NESTING: usize = 256;
+
+fn too_deep(span: proc_macro2::Span, at: &str) -> syn::Error {
+    syn::Error::new(
+        span,
+        format!(
+            "expression too deep{at}: brackets nested more than {MAX_NESTING} levels (the limit); \
+             split the expression into `let`s"
+        ),
+    )
+}
+
+/// Refuse source text nested deeper than [`MAX_NESTING`] before it is tokenized (the tokenizer
+/// itself recurses on groups), skipping comments and string literals.
+fn check_text_nesting(src: &str) -> syn::Result<()> {
+    let (mut depth, mut line, mut col) = (0usize, 1usize, 0usize);
+    let mut it = src.chars().peekable();
+    while let Some(c) = it.next() {
+        col += 1;
+        match c {
+            '\n' => {
+                line += 1;
+                col = 0;
+            }
+            '"' => {
+                while let Some(d) = it.next() {
+                    match d {
+                        '\\' => {
+                            it.next();
+                        }
+                        '"' => break,
+                        '\n' => {
+                            line += 1;
+                            col = 0;
+                        }
+                        _ => {}
+                    }
+                }
+            }
+            '/' if it.peek() == Some(&'/') => {
+                while it.peek().is_some_and(|d| *d != '\n') {
+                    it.next();
+                }
+            }
+            '/' if it.peek() == Some(&'*') => {
+                it.next();
+                let mut prev = ' ';
+                for d in it.by_ref() {
+                    if d == '\n' {
+                        line += 1;
+                        col = 0;
+                    }
+                    if prev == '*' && d == '/' {
+                        break;
+                    }
+                    prev = d;
+                }
+            }
+            '(' | '[' | '{' => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Err(too_deep(
+                        proc_macro2::Span::call_site(),
+                        &format!(" at line {line}, column {col}"),
+                    ));
+                }
+            }
+            ')' | ']' | '}' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// Refuse a token stream nested deeper than [`MAX_NESTING`] (an explicit stack, no recursion),
+/// pointing at the first group beyond the limit.
+fn check_token_nesting(tokens: &TokenStream) -> syn::Result<()> {
+    let mut stack = vec![tokens.clone().into_iter()];
+    while let Some(top) = stack.last_mut() {
+        match top.next() {
+            Some(proc_macro2::TokenTree::Group(g)) => {
+                if stack.len() >= MAX_NESTING {
+                    return Err(too_deep(g.span(), ""));
+                }
+                stack.push(g.stream().into_iter());
+            }
+            Some(_) => {}
+            None => {
+                stack.pop();
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Parse a model from a token stream (macro input).
 pub fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelDef> {
+    check_token_nesting(&tokens)?;
     syn::parse2::<ModelDef>(tokens)
 }
 
 /// Parse a model from source text (a `.rcm` file). Line comments `//` and `///` docs are
 /// handled by the Rust tokenizer.
 pub fn parse_str(src: &str) -> syn::Result<ModelDef> {
+    check_text_nesting(src)?;
     let tokens: TokenStream = src.parse().map_err(|e: proc_macro2::LexError| {
         syn::Error::new(e.span(), format!("cannot tokenize the model: {e}"))
     })?;
@@ -44,6 +144,7 @@ pub fn parse_str(src: &str) -> syn::Result<ModelDef> {
 
 /// Parse a file of components (what `use "file.rcm";` pulls in).
 pub fn parse_component_file(src: &str) -> syn::Result<ComponentFile> {
+    check_text_nesting(src)?;
     let tokens: TokenStream = src.parse().map_err(|e: proc_macro2::LexError| {
         syn::Error::new(e.span(), format!("cannot tokenize the file: {e}"))
     })?;

@@ -23,3 +23,23 @@ fn smoke() {
     let code = pretty(&emit(&p, EmitOptions::default()));
     println!("{code}");
 }
+
+/// The macro path refuses token trees nested deeper than `MAX_NESTING` (256) too, pointing at
+/// the group; 200 levels compile.
+#[test]
+fn nesting_limit_on_tokens() {
+    let model = |depth: usize| {
+        format!(
+            "model deep {{ param k0 = 1 N/m; let k = {}k0{}; body b {{ mass = 1 kg; dofs = [y]; }} spring s between track and b along y {{ k = k; }} }}",
+            "(".repeat(depth),
+            ")".repeat(depth)
+        )
+    };
+    let tokens: proc_macro2::TokenStream = model(300).parse().unwrap();
+    let e = railcurve_codegen::compile_tokens(tokens).unwrap_err().to_string();
+    assert!(e.contains("nested more than 256 levels"), "{e}");
+    let tokens: proc_macro2::TokenStream = model(200).parse().unwrap();
+    if let Err(e) = railcurve_codegen::compile_tokens(tokens) {
+        panic!("{e}");
+    }
+}
