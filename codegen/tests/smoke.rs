@@ -36,7 +36,9 @@ fn nesting_limit_on_tokens() {
         )
     };
     let tokens: proc_macro2::TokenStream = model(300).parse().unwrap();
-    let e = railcurve_codegen::compile_tokens(tokens).unwrap_err().to_string();
+    let e = railcurve_codegen::compile_tokens(tokens)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("nested more than 256 levels"), "{e}");
     let tokens: proc_macro2::TokenStream = model(200).parse().unwrap();
     if let Err(e) = railcurve_codegen::compile_tokens(tokens) {
