@@ -32,9 +32,14 @@
 //! (the second form, from `√((1 − δ²)³) = 8|ε_M|³/(1 + ε_M²)³`, depends on `ε_M²` only and tends
 //! to `−f12 φ` as `ε_M → 0`: Kalker's coupling term). `Fy = Fy,t + Fy,s`.
 //!
-//! **Choice:** Polach gives no spin moment; we use the linear `M'z = f12 η − f22 φ` scaled by
-//! the translational reduction `ρ`. The velocity-dependent friction of Polach (2005) is not
-//! included (μ is constant here).
+//! **Choice:** Polach gives no spin moment; we use `Mz = σ f12 η − ρ f22 φ`, the linear
+//! `M'z = f12 η − f22 φ` with its spin term scaled by the translational reduction `ρ` and its
+//! coupling term by the spin term's own saturation `σ = −Fy,s/(f12 φ)` (`→ 1` at small creep).
+//! Then the coupling terms cancel in the contact work as they do in Kalker's linear law, and
+//! `W = −(Fx ξ + Fy η + Mz φ) = ρ (f33 ξ² + f11 η² + f22 φ²) ≥ 0` for every creepage and axis
+//! ratio. (Scaling the coupling term by `ρ` too, as railcurve did before, gave negative work
+//! for slender ellipses with spin, e.g. −291 N at a/b = 100.) The velocity-dependent friction of
+//! Polach (2005) is not included (μ is constant here).
 
 use super::dual::Real;
 use super::{CreepForces, Creepages, PatchInput};
@@ -95,12 +100,14 @@ impl Polach {
         let delta = (q - 1.0) / (q + 1.0);
         let bracket = delta.sq() * delta / 3.0 - delta.sq() / 2.0 + 1.0 / 6.0
             - q * (8.0 / 3.0) / (q + 1.0).sq() / (q + 1.0);
-        let fy_spin = k.f12 * c.phi * bracket * 1.5;
-        let mz_lin = k.f12 * c.eta - k.f22 * c.phi;
+        // σ = −Fy,s/(f12 φ): the spin term's saturation, which also scales the moment's
+        // coupling term so that the work's coupling terms cancel (module docs).
+        let sigma = -(bracket * 1.5);
+        let fy_spin = -(k.f12 * c.phi * sigma);
         CreepForces {
             fx: rho * flx,
             fy: rho * fly + fy_spin,
-            mz: rho * mz_lin,
+            mz: sigma * k.f12 * c.eta - rho * k.f22 * c.phi,
         }
     }
 }
@@ -169,5 +176,52 @@ mod tests {
             &p,
         );
         assert!(f.fy.abs() < 0.02 * 0.3 * p.normal_force, "{}", f.fy);
+    }
+
+    /// The contact work is never negative: over axis ratios a/b from 0.01 to 1000 and
+    /// combinations of longitudinal, lateral and spin creepage of either sign, from small to
+    /// saturated, `W = −(Fx ξ + Fy η + Mz φ) ≥ 0`, and equals `ρ (f33 ξ² + f11 η² + f22 φ²)`
+    /// to 1e-9 relative (the coupling terms cancel; module docs). The case (a/b = 100,
+    /// ξ = η = 1e-3, φ = 0.5 1/m) gave −291 N before.
+    #[test]
+    fn contact_work_is_never_negative() {
+        use crate::contact::kalker::creep_coefficients;
+        let (g, nu) = (8.2e10, 0.28);
+        let law = Polach::default();
+        for ab in [0.01, 0.1, 0.5, 1.0, 3.0, 10.0, 100.0, 1000.0] {
+            let b = 1e-3 * (6.0f64 / ab).sqrt().min(50.0);
+            let a = ab * b;
+            let p = PatchInput {
+                normal_force: 60e3,
+                a,
+                b,
+                coefficients: creep_coefficients(a, b, g, nu).expect("valid"),
+                friction: 0.4,
+            };
+            for (xi, eta, phi) in [
+                (1e-3, 1e-3, 0.5),
+                (-1e-3, 1e-3, -0.5),
+                (0.0, 5e-3, 2.0),
+                (1e-4, -1e-4, 0.05),
+                (0.0, 0.0, 5.0),
+                (3e-2, 0.0, -1.0),
+            ] {
+                let c = Creepages { xi, eta, phi };
+                let f = law.forces(&c, &p);
+                let w = -(f.fx * xi + f.fy * eta + f.mz * phi);
+                assert!(w >= 0.0, "a/b {ab}, ({xi}, {eta}, {phi}): W = {w}");
+                let k = &p.coefficients;
+                let flx = k.f33 * xi;
+                let fly = k.f11 * eta;
+                let eps = std::f64::consts::PI / 4.0 * flx.hypot(fly) / (0.4 * 60e3);
+                let rho = 0.5
+                    * (1.0 / (1.0 + eps * eps) + if eps > 0.0 { eps.atan() / eps } else { 1.0 });
+                let expect = rho * (k.f33 * xi * xi + k.f11 * eta * eta + k.f22 * phi * phi);
+                assert!(
+                    (w - expect).abs() <= 1e-9 * expect.max(1e-12),
+                    "a/b {ab}: {w} vs {expect}"
+                );
+            }
+        }
     }
 }
