@@ -126,6 +126,19 @@ fn check_token_nesting(tokens: &TokenStream) -> syn::Result<()> {
     Ok(())
 }
 
+/// The inner docs (`//!`-style `doc` items) of a braced body appended to the outer `doc`, and
+/// the body's items.
+fn doc_and_items(content: ParseStream, mut doc: String) -> syn::Result<(String, Vec<Item>)> {
+    let inner_doc = collect_docs(content)?;
+    if !inner_doc.is_empty() {
+        if !doc.is_empty() {
+            doc.push('\n');
+        }
+        doc.push_str(&inner_doc);
+    }
+    Ok((doc, parse_items(content)?))
+}
+
 /// Parse a model from a token stream (macro input).
 pub fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelDef> {
     check_token_nesting(&tokens)?;
@@ -181,15 +194,7 @@ fn parse_top_items(input: ParseStream) -> syn::Result<Vec<TopItem>> {
             let name: Ident = input.parse()?;
             let content;
             braced!(content in input);
-            let mut doc = doc;
-            let inner_doc = collect_docs(&content)?;
-            if !inner_doc.is_empty() {
-                if !doc.is_empty() {
-                    doc.push('\n');
-                }
-                doc.push_str(&inner_doc);
-            }
-            let items = parse_items(&content)?;
+            let (doc, items) = doc_and_items(&content, doc)?;
             out.push(TopItem::Model(name, doc, items));
         } else {
             return Err(input.error(
@@ -283,15 +288,7 @@ fn parse_component(input: ParseStream, doc: String) -> syn::Result<ComponentDef>
     }
     let content;
     braced!(content in input);
-    let mut doc = doc;
-    let inner_doc = collect_docs(&content)?;
-    if !inner_doc.is_empty() {
-        if !doc.is_empty() {
-            doc.push('\n');
-        }
-        doc.push_str(&inner_doc);
-    }
-    let items = parse_items(&content)?;
+    let (doc, items) = doc_and_items(&content, doc)?;
     Ok(ComponentDef {
         name,
         doc,

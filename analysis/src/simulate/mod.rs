@@ -122,6 +122,36 @@ pub const MAX_ROUTE_M: f64 = 1e5;
 pub const MAX_SPEED_MPS: f64 = 200.0;
 
 impl EntrySpec {
+    /// The speed as given (`speed_fps` or `speed_mps`), m/s, checked: positive, finite and at
+    /// most [`MAX_SPEED_MPS`]; `None` when neither is given.
+    fn given_speed(&self) -> Result<Option<f64>, SimulateError> {
+        let (name, given, factor) = match (self.speed_fps, self.speed_mps) {
+            (Some(_), Some(_)) => {
+                return Err(SimulateError::Conflict {
+                    message: "give speed_fps or speed_mps, not both".into(),
+                })
+            }
+            (Some(v), None) => ("speed_fps", v, crate::units::MPS_PER_FPS),
+            (None, Some(v)) => ("speed_mps", v, 1.0),
+            (None, None) => return Ok(None),
+        };
+        let bad = |reason| SimulateError::InvalidSetting {
+            name,
+            value: given,
+            reason,
+        };
+        if !(given.is_finite() && given > 0.0) {
+            return Err(bad("must be positive and finite"));
+        }
+        let v = given * factor;
+        if v > MAX_SPEED_MPS {
+            return Err(bad(
+                "is above 200 m/s (656 ft/s, 720 km/h), beyond any rail vehicle",
+            ));
+        }
+        Ok(Some(v))
+    }
+
     /// The SI curve entry; an error names the field and the fix.
     pub fn resolve(&self) -> Result<CurveEntry, SimulateError> {
         use railcurve_runtime::track::geometry as tg;
@@ -147,29 +177,10 @@ impl EntrySpec {
                 .unwrap_or(baseline::SUPERELEVATION_IN),
             self.rail_spacing_m.unwrap_or(tg::STANDARD_RAIL_SPACING),
         )?;
-        let speed = match (self.speed_fps, self.speed_mps) {
-            (Some(_), Some(_)) => {
-                return Err(SimulateError::InvalidSetting {
-                    name: "speed_fps",
-                    value: f64::NAN,
-                    reason: "give speed_fps or speed_mps, not both",
-                })
-            }
-            (Some(v), None) => positive("speed_fps", Some(v), 0.0)? * crate::units::MPS_PER_FPS,
-            (None, Some(v)) => positive("speed_mps", Some(v), 0.0)?,
-            (None, None) => tg::balance_speed(k, cant)?,
+        let speed = match self.given_speed()? {
+            Some(v) => v,
+            None => tg::balance_speed(k, cant)?,
         };
-        if speed > MAX_SPEED_MPS {
-            return Err(SimulateError::InvalidSetting {
-                name: if self.speed_fps.is_some() {
-                    "speed_fps"
-                } else {
-                    "speed_mps"
-                },
-                value: self.speed_fps.or(self.speed_mps).unwrap_or(speed),
-                reason: "is above 200 m/s (656 ft/s, 720 km/h), beyond any rail vehicle",
-            });
-        }
         let entry = CurveEntry {
             tangent_m: positive("tangent_m", self.tangent_m, baseline::TANGENT_M)?,
             spiral_m: positive("spiral_ft", self.spiral_ft, baseline::SPIRAL_FT)?
@@ -294,21 +305,9 @@ impl DriveSpec {
                 }
                 let sections = spec.sections(se_in * crate::units::M_PER_IN, spacing)?;
                 // Speed: as given, else the balance speed of the sharpest curve.
-                let speed = match (self.entry.speed_fps, self.entry.speed_mps) {
-                    (Some(_), Some(_)) => {
-                        return Err(SimulateError::Conflict {
-                            message: "give speed_fps or speed_mps, not both".into(),
-                        })
-                    }
-                    (Some(v), None) if v.is_finite() && v > 0.0 => v * crate::units::MPS_PER_FPS,
-                    (Some(v), None) => {
-                        return Err(invalid("speed_fps", v, "must be positive and finite"))
-                    }
-                    (None, Some(v)) if v.is_finite() && v > 0.0 => v,
-                    (None, Some(v)) => {
-                        return Err(invalid("speed_mps", v, "must be positive and finite"))
-                    }
-                    (None, None) => {
+                let speed = match self.entry.given_speed()? {
+                    Some(v) => v,
+                    None => {
                         let sharpest = sections
                             .iter()
                             .filter_map(|s| match *s {
@@ -330,20 +329,6 @@ impl DriveSpec {
                         }
                     }
                 };
-                if speed > MAX_SPEED_MPS {
-                    return Err(invalid(
-                        if self.entry.speed_fps.is_some() {
-                            "speed_fps"
-                        } else {
-                            "speed_mps"
-                        },
-                        self.entry
-                            .speed_fps
-                            .or(self.entry.speed_mps)
-                            .unwrap_or(speed),
-                        "is above 200 m/s (656 ft/s, 720 km/h), beyond any rail vehicle",
-                    ));
-                }
                 let every = self.entry.every_m.unwrap_or(baseline::OUTPUT_EVERY_M);
                 Drive {
                     distance_m: spec.length_m(),
@@ -1363,7 +1348,7 @@ pub fn drive_on(
     for (t, x) in sol.t.iter().zip(&sol.x) {
         let (q, qd) = x.split_at(n);
         let s = speed * t;
-        let (outer, outward) = outer_side.at(s + x_lead);
+        let outer = outer_side.at(s + x_lead);
         let mut wheels = Vec::new();
         let xs = track_inputs(&route, &info, &x_body, &irr, s, speed, &mut u)
             .ok()
@@ -1388,7 +1373,6 @@ pub fn drive_on(
                 wheels.extend(pair);
             }
         }
-        let _ = outward;
         let breakaway_ratio = model
             .breakaway_states(q, qd, &u)
             .map(|v| {
@@ -1524,8 +1508,8 @@ impl OuterSide {
         Self { curves }
     }
 
-    /// `(outer side, +1 if +y points outward)` at `s`.
-    fn at(&self, s: f64) -> (Side, f64) {
+    /// The outer side at `s`.
+    fn at(&self, s: f64) -> Side {
         let sign = self
             .curves
             .iter()
@@ -1534,9 +1518,9 @@ impl OuterSide {
             .or(self.curves.first())
             .map_or(1.0, |c| c.2);
         if sign >= 0.0 {
-            (Side::Left, 1.0)
+            Side::Left
         } else {
-            (Side::Right, -1.0)
+            Side::Right
         }
     }
 }

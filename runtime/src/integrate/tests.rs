@@ -596,6 +596,34 @@ fn rosenbrock_matches_reference_on_duffing_oscillator() {
     }
 }
 
+/// Adaptive settings that make a fixed step `h`: start and cap at `h`, tolerances so loose that
+/// every step is accepted (for order-of-convergence tests).
+fn fixed_step(h: f64) -> AdaptiveSettings {
+    AdaptiveSettings {
+        rtol: 1e3,
+        atol: 1e3,
+        initial_step: Some(h),
+        max_step: Some(h),
+        ..Default::default()
+    }
+}
+
+/// Integrate the free response of [`msd`] from `x₀` at rest with `method`, which must accept
+/// every step.
+fn fixed_step_run(
+    method: impl FnOnce(&mut dyn OdeSystem, &[f64]) -> Result<Solution, IntegrateError>,
+) -> Solution {
+    let model = msd();
+    let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| {
+        u[0] = 0.0;
+        Ok(())
+    });
+    let x0 = ode.state(&[X0], &[0.0]).unwrap();
+    let sol = method(&mut ode, &x0).unwrap();
+    assert_eq!(sol.statistics.rejected_steps, 0);
+    sol
+}
+
 /// Rodas3 with a fixed step (`initial_step = max_step = h`, tolerances so loose that every step
 /// is accepted) on the damped oscillator [`msd`], with both stage solves: the global error at
 /// `t = 1 s` must fall by `2³ = 8` when the step is halved (order 3; at `ωh = 0.1 → 0.05`
@@ -604,23 +632,11 @@ fn rosenbrock_matches_reference_on_duffing_oscillator() {
 #[test]
 fn rodas3_has_third_order_convergence_with_either_stage_solve() {
     let solve = |h: f64, linear_solve: LinearSolve| {
-        let model = msd();
-        let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| {
-            u[0] = 0.0;
-            Ok(())
-        });
-        let x0 = ode.state(&[X0], &[0.0]).unwrap();
         let s = AdaptiveSettings {
-            rtol: 1e3,
-            atol: 1e3,
-            initial_step: Some(h),
-            max_step: Some(h),
             linear_solve,
-            ..Default::default()
+            ..fixed_step(h)
         };
-        let sol = rosenbrock(&mut ode, 0.0, 1.0, &x0, &s, &Output::EveryStep(1)).unwrap();
-        assert_eq!(sol.statistics.rejected_steps, 0);
-        sol.x_last[0]
+        fixed_step_run(|ode, x0| rosenbrock(ode, 0.0, 1.0, x0, &s, &Output::EveryStep(1))).x_last[0]
     };
     let exact = msd_exact(1.0).0;
     for ls in [LinearSolve::Structured, LinearSolve::Dense] {
@@ -708,21 +724,9 @@ fn rosenbrock_retries_a_step_whose_stages_cannot_be_evaluated() {
 #[test]
 fn dopri5_has_fifth_order_convergence() {
     let err = |h: f64| {
-        let model = msd();
-        let mut ode = ModelOde::new(&model, |_, u: &mut [f64]| {
-            u[0] = 0.0;
-            Ok(())
+        let sol = fixed_step_run(|ode, x0| {
+            dopri5(ode, 0.0, 1.0, x0, &fixed_step(h), &Output::EveryStep(1))
         });
-        let x0 = ode.state(&[X0], &[0.0]).unwrap();
-        let s = AdaptiveSettings {
-            rtol: 1e3,
-            atol: 1e3,
-            initial_step: Some(h),
-            max_step: Some(h),
-            ..Default::default()
-        };
-        let sol = dopri5(&mut ode, 0.0, 1.0, &x0, &s, &Output::EveryStep(1)).unwrap();
-        assert_eq!(sol.statistics.rejected_steps, 0);
         assert!((sol.statistics.steps as f64 - 1.0 / h).abs() <= 1.0);
         (sol.x_last[0] - msd_exact(1.0).0).abs()
     };
