@@ -35,6 +35,8 @@
 //! holds to the solver's tolerance and the pressures are then rescaled so that it holds to
 //! rounding. The approach is recovered as the mean of `h_i + u_i` over the loaded elements.
 
+pub mod gap;
+
 use super::hertz::Material;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};

@@ -1,0 +1,1187 @@
+//! The undeformed gap of a real wheel/rail profile pair at one lateral wheelset position, and
+//! the exact (half-space, non-Hertzian) normal contact of all its patches at once.
+//!
+//! # The gap of one patch
+//!
+//! The wheelset is placed as in [`crate::contact::geometry`] (taping lines at `±b`, roll `φ`
+//! from the contact table interpolated at `y`, the rail rotated by the track inclination less
+//! the profile's built-in one, yaw neglected). On one side the lateral plane is described in
+//! *side coordinates* `(Y′, Z)`, `Y′ = s·Y` (`s = +1` left, `−1` right), so that `Y′` grows
+//! toward the field side on both wheels. Every local minimum of the vertical gap between the
+//! wheel curve and the rail curve is a candidate patch; the wheelset height is set so that the
+//! table's tread (supporting) point touches.
+//!
+//! At a candidate, `P₀` is the rail point under the wheel's gap minimum, `t` the rail's unit
+//! tangent there (toward the field side) and `n` its unit normal into the wheel. The lateral
+//! coordinate of the patch is `s` along `t`; at each `s` the line `P₀ + s t + λ n` is
+//! intersected with the **actual splines** of both profiles (Newton, continued outward from
+//! `s = 0`), and the lateral gap is the distance along `n` between the two intersections,
+//! `h_lat(s) = λ_wheel − λ_rail` (sampled every [`SAMPLE_STEP`], linear in between). No Hertz
+//! curvature fit enters the gap. Its minimum `h_lat(0)` is `0` for the supporting point and the
+//! rigid normal separation (negative: penetration) of a second patch.
+//!
+//! In the rolling direction `x` the rail is straight and the wheel is a body of revolution: by
+//! Meusnier's theorem its normal curvature along the circumference is `cos δ_w / r`, with `r`
+//! the wheel radius and `δ_w = atan z_w′` the wheel profile's slope at the wheel point that
+//! faces `s`. Hence (second order in `x`, exact in `s`)
+//!
+//! ```text
+//!     h(x, s) = h_lat(s) + x² cos δ_w(s) / (2 r(s)),
+//! ```
+//!
+//! the same rolling-direction curvature as the Hertz block of [`crate::contact::block`]
+//! (`A = cos γ / 2r`), but taken at each `s` (it matters on the flange, where `cos δ ≈ 0.35`).
+//! The cross-term of a yawed wheelset is neglected, like the table's yaw.
+//!
+//! A knife-edge rail has no curve; its patch uses the Hertz interpretation the tables give it:
+//! a circular crown of the nominal radius `R` tangent to the wheel at the knife, so that
+//! `λ_rail(s) = √(R² − s²) − R`.
+//!
+//! # Several patches: one vertical approach
+//!
+//! The patches of a wheel are solved in **one** quadratic program, the usual non-Hertzian
+//! multi-patch treatment: the wheel moves down rigidly by the vertical approach `δ_z`, which
+//! patch `i` (contact angle `γ_i` from the vertical) sees as the normal approach
+//! `δ_z cos γ_i`, and the **vertical load** `Q` is carried by the normal forces together,
+//! `Σ N_i cos γ_i = Q` — the load split of the elastic two-point model of
+//! [`crate::contact::block`]. Equivalently, each patch's gaps are measured vertically
+//! (`h/cos γ_i`) against one approach. The patches are separate half-spaces in their own
+//! tangent planes with no elastic interaction between them (they lie tens of millimetres apart,
+//! several patch sizes), the tangential tractions' vertical components are left out of the load
+//! balance, and the two materials are identical (normal and tangential problems decouple).
+//! With the vertical load share `w_k = ΔA_i cos γ_i p_k / Q` of each element (`Σ w = 1`) the
+//! problem is
+//!
+//! ```text
+//!   minimise ½ Σ_i Q/(ΔA_i cos²γ_i) w_iᵀ A_i w_i + Σ_i (h_i / cos γ_i)ᵀ w_i
+//!   subject to w ≥ 0, Σ w = 1,
+//! ```
+//!
+//! whose optimality conditions are the contact conditions of every patch with one vertical
+//! approach (the multiplier of `Σ w = 1`), `A_i` Love's influence matrix of patch `i`
+//! ([`super::normal_influence`]). A single patch reduces to [`super::solve_normal`] (tested).
+//!
+//! # The potential contact area, chosen automatically
+//!
+//! Since the elastic approach `u = A p` is non-negative, contact needs `h ≤ δ_i`: the contact
+//! area lies inside `{h(x, s) ≤ δ_i}`. The solver first sizes each candidate's rectangle from
+//! that set with a Hertz estimate of the approach (twice Hertz's `δ` for the patch carrying the
+//! whole load, using `A = cos δ_w/2r` and `B = h_lat″(0)/2`) and solves on a coarse grid
+//! ([`PatchSettings::coarse`]), enlarging the rectangles while pressure reaches their edges.
+//! The final grid (the user's `nx × ny` per loaded patch) spans the coarse solution's loaded
+//! elements plus one coarse element on every side, and is enlarged again (by a quarter) if the
+//! pressure reaches its edge. Candidates without load on the coarse grid are reported as
+//! separated, with their rigid gap.
+
+use super::{normal_influence, ExactError, Grid, NormalSolution, MAX_ELEMENTS};
+use crate::contact::block::PatchKind;
+use crate::contact::creep::Side;
+use crate::contact::geometry::{ContactTable, RollKinematics};
+use crate::contact::hertz::{hertz, Material};
+use crate::contact::profile::{CubicSpline, Profile, ProfileKind};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+
+/// Spacing of the samples of the lateral gap `h_lat(s)` along the patch tangent, m.
+pub const SAMPLE_STEP: f64 = 2e-5;
+/// Farthest the lateral gap is followed from the contact point, m.
+const SAMPLE_REACH: f64 = 0.04;
+/// The lateral gap is followed only while it stays below this, m (far above any elastic
+/// approach of wheel/rail contact, which is of the order of 0.1 mm).
+const SAMPLE_CAP: f64 = 2e-3;
+/// Contact angle from which a patch counts as a flange patch, rad (the geometry tables'
+/// default [`crate::contact::geometry::TableOptions::flange_angle`]).
+const FLANGE_ANGLE: f64 = std::f64::consts::FRAC_PI_4;
+/// Scan spacing of the vertical gap when looking for its local minima, m (the tables' default
+/// scan step).
+const SCAN_STEP: f64 = 2.5e-4;
+/// Pressure below this fraction of the largest counts as no contact (for areas and edges).
+const CONTACT_FRACTION: f64 = 1e-6;
+
+/// Why the patches could not be built or solved.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GapError {
+    /// The lateral displacement lies outside the contact table.
+    #[error("lateral displacement y = {y} m lies outside the contact table's range [{min}, {max}] m")]
+    OutOfTable {
+        /// Requested displacement, m.
+        y: f64,
+        /// Table minimum, m.
+        min: f64,
+        /// Table maximum, m.
+        max: f64,
+    },
+    /// The grid is empty or too large.
+    #[error("grid {nx} × {ny}: {reason}")]
+    Grid {
+        /// Elements along `x`.
+        nx: usize,
+        /// Elements along `s`.
+        ny: usize,
+        /// What is wrong and the limit.
+        reason: String,
+    },
+    /// A setting is out of range.
+    #[error("`{what}` = {value} is invalid: {reason}")]
+    Argument {
+        /// Which.
+        what: &'static str,
+        /// Value.
+        value: f64,
+        /// Valid range.
+        reason: &'static str,
+    },
+    /// A profile could not be used (wrong kind, rail overhangs once inclined).
+    #[error("profile: {message}")]
+    Profile {
+        /// Why.
+        message: String,
+    },
+    /// No contact point was found on the wheel.
+    #[error("{side:?} wheel at y = {y} m: {reason}")]
+    NoContact {
+        /// Which wheel.
+        side: Side,
+        /// Displacement, m.
+        y: f64,
+        /// Why.
+        reason: &'static str,
+    },
+    /// The quadratic program was not solved (a solver outcome, not bad input).
+    #[error(transparent)]
+    Exact(#[from] ExactError),
+}
+
+/// The rail as the gap sees it.
+#[derive(Debug, Clone)]
+enum Rail {
+    /// The placed (inclined) rail spline.
+    Curve(CubicSpline),
+    /// A knife edge with its nominal crown radius, m.
+    Knife(f64),
+}
+
+/// A wheel and a rail profile placed as in a contact table.
+#[derive(Debug, Clone)]
+pub struct ProfilePair<'a> {
+    wheel: CubicSpline,
+    rail: Rail,
+    table: &'a ContactTable,
+    kinematics: RollKinematics,
+}
+
+impl<'a> ProfilePair<'a> {
+    /// The pair `wheel` on `rail` (the rail profile **as given to** [`ContactTable::build`],
+    /// rotated here the same way) placed as in `table`, which must have been built from them
+    /// with roll `kinematics`.
+    pub fn new(
+        wheel: &Profile,
+        rail: &Profile,
+        table: &'a ContactTable,
+        kinematics: RollKinematics,
+    ) -> Result<Self, GapError> {
+        let bad = |e: String| GapError::Profile { message: e };
+        wheel
+            .expect_kind(ProfileKind::Wheel)
+            .map_err(|e| bad(e.to_string()))?;
+        rail.expect_kind(ProfileKind::Rail)
+            .map_err(|e| bad(e.to_string()))?;
+        let wheel_spline = wheel
+            .spline()
+            .ok_or_else(|| bad("a wheel profile must be a curve".into()))?
+            .clone();
+        let rail = match rail.knife_edge_crown_radius() {
+            Some(r) => Rail::Knife(r),
+            None => {
+                let rotation = table.track().rail_inclination - rail.built_in_inclination();
+                let placed = if rotation != 0.0 {
+                    rail.rotated(rotation).map_err(|e| bad(e.to_string()))?
+                } else {
+                    rail.clone()
+                };
+                Rail::Curve(
+                    placed
+                        .spline()
+                        .ok_or_else(|| bad("the rail has no curve".into()))?
+                        .clone(),
+                )
+            }
+        };
+        Ok(Self {
+            wheel: wheel_spline,
+            rail,
+            table,
+            kinematics,
+        })
+    }
+}
+
+/// Grid and solver settings of [`solve_wheel`].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct PatchSettings {
+    /// Elements of each loaded patch in the rolling direction `x` (default 31).
+    pub nx: usize,
+    /// Elements of each loaded patch across, along `s` (default 31).
+    pub ny: usize,
+    /// Elements per side of the coarse grid that sizes the patches (default 15).
+    pub coarse: usize,
+    /// Both bodies' material (default steel).
+    pub material: Material,
+}
+
+impl Default for PatchSettings {
+    fn default() -> Self {
+        Self {
+            nx: 31,
+            ny: 31,
+            coarse: 15,
+            material: Material::default(),
+        }
+    }
+}
+
+impl PatchSettings {
+    /// Check the grid: `nx, ny ≥ 2`, `nx·ny ≤` [`MAX_ELEMENTS`], `coarse` in 4..=40; and the
+    /// material.
+    pub fn validate(&self) -> Result<(), GapError> {
+        let grid = |nx: usize, ny: usize, reason: String| GapError::Grid { nx, ny, reason };
+        if self.nx < 2 || self.ny < 2 {
+            return Err(grid(self.nx, self.ny, "needs at least 2 elements each way".into()));
+        }
+        if self.nx.saturating_mul(self.ny) > MAX_ELEMENTS {
+            return Err(grid(
+                self.nx,
+                self.ny,
+                format!("{} elements exceed the limit of {MAX_ELEMENTS} (the influence matrix is dense)", self.nx.saturating_mul(self.ny)),
+            ));
+        }
+        if !(4..=40).contains(&self.coarse) {
+            return Err(GapError::Argument {
+                what: "coarse",
+                value: self.coarse as f64,
+                reason: "must lie in 4..=40 elements",
+            });
+        }
+        self.material.validate().map_err(|_| GapError::Argument {
+            what: "material",
+            value: self.material.youngs_modulus,
+            reason: "Young's modulus positive, Poisson's ratio in [0, 0.5)",
+        })
+    }
+}
+
+/// The undeformed gap of one candidate patch (see the module docs).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PatchGap {
+    /// Tread or flange (contact angle below or above 45°).
+    pub kind: PatchKind,
+    /// Contact angle γ in the track frame, rad (positive when the normal force on the wheel
+    /// points toward the track centre).
+    pub contact_angle: f64,
+    /// Lateral position of the contact point relative to the wheelset centre, m (track frame).
+    pub contact_y: f64,
+    /// Wheel radius at the contact point, m.
+    pub rolling_radius: f64,
+    /// Rigid normal gap at the contact point, m (0 for the supporting point, negative for
+    /// penetration).
+    pub min_gap: f64,
+    /// Contact point on the wheel profile, m.
+    pub wheel_y: f64,
+    /// `s` of the lateral gap samples, m (increasing, toward the field side).
+    pub s: Vec<f64>,
+    /// Lateral gap `h_lat(s)`, m.
+    pub h: Vec<f64>,
+    /// Rolling-direction curvature `cos δ_w / r` of the wheel at each sample, 1/m.
+    pub kx: Vec<f64>,
+}
+
+impl PatchGap {
+    /// `(h_lat, curvature)` at `s` (linear between samples), `None` outside the samples.
+    fn at(&self, s: f64) -> Option<(f64, f64)> {
+        let (lo, hi) = (*self.s.first()?, *self.s.last()?);
+        if !(s >= lo && s <= hi) {
+            return None;
+        }
+        let k = (self.s.partition_point(|v| *v <= s)).clamp(1, self.s.len() - 1);
+        let t = (s - self.s[k - 1]) / (self.s[k] - self.s[k - 1]);
+        Some((
+            self.h[k - 1] + t * (self.h[k] - self.h[k - 1]),
+            self.kx[k - 1] + t * (self.kx[k] - self.kx[k - 1]),
+        ))
+    }
+
+    /// The gap `h(x, s)` at the element centres of `grid` (its `y` is `s`), m. Outside the
+    /// sampled range the gap is taken as the cap (a few millimetres: no contact there).
+    pub fn on_grid(&self, grid: &Grid) -> Vec<f64> {
+        (0..grid.len())
+            .map(|k| {
+                let (x, s) = grid.centre(k);
+                match self.at(s) {
+                    Some((h, kx)) => h + 0.5 * kx * x * x,
+                    None => SAMPLE_CAP + 0.5 * self.kx[0] * x * x,
+                }
+            })
+            .collect()
+    }
+
+    /// Index of the sample at `s = 0`.
+    fn origin(&self) -> usize {
+        self.s.partition_point(|v| *v < 0.0).min(self.s.len() - 1)
+    }
+
+    /// Hertz's relative curvatures at the contact point, `(A, B)`, 1/m: `A = cos δ_w / 2r`,
+    /// `B = h_lat″(0)/2` (central difference over two samples each side).
+    pub fn hertz_curvatures(&self) -> (f64, f64) {
+        let i = self.origin();
+        let a = 0.5 * self.kx[i];
+        if i < 2 || i + 2 >= self.s.len() {
+            return (a, f64::NAN);
+        }
+        let d = self.s[i + 2] - self.s[i];
+        let b = 0.5 * (self.h[i + 2] - 2.0 * self.h[i] + self.h[i - 2]) / (d * d);
+        (a, b)
+    }
+
+    /// The rectangle `{h(x, s) ≤ tau}` around the contact point: `(s_lo, s_hi, x_half)`, m, or
+    /// `None` if the gap exceeds `tau` at the contact point.
+    fn area_below(&self, tau: f64) -> Option<(f64, f64, f64)> {
+        let i0 = self.origin();
+        if self.h[i0] >= tau {
+            return None;
+        }
+        let (mut lo, mut hi) = (i0, i0);
+        while lo > 0 && self.h[lo - 1] < tau {
+            lo -= 1;
+        }
+        while hi + 1 < self.s.len() && self.h[hi + 1] < tau {
+            hi += 1;
+        }
+        let x = (lo..=hi)
+            .map(|k| (2.0 * (tau - self.h[k]).max(0.0) / self.kx[k]).sqrt())
+            .fold(0.0f64, f64::max);
+        let (lo, hi) = (lo.saturating_sub(1), (hi + 1).min(self.s.len() - 1));
+        Some((self.s[lo], self.s[hi], x.max(SAMPLE_STEP)))
+    }
+}
+
+/// The exact normal solution of one patch.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PatchSolution {
+    /// Its gap.
+    pub gap: PatchGap,
+    /// Grid (its `y` is the patch's `s`), pressures (Pa), load (the normal force `N_i`, N) and
+    /// normal approach `δ_z cos γ_i` (m) of the patch.
+    pub normal: NormalSolution,
+    /// Undeformed gap at the element centres, m.
+    pub element_gap: Vec<f64>,
+    /// Vertical component `N_i cos γ_i` of the normal force on the wheel, N.
+    pub vertical_n: f64,
+    /// Lateral component `N_i sin γ_i`, N (positive toward the track centre).
+    pub lateral_n: f64,
+    /// Contact area (elements with pressure), m².
+    pub area_m2: f64,
+    /// `true` if pressure reaches the edge of the final grid (the area may be cut off).
+    pub edge_loaded: bool,
+    /// Hertz's solution at the same point and normal force for comparison (`None` where the
+    /// lateral curvature is not positive): semi-axes `(a, b)`, m, and peak pressure, Pa.
+    pub hertz: Option<HertzComparison>,
+}
+
+/// Hertz's ellipse for the curvatures at a patch's contact point.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct HertzComparison {
+    /// Relative curvature along `x`, 1/m.
+    pub a_curvature: f64,
+    /// Relative curvature along `s`, 1/m.
+    pub b_curvature: f64,
+    /// Semi-axis along `x`, m.
+    pub a_m: f64,
+    /// Semi-axis along `s`, m.
+    pub b_m: f64,
+    /// Peak pressure, Pa.
+    pub max_pressure_pa: f64,
+    /// Normal approach, m.
+    pub approach_m: f64,
+}
+
+/// A candidate patch that carries no load.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SeparatedPatch {
+    /// Tread or flange.
+    pub kind: PatchKind,
+    /// Contact angle, rad.
+    pub contact_angle: f64,
+    /// Lateral position relative to the wheelset centre, m.
+    pub contact_y: f64,
+    /// Rigid normal gap, m.
+    pub min_gap: f64,
+}
+
+/// Work counters of [`solve_wheel`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct PatchStatistics {
+    /// Quadratic programs solved (coarse sizing and final).
+    pub qp_solves: u32,
+    /// Interior-point iterations, all solves.
+    pub iterations: u32,
+    /// Elements of the final solve.
+    pub elements: usize,
+}
+
+/// The exact normal contact of one wheel at one lateral position.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct WheelPatches {
+    /// Which wheel.
+    pub side: Side,
+    /// Lateral wheelset displacement, m.
+    pub y: f64,
+    /// Roll of the wheelset (from the table), rad.
+    pub roll: f64,
+    /// Vertical wheel load, N.
+    pub vertical_load_n: f64,
+    /// Vertical approach of the wheel, m.
+    pub vertical_approach_m: f64,
+    /// Loaded patches, tread first.
+    pub patches: Vec<PatchSolution>,
+    /// Candidates without load.
+    pub separated: Vec<SeparatedPatch>,
+    /// Work done.
+    pub statistics: PatchStatistics,
+}
+
+/// One side's lateral plane in side coordinates (module docs).
+struct Section<'p, 'a> {
+    pair: &'p ProfilePair<'a>,
+    s: f64,
+    y: f64,
+    phi: f64,
+    zc: f64,
+    b: f64,
+    r0: f64,
+    y_ref: f64,
+}
+
+/// A wheel point: `(Y′, Z)`, its derivative in `y_w`, wheel radius and `δ_w`'s cosine.
+#[derive(Debug, Clone, Copy)]
+struct WheelPt {
+    y: f64,
+    z: f64,
+    dy: f64,
+    dz: f64,
+    radius: f64,
+    cos_slope: f64,
+}
+
+impl Section<'_, '_> {
+    fn wheel(&self, y_w: f64) -> Option<WheelPt> {
+        let p = self.pair.wheel.eval(y_w)?;
+        let (sn, c) = self.phi.sin_cos();
+        let s = self.s;
+        let u = s * (self.b - y_w);
+        let v = -(self.r0 + p.z);
+        let z = u * sn + v * c + self.zc;
+        let dz = -s * sn - p.slope * c;
+        let (big_y, dy) = match self.pair.kinematics {
+            RollKinematics::Rigid => (self.y + u * c - v * sn, -s * c + p.slope * sn),
+            RollKinematics::NoLateralShift => (self.y + u, -s),
+        };
+        Some(WheelPt {
+            y: s * big_y,
+            z,
+            dy: s * dy,
+            dz,
+            radius: self.r0 + p.z,
+            cos_slope: 1.0 / (1.0 + p.slope * p.slope).sqrt(),
+        })
+    }
+
+    /// Rail height and slope `dZ/dY′` at `Y′` (curve rails).
+    fn rail(&self, yp: f64) -> Option<(f64, f64)> {
+        match &self.pair.rail {
+            Rail::Curve(r) => r.eval(self.y_ref - yp).map(|p| (p.z, -p.slope)),
+            Rail::Knife(_) => None,
+        }
+    }
+
+    fn vertical_gap(&self, y_w: f64) -> Option<f64> {
+        let w = self.wheel(y_w)?;
+        Some(w.z - self.rail(w.y)?.0)
+    }
+
+    /// Local minima of the vertical gap, `(y_w, gap)`, by a scan and golden-section refinement.
+    fn minima(&self) -> Vec<(f64, f64)> {
+        let (lo, hi) = self.pair.wheel.range();
+        let n = ((hi - lo) / SCAN_STEP).ceil().max(2.0) as usize;
+        let h = (hi - lo) / n as f64;
+        let g: Vec<f64> = (0..=n)
+            .map(|k| self.vertical_gap(lo + h * k as f64).unwrap_or(f64::INFINITY))
+            .collect();
+        let mut out: Vec<(f64, f64)> = Vec::new();
+        for k in 1..n {
+            if g[k].is_finite() && g[k] <= g[k - 1] && g[k] < g[k + 1] && g[k + 1].is_finite() {
+                let (mut a, mut b) = (lo + h * (k - 1) as f64, lo + h * (k + 1) as f64);
+                let r = 0.5 * (5f64.sqrt() - 1.0);
+                for _ in 0..60 {
+                    let (c, d) = (b - r * (b - a), a + r * (b - a));
+                    let (gc, gd) = (
+                        self.vertical_gap(c).unwrap_or(f64::INFINITY),
+                        self.vertical_gap(d).unwrap_or(f64::INFINITY),
+                    );
+                    if gc < gd {
+                        b = d;
+                    } else {
+                        a = c;
+                    }
+                }
+                let x = 0.5 * (a + b);
+                if let Some(gx) = self.vertical_gap(x) {
+                    if out.last().is_none_or(|l| (l.0 - x).abs() > 1e-7) {
+                        out.push((x, gx));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Wheel abscissa whose point lies at `Y′ = target` (Newton from `start`).
+    fn wheel_at(&self, target: f64, start: f64) -> Option<f64> {
+        let mut x = start;
+        for _ in 0..50 {
+            let w = self.wheel(x)?;
+            let dx = (w.y - target) / w.dy;
+            x -= dx;
+            if dx.abs() < 1e-14 {
+                return Some(x);
+            }
+        }
+        None
+    }
+
+    /// The lateral gap of the candidate at wheel abscissa `y_w0` (a gap minimum, or the point
+    /// above the knife).
+    fn patch_gap(&self, y_w0: f64) -> Option<PatchGap> {
+        let w0 = self.wheel(y_w0)?;
+        // Contact point, tangent and normal.
+        let (p0, t) = match &self.pair.rail {
+            Rail::Curve(_) => {
+                let (zr, slope) = self.rail(w0.y)?;
+                let norm = (1.0 + slope * slope).sqrt();
+                ((w0.y, zr), (1.0 / norm, slope / norm))
+            }
+            Rail::Knife(_) => {
+                let norm = (w0.dy * w0.dy + w0.dz * w0.dz).sqrt();
+                let sg = w0.dy.signum();
+                ((w0.y, w0.z), (sg * w0.dy / norm, sg * w0.dz / norm))
+            }
+        };
+        let n = (-t.1, t.0);
+        let gamma = (-n.0).atan2(n.1);
+        let dot = |a: (f64, f64), b: (f64, f64)| a.0 * b.0 + a.1 * b.1;
+        // One sample: wheel and rail intersections of the normal line at `s`.
+        let sample = |s: f64, yw: &mut f64, yr: &mut f64| -> Option<(f64, f64)> {
+            let q = (p0.0 + s * t.0, p0.1 + s * t.1);
+            // Wheel: (W(y_w) − Q)·t = 0.
+            let mut x = *yw;
+            let mut ok = false;
+            for _ in 0..40 {
+                let w = self.wheel(x)?;
+                let f = dot((w.y - q.0, w.z - q.1), t);
+                let df = dot((w.dy, w.dz), t);
+                let dx = f / df;
+                x -= dx;
+                if dx.abs() < 1e-13 {
+                    ok = true;
+                    break;
+                }
+            }
+            if !ok {
+                return None;
+            }
+            let w = self.wheel(x)?;
+            let lw = dot((w.y - q.0, w.z - q.1), n);
+            *yw = x;
+            let lr = match &self.pair.rail {
+                Rail::Knife(r) => {
+                    if s.abs() >= *r {
+                        return None;
+                    }
+                    (r * r - s * s).sqrt() - r
+                }
+                Rail::Curve(_) => {
+                    let mut v = *yr;
+                    let mut ok = false;
+                    for _ in 0..40 {
+                        let (zr, sl) = self.rail(v)?;
+                        let f = dot((v - q.0, zr - q.1), t);
+                        let df = t.0 + sl * t.1;
+                        let dv = f / df;
+                        v -= dv;
+                        if dv.abs() < 1e-13 {
+                            ok = true;
+                            break;
+                        }
+                    }
+                    if !ok {
+                        return None;
+                    }
+                    *yr = v;
+                    let (zr, _) = self.rail(v)?;
+                    dot((v - q.0, zr - q.1), n)
+                }
+            };
+            Some((lw - lr, w.cos_slope / w.radius))
+        };
+        // March outward from s = 0 each way, continuing the Newton starts, while the gap stays
+        // within the cap above its value at the contact point.
+        let steps = (SAMPLE_REACH / SAMPLE_STEP) as usize;
+        let march = |dir: f64, first: usize, h0: f64| {
+            let (mut yw, mut yr) = (y_w0, p0.0);
+            let mut acc: Vec<(f64, f64, f64)> = Vec::new();
+            for k in first..=steps {
+                let s = dir * SAMPLE_STEP * k as f64;
+                let Some((h, kx)) = sample(s, &mut yw, &mut yr) else {
+                    break;
+                };
+                acc.push((s, h, kx));
+                if h - h0.min(acc[0].1) > SAMPLE_CAP {
+                    break;
+                }
+            }
+            acc
+        };
+        let fwd = march(1.0, 0, f64::INFINITY);
+        let h0 = fwd.first()?.1;
+        let mut back = march(-1.0, 1, h0);
+        back.reverse();
+        let all: Vec<(f64, f64, f64)> = back.into_iter().chain(fwd).collect();
+        Some(PatchGap {
+            kind: if gamma.abs() >= FLANGE_ANGLE {
+                PatchKind::Flange
+            } else {
+                PatchKind::Tread
+            },
+            contact_angle: gamma,
+            contact_y: self.s * p0.0 - self.y,
+            rolling_radius: w0.radius,
+            min_gap: all.iter().find(|v| v.0 == 0.0).map_or(f64::NAN, |v| v.1),
+            wheel_y: y_w0,
+            s: all.iter().map(|v| v.0).collect(),
+            h: all.iter().map(|v| v.1).collect(),
+            kx: all.iter().map(|v| v.2).collect(),
+        })
+    }
+}
+
+/// One patch of the multi-patch quadratic program.
+struct Problem {
+    grid: Grid,
+    gap: Vec<f64>,
+    cos_gamma: f64,
+    influence: Vec<f64>,
+}
+
+impl Problem {
+    fn new(grid: Grid, gap: &PatchGap, material: &Material) -> Self {
+        Self {
+            gap: gap.on_grid(&grid),
+            cos_gamma: gap.contact_angle.cos(),
+            influence: normal_influence(&grid, material),
+            grid,
+        }
+    }
+}
+
+/// The outcome of one solve: pressures per patch (Pa), vertical approach (m), iterations.
+struct QpSolution {
+    pressure: Vec<Vec<f64>>,
+    approach: f64,
+    iterations: u32,
+}
+
+/// Solve all `problems` under the vertical load `load` (module docs).
+fn solve_qp(problems: &[Problem], load: f64) -> Result<QpSolution, GapError> {
+    let sizes: Vec<usize> = problems.iter().map(|p| p.grid.len()).collect();
+    let n: usize = sizes.iter().sum();
+    // Length scale: the vertical approach of one element carrying the whole load, largest over
+    // the patches.
+    let ell = problems
+        .iter()
+        .map(|p| load * p.influence[0] / (p.grid.area() * p.cos_gamma * p.cos_gamma))
+        .fold(0.0f64, f64::max);
+    let h_min = problems
+        .iter()
+        .flat_map(|p| p.gap.iter().map(move |g| g / p.cos_gamma))
+        .fold(f64::INFINITY, f64::min);
+    let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
+    let mut q = Vec::with_capacity(n);
+    let mut offset = 0;
+    for p in problems {
+        let m = p.grid.len();
+        let f = load / (p.grid.area() * p.cos_gamma * p.cos_gamma * ell);
+        for col in 0..m {
+            for row in 0..=col {
+                rowval.push(offset + row);
+                nzval.push(f * p.influence[row * m + col]);
+            }
+            colptr.push(rowval.len());
+            q.push((p.gap[col] / p.cos_gamma - h_min) / ell);
+        }
+        offset += m;
+    }
+    let pm = CscMatrix::new(n, n, colptr, rowval, nzval);
+    let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
+    for col in 0..n {
+        rowval.push(0);
+        nzval.push(1.0);
+        rowval.push(1 + col);
+        nzval.push(-1.0);
+        colptr.push(rowval.len());
+    }
+    let cons = CscMatrix::new(n + 1, n, colptr, rowval, nzval);
+    let mut b = vec![0.0; n + 1];
+    b[0] = 1.0;
+    let cones = [
+        SupportedConeT::ZeroConeT(1),
+        SupportedConeT::NonnegativeConeT(n),
+    ];
+    // The tolerances of `super::solve_normal`.
+    let settings = DefaultSettings {
+        verbose: false,
+        tol_gap_abs: 1e-12,
+        tol_gap_rel: 1e-12,
+        tol_feas: 1e-12,
+        ..DefaultSettings::default()
+    };
+    let mut solver = DefaultSolver::new(&pm, &q, &cons, &b, &cones, settings).map_err(|e| {
+        ExactError::NotSolved {
+            status: format!("{e:?}"),
+        }
+    })?;
+    solver.solve();
+    let status = solver.solution.status;
+    if !matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+        return Err(ExactError::NotSolved {
+            status: format!("{status:?}"),
+        }
+        .into());
+    }
+    let share: Vec<f64> = solver.solution.x.iter().map(|v| v.max(0.0)).collect();
+    let total: f64 = share.iter().sum();
+    let mut pressure = Vec::with_capacity(problems.len());
+    let mut offset = 0;
+    let (mut sum, mut cnt) = (0.0, 0usize);
+    for p in problems {
+        let m = p.grid.len();
+        let pr: Vec<f64> = share[offset..offset + m]
+            .iter()
+            .map(|w| w / total * load / (p.grid.area() * p.cos_gamma))
+            .collect();
+        let pmax = pr.iter().fold(0.0f64, |a, v| a.max(*v));
+        for i in 0..m {
+            if pr[i] > 1e-3 * pmax && pmax > 0.0 {
+                let u: f64 = (0..m).map(|j| p.influence[i * m + j] * pr[j]).sum();
+                sum += (p.gap[i] + u) / p.cos_gamma;
+                cnt += 1;
+            }
+        }
+        pressure.push(pr);
+        offset += m;
+    }
+    Ok(QpSolution {
+        pressure,
+        approach: sum / cnt.max(1) as f64,
+        iterations: solver.solution.iterations,
+    })
+}
+
+/// Which edges of `grid` carry pressure: `(x ends, s low end, s high end)`.
+fn loaded_edges(grid: &Grid, p: &[f64]) -> (bool, bool, bool) {
+    let pmax = p.iter().fold(0.0f64, |a, v| a.max(*v));
+    let mut e = (false, false, false);
+    for (k, v) in p.iter().enumerate() {
+        if *v > CONTACT_FRACTION * pmax && pmax > 0.0 {
+            let (i, j) = (k % grid.nx, k / grid.nx);
+            e.0 |= i == 0 || i + 1 == grid.nx;
+            e.1 |= j == 0;
+            e.2 |= j + 1 == grid.ny;
+        }
+    }
+    e
+}
+
+/// The bounding box `(x_lo, x_hi, s_lo, s_hi)` of the element centres with pressure.
+fn loaded_box(grid: &Grid, p: &[f64]) -> Option<(f64, f64, f64, f64)> {
+    let pmax = p.iter().fold(0.0f64, |a, v| a.max(*v));
+    let mut bx: Option<(f64, f64, f64, f64)> = None;
+    for (k, v) in p.iter().enumerate() {
+        if *v > CONTACT_FRACTION * pmax && pmax > 0.0 {
+            let (x, s) = grid.centre(k);
+            bx = Some(match bx {
+                None => (x, x, s, s),
+                Some(b) => (b.0.min(x), b.1.max(x), b.2.min(s), b.3.max(s)),
+            });
+        }
+    }
+    bx
+}
+
+/// A grid of `nx × ny` elements over `[x_lo, x_hi] × [s_lo, s_hi]`.
+fn grid_over(nx: usize, ny: usize, x: (f64, f64), s: (f64, f64)) -> Grid {
+    let (dx, dy) = ((x.1 - x.0) / nx as f64, (s.1 - s.0) / ny as f64);
+    Grid {
+        nx,
+        ny,
+        x0: x.0 + 0.5 * dx,
+        y0: s.0 + 0.5 * dy,
+        dx,
+        dy,
+    }
+}
+
+/// The candidate patches of one wheel at displacement `y` (module docs), with the roll.
+pub fn patch_gaps(
+    pair: &ProfilePair<'_>,
+    y: f64,
+    side: Side,
+) -> Result<(f64, Vec<PatchGap>), GapError> {
+    let (min, max) = pair.table.y_range();
+    if !(y.is_finite() && y >= min && y <= max) {
+        return Err(GapError::OutOfTable { y, min, max });
+    }
+    let contact = pair
+        .table
+        .evaluate(y)
+        .map_err(|_| GapError::OutOfTable { y, min, max })?;
+    let wheel_geom = match side {
+        Side::Left => contact.left,
+        Side::Right => contact.right,
+    };
+    let ws = pair.table.wheelset();
+    let mut sec = Section {
+        pair,
+        s: side.sign(),
+        y,
+        phi: contact.roll,
+        zc: 0.0,
+        b: ws.taping_line_half_spacing(),
+        r0: ws.nominal_radius,
+        y_ref: pair.table.left_rail_reference(),
+    };
+    let no_contact = |reason| GapError::NoContact { side, y, reason };
+    let starts: Vec<f64> = match &pair.rail {
+        Rail::Knife(_) => {
+            let yw = sec
+                .wheel_at(sec.y_ref, 0.0)
+                .ok_or(no_contact("no wheel point above the knife edge"))?;
+            let w = sec.wheel(yw).ok_or(no_contact("wheel point lost"))?;
+            sec.zc = -w.z;
+            vec![yw]
+        }
+        Rail::Curve(_) => {
+            let minima = sec.minima();
+            let cy = |yw: f64| sec.wheel(yw).map_or(f64::INFINITY, |w| sec.s * w.y - y);
+            let tread = minima
+                .iter()
+                .min_by(|a, b| {
+                    (cy(a.0) - wheel_geom.tread.contact_y)
+                        .abs()
+                        .total_cmp(&(cy(b.0) - wheel_geom.tread.contact_y).abs())
+                })
+                .copied()
+                .ok_or(no_contact("the profiles have no gap minimum"))?;
+            sec.zc = -tread.1;
+            // The tread point first, then the other minima within 1 mm of touching (the
+            // quadratic program decides which carry load), lowest first, at most three.
+            let mut others: Vec<(f64, f64)> = minima
+                .iter()
+                .copied()
+                .filter(|m| m.0 != tread.0 && m.1 - tread.1 < 1e-3)
+                .collect();
+            others.sort_by(|a, b| a.1.total_cmp(&b.1));
+            std::iter::once(tread.0)
+                .chain(others.into_iter().take(3).map(|m| m.0))
+                .collect()
+        }
+    };
+    let gaps: Vec<PatchGap> = starts.iter().filter_map(|yw| sec.patch_gap(*yw)).collect();
+    if gaps.is_empty() {
+        return Err(no_contact("the gap could not be sampled at the contact point"));
+    }
+    Ok((contact.roll, gaps))
+}
+
+/// The exact normal contact of one wheel under the vertical load `load` (N) at lateral
+/// displacement `y` (m): candidate patches, automatic potential areas, one quadratic program
+/// for all patches (module docs).
+///
+/// Errors: bad settings or load ([`GapError::Grid`], [`GapError::Argument`]), `y` outside the
+/// table ([`GapError::OutOfTable`]), no contact ([`GapError::NoContact`]), and the solver's
+/// failure ([`GapError::Exact`]).
+pub fn solve_wheel(
+    pair: &ProfilePair<'_>,
+    y: f64,
+    side: Side,
+    load: f64,
+    settings: &PatchSettings,
+) -> Result<WheelPatches, GapError> {
+    settings.validate()?;
+    if !(load.is_finite() && load > 0.0) {
+        return Err(GapError::Argument {
+            what: "load",
+            value: load,
+            reason: "must be positive and finite (N)",
+        });
+    }
+    let (roll, gaps) = patch_gaps(pair, y, side)?;
+    let mat = &settings.material;
+    let mut stats = PatchStatistics::default();
+    // Coarse sizing: threshold τ = max(gap, 0) + 2 δ_Hertz (whole load on the patch).
+    let nc = settings.coarse;
+    let mut taus: Vec<Option<f64>> = gaps
+        .iter()
+        .map(|g| {
+            let (a, b) = g.hertz_curvatures();
+            let b = if b.is_finite() { b.max(0.05 * a) } else { a };
+            let c = g.contact_angle.cos();
+            if c <= 1e-3 {
+                return None;
+            }
+            hertz(a, b, load / c, mat)
+                .ok()
+                .map(|h| g.min_gap.max(0.0) + 2.0 * h.approach)
+        })
+        .collect();
+    // Candidates whose area overlaps a lower one's (in wheel abscissa) are the same patch.
+    let mut spans: Vec<(f64, f64)> = Vec::new();
+    for (i, g) in gaps.iter().enumerate() {
+        if let Some((lo, hi, _)) = taus[i].and_then(|t| g.area_below(t)) {
+            let span = (g.wheel_y - hi, g.wheel_y - lo);
+            if spans.iter().any(|s| span.0 < s.1 && s.0 < span.1) {
+                taus[i] = None;
+            } else {
+                spans.push(span);
+            }
+        } else {
+            taus[i] = None;
+        }
+    }
+    let mut coarse: Vec<(usize, Grid, Vec<f64>)> = Vec::new();
+    for _ in 0..6 {
+        let live: Vec<(usize, Grid)> = taus
+            .iter()
+            .enumerate()
+            .filter_map(|(i, t)| {
+                let (lo, hi, xh) = gaps[i].area_below((*t)?)?;
+                Some((i, grid_over(nc, nc, (-xh, xh), (lo, hi))))
+            })
+            .collect();
+        if live.is_empty() {
+            return Err(GapError::NoContact {
+                side,
+                y,
+                reason: "no candidate patch can touch",
+            });
+        }
+        let problems: Vec<Problem> = live
+            .iter()
+            .map(|(i, g)| Problem::new(*g, &gaps[*i], mat))
+            .collect();
+        let sol = solve_qp(&problems, load)?;
+        stats.qp_solves += 1;
+        stats.iterations += sol.iterations;
+        let mut again = false;
+        for ((i, g), p) in live.iter().zip(&sol.pressure) {
+            let e = loaded_edges(g, p);
+            if e.0 || e.1 || e.2 {
+                if let Some(t) = taus[*i].as_mut() {
+                    *t *= 2.0;
+                }
+                again = true;
+            }
+        }
+        coarse = live
+            .into_iter()
+            .zip(sol.pressure)
+            .map(|((i, g), p)| (i, g, p))
+            .collect();
+        if !again {
+            break;
+        }
+    }
+    // Final grids over the coarse loaded boxes plus one coarse element each way.
+    let mut finals: Vec<(usize, (f64, f64), (f64, f64))> = Vec::new();
+    let mut separated = Vec::new();
+    for (i, g, p) in &coarse {
+        match loaded_box(g, p) {
+            Some(bx) => {
+                let (mx, ms) = (1.5 * g.dx, 1.5 * g.dy);
+                let xh = bx.0.abs().max(bx.1.abs()) + mx;
+                finals.push((*i, (-xh, xh), (bx.2 - ms, bx.3 + ms)));
+            }
+            None => separated.push(*i),
+        }
+    }
+    for i in 0..gaps.len() {
+        if !finals.iter().any(|f| f.0 == i) && !separated.contains(&i) {
+            separated.push(i);
+        }
+    }
+    let total = finals.len() * settings.nx * settings.ny;
+    if total > MAX_ELEMENTS {
+        return Err(GapError::Grid {
+            nx: settings.nx,
+            ny: settings.ny,
+            reason: format!(
+                "{} loaded patches of {} × {} make {total} elements, above the limit of {MAX_ELEMENTS}: give a coarser grid",
+                finals.len(),
+                settings.nx,
+                settings.ny
+            ),
+        });
+    }
+    let mut result = None;
+    for _ in 0..4 {
+        let problems: Vec<Problem> = finals
+            .iter()
+            .map(|(i, x, s)| {
+                Problem::new(
+                    grid_over(settings.nx, settings.ny, *x, *s),
+                    &gaps[*i],
+                    mat,
+                )
+            })
+            .collect();
+        let sol = solve_qp(&problems, load)?;
+        stats.qp_solves += 1;
+        stats.iterations += sol.iterations;
+        let mut again = false;
+        for (f, (pb, p)) in finals.iter_mut().zip(problems.iter().zip(&sol.pressure)) {
+            let e = loaded_edges(&pb.grid, p);
+            let (wx, ws) = (f.1 .1 - f.1 .0, f.2 .1 - f.2 .0);
+            if e.0 {
+                f.1 = (f.1 .0 - 0.125 * wx, f.1 .1 + 0.125 * wx);
+            }
+            if e.1 {
+                f.2 .0 -= 0.25 * ws;
+            }
+            if e.2 {
+                f.2 .1 += 0.25 * ws;
+            }
+            again |= e.0 || e.1 || e.2;
+        }
+        result = Some((problems, sol));
+        if !again {
+            break;
+        }
+    }
+    let Some((problems, sol)) = result else {
+        unreachable!("the final loop runs at least once")
+    };
+    stats.elements = problems.iter().map(|p| p.grid.len()).sum();
+    let mut patches = Vec::new();
+    for ((f, pb), p) in finals.iter().zip(problems).zip(sol.pressure) {
+        let g = &gaps[f.0];
+        let n_load: f64 = p.iter().sum::<f64>() * pb.grid.area();
+        let pmax = p.iter().fold(0.0f64, |a, v| a.max(*v));
+        let e = loaded_edges(&pb.grid, &p);
+        let (ac, bc) = g.hertz_curvatures();
+        let hz = (bc > 0.0)
+            .then(|| hertz(ac, bc, n_load, mat).ok())
+            .flatten()
+            .map(|h| HertzComparison {
+                a_curvature: ac,
+                b_curvature: bc,
+                a_m: h.a,
+                b_m: h.b,
+                max_pressure_pa: h.max_pressure,
+                approach_m: h.approach,
+            });
+        let contact_elements = p.iter().filter(|v| **v > CONTACT_FRACTION * pmax).count();
+        patches.push(PatchSolution {
+            gap: g.clone(),
+            element_gap: pb.gap.clone(),
+            vertical_n: n_load * pb.cos_gamma,
+            lateral_n: n_load * g.contact_angle.sin(),
+            area_m2: contact_elements as f64 * pb.grid.area(),
+            edge_loaded: e.0 || e.1 || e.2,
+            hertz: hz,
+            normal: NormalSolution {
+                grid: pb.grid,
+                approach_m: sol.approach * pb.cos_gamma,
+                load_n: n_load,
+                contact_elements,
+                pressure: p,
+                iterations: sol.iterations,
+            },
+        });
+    }
+    Ok(WheelPatches {
+        side,
+        y,
+        roll,
+        vertical_load_n: load,
+        vertical_approach_m: sol.approach,
+        patches,
+        separated: separated
+            .into_iter()
+            .map(|i| SeparatedPatch {
+                kind: gaps[i].kind,
+                contact_angle: gaps[i].contact_angle,
+                contact_y: gaps[i].contact_y,
+                min_gap: gaps[i].min_gap,
+            })
+            .collect(),
+        statistics: stats,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::geometry::{TableOptions, TrackGeometry, WheelsetGeometryParams};
+    use crate::contact::profile::shapes;
+
+    fn table(wheel: &Profile, rail: &Profile, kin: RollKinematics) -> ContactTable {
+        let opts = TableOptions {
+            kinematics: kin,
+            ..TableOptions::default()
+        };
+        ContactTable::build(
+            wheel,
+            rail,
+            &TrackGeometry::default(),
+            &WheelsetGeometryParams::default(),
+            &opts,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn explore() {
+        let w = shapes::cone(0.05, None).unwrap();
+        let r = Profile::knife_edge(0.3).unwrap();
+        let t = table(&w, &r, RollKinematics::NoLateralShift);
+        let pair = ProfilePair::new(&w, &r, &t, RollKinematics::NoLateralShift).unwrap();
+        for y in [0.0, 3e-3] {
+            let s = solve_wheel(&pair, y, Side::Left, 60e3, &PatchSettings::default()).unwrap();
+            let p = &s.patches[0];
+            let h = p.hertz.unwrap();
+            let (a, b) = p.normal.semi_axes_from_moments();
+            eprintln!("cone y={y}: N={} p0={} vs {} a={} vs {} b={} vs {} B={} stats={:?} edge={}", p.normal.load_n, p.normal.max_pressure(), h.max_pressure_pa, a, h.a_m, b, h.b_m, h.b_curvature, s.statistics, p.edge_loaded);
+        }
+        let w = shapes::s1002();
+        let r = shapes::uic60();
+        let t = table(&w, &r, RollKinematics::Rigid);
+        eprintln!("two point {:?}", t.two_point_ranges(0.0));
+        let pair = ProfilePair::new(&w, &r, &t, RollKinematics::Rigid).unwrap();
+        for y in [0.0, 2e-3, 6e-3, 8e-3] {
+            let s = solve_wheel(&pair, y, Side::Left, 60e3, &PatchSettings::default()).unwrap();
+            eprintln!("s1002 y={y} stats={:?} sep={:?}", s.statistics, s.separated);
+            for p in &s.patches {
+                let (a, b) = p.normal.semi_axes_from_moments();
+                eprintln!("   {:?} gamma={} N={} V={} p0={} a={} b={} hertz={:?} edge={}", p.gap.kind, p.gap.contact_angle, p.normal.load_n, p.vertical_n, p.normal.max_pressure(), a, b, p.hertz, p.edge_loaded);
+            }
+        }
+    }
+}
