@@ -102,7 +102,9 @@ const CONTACT_FRACTION: f64 = 1e-6;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GapError {
     /// The lateral displacement lies outside the contact table.
-    #[error("lateral displacement y = {y} m lies outside the contact table's range [{min}, {max}] m")]
+    #[error(
+        "lateral displacement y = {y} m lies outside the contact table's range [{min}, {max}] m"
+    )]
     OutOfTable {
         /// Requested displacement, m.
         y: f64,
@@ -246,7 +248,11 @@ impl PatchSettings {
     pub fn validate(&self) -> Result<(), GapError> {
         let grid = |nx: usize, ny: usize, reason: String| GapError::Grid { nx, ny, reason };
         if self.nx < 2 || self.ny < 2 {
-            return Err(grid(self.nx, self.ny, "needs at least 2 elements each way".into()));
+            return Err(grid(
+                self.nx,
+                self.ny,
+                "needs at least 2 elements each way".into(),
+            ));
         }
         if self.nx.saturating_mul(self.ny) > MAX_ELEMENTS {
             return Err(grid(
@@ -514,7 +520,10 @@ impl Section<'_, '_> {
         let n = ((hi - lo) / SCAN_STEP).ceil().max(2.0) as usize;
         let h = (hi - lo) / n as f64;
         let g: Vec<f64> = (0..=n)
-            .map(|k| self.vertical_gap(lo + h * k as f64).unwrap_or(f64::INFINITY))
+            .map(|k| {
+                self.vertical_gap(lo + h * k as f64)
+                    .unwrap_or(f64::INFINITY)
+            })
             .collect();
         let mut out: Vec<(f64, f64)> = Vec::new();
         for k in 1..n {
@@ -795,9 +804,14 @@ fn solve_qp(problems: &[Problem], load: f64) -> Result<QpSolution, GapError> {
     })
 }
 
-/// Which edges of `grid` carry pressure: `(x ends, s low end, s high end)`.
-fn loaded_edges(grid: &Grid, p: &[f64]) -> (bool, bool, bool) {
-    let pmax = p.iter().fold(0.0f64, |a, v| a.max(*v));
+/// Largest pressure over all patches, Pa.
+fn peak(p: &[Vec<f64>]) -> f64 {
+    p.iter().flatten().fold(0.0f64, |a, v| a.max(*v))
+}
+
+/// Which edges of `grid` carry pressure above [`CONTACT_FRACTION`] of `pmax` (the largest of
+/// all patches): `(x ends, s low end, s high end)`.
+fn loaded_edges(grid: &Grid, p: &[f64], pmax: f64) -> (bool, bool, bool) {
     let mut e = (false, false, false);
     for (k, v) in p.iter().enumerate() {
         if *v > CONTACT_FRACTION * pmax && pmax > 0.0 {
@@ -810,9 +824,9 @@ fn loaded_edges(grid: &Grid, p: &[f64]) -> (bool, bool, bool) {
     e
 }
 
-/// The bounding box `(x_lo, x_hi, s_lo, s_hi)` of the element centres with pressure.
-fn loaded_box(grid: &Grid, p: &[f64]) -> Option<(f64, f64, f64, f64)> {
-    let pmax = p.iter().fold(0.0f64, |a, v| a.max(*v));
+/// The bounding box `(x_lo, x_hi, s_lo, s_hi)` of the element centres with pressure above
+/// [`CONTACT_FRACTION`] of `pmax`.
+fn loaded_box(grid: &Grid, p: &[f64], pmax: f64) -> Option<(f64, f64, f64, f64)> {
     let mut bx: Option<(f64, f64, f64, f64)> = None;
     for (k, v) in p.iter().enumerate() {
         if *v > CONTACT_FRACTION * pmax && pmax > 0.0 {
@@ -906,7 +920,9 @@ pub fn patch_gaps(
     };
     let gaps: Vec<PatchGap> = starts.iter().filter_map(|yw| sec.patch_gap(*yw)).collect();
     if gaps.is_empty() {
-        return Err(no_contact("the gap could not be sampled at the contact point"));
+        return Err(no_contact(
+            "the gap could not be sampled at the contact point",
+        ));
     }
     Ok((contact.roll, gaps))
 }
@@ -952,13 +968,16 @@ pub fn solve_wheel(
                 .map(|h| g.min_gap.max(0.0) + 2.0 * h.approach)
         })
         .collect();
-    // Candidates whose area overlaps a lower one's (in wheel abscissa) are the same patch.
+    // Candidates whose area overlaps an earlier one's (in wheel abscissa) lie inside its
+    // sampled gap: they are part of that patch, not patches of their own.
     let mut spans: Vec<(f64, f64)> = Vec::new();
+    let mut merged = vec![false; gaps.len()];
     for (i, g) in gaps.iter().enumerate() {
         if let Some((lo, hi, _)) = taus[i].and_then(|t| g.area_below(t)) {
             let span = (g.wheel_y - hi, g.wheel_y - lo);
             if spans.iter().any(|s| span.0 < s.1 && s.0 < span.1) {
                 taus[i] = None;
+                merged[i] = true;
             } else {
                 spans.push(span);
             }
@@ -991,8 +1010,9 @@ pub fn solve_wheel(
         stats.qp_solves += 1;
         stats.iterations += sol.iterations;
         let mut again = false;
+        let pmax = peak(&sol.pressure);
         for ((i, g), p) in live.iter().zip(&sol.pressure) {
-            let e = loaded_edges(g, p);
+            let e = loaded_edges(g, p, pmax);
             if e.0 || e.1 || e.2 {
                 if let Some(t) = taus[*i].as_mut() {
                     *t *= 2.0;
@@ -1012,8 +1032,15 @@ pub fn solve_wheel(
     // Final grids over the coarse loaded boxes plus one coarse element each way.
     let mut finals: Vec<(usize, (f64, f64), (f64, f64))> = Vec::new();
     let mut separated = Vec::new();
+    let pmax = peak(
+        coarse
+            .iter()
+            .map(|c| c.2.clone())
+            .collect::<Vec<_>>()
+            .as_slice(),
+    );
     for (i, g, p) in &coarse {
-        match loaded_box(g, p) {
+        match loaded_box(g, p, pmax) {
             Some(bx) => {
                 let (mx, ms) = (1.5 * g.dx, 1.5 * g.dy);
                 let xh = bx.0.abs().max(bx.1.abs()) + mx;
@@ -1023,7 +1050,7 @@ pub fn solve_wheel(
         }
     }
     for i in 0..gaps.len() {
-        if !finals.iter().any(|f| f.0 == i) && !separated.contains(&i) {
+        if !merged[i] && !finals.iter().any(|f| f.0 == i) && !separated.contains(&i) {
             separated.push(i);
         }
     }
@@ -1045,19 +1072,16 @@ pub fn solve_wheel(
         let problems: Vec<Problem> = finals
             .iter()
             .map(|(i, x, s)| {
-                Problem::new(
-                    grid_over(settings.nx, settings.ny, *x, *s),
-                    &gaps[*i],
-                    mat,
-                )
+                Problem::new(grid_over(settings.nx, settings.ny, *x, *s), &gaps[*i], mat)
             })
             .collect();
         let sol = solve_qp(&problems, load)?;
         stats.qp_solves += 1;
         stats.iterations += sol.iterations;
         let mut again = false;
+        let pmax = peak(&sol.pressure);
         for (f, (pb, p)) in finals.iter_mut().zip(problems.iter().zip(&sol.pressure)) {
-            let e = loaded_edges(&pb.grid, p);
+            let e = loaded_edges(&pb.grid, p, pmax);
             let (wx, ws) = (f.1 .1 - f.1 .0, f.2 .1 - f.2 .0);
             if e.0 {
                 f.1 = (f.1 .0 - 0.125 * wx, f.1 .1 + 0.125 * wx);
@@ -1080,11 +1104,12 @@ pub fn solve_wheel(
     };
     stats.elements = problems.iter().map(|p| p.grid.len()).sum();
     let mut patches = Vec::new();
+    let all_max = peak(&sol.pressure);
     for ((f, pb), p) in finals.iter().zip(problems).zip(sol.pressure) {
         let g = &gaps[f.0];
         let n_load: f64 = p.iter().sum::<f64>() * pb.grid.area();
         let pmax = p.iter().fold(0.0f64, |a, v| a.max(*v));
-        let e = loaded_edges(&pb.grid, &p);
+        let e = loaded_edges(&pb.grid, &p, all_max);
         let (ac, bc) = g.hertz_curvatures();
         let hz = (bc > 0.0)
             .then(|| hertz(ac, bc, n_load, mat).ok())
@@ -1157,31 +1182,160 @@ mod tests {
         .unwrap()
     }
 
+    fn small(n: usize) -> PatchSettings {
+        PatchSettings {
+            nx: n,
+            ny: n,
+            ..PatchSettings::default()
+        }
+    }
+
+    /// A cone (λ = 0.05) on a knife-edge rail, whose patch the tables describe by a crown of
+    /// 0.3 m (EN 13674-1's R300) against the straight cone generator: the gap is a circle against
+    /// a line across and the wheel's circumference along, near-Hertzian. On a 25 × 25 grid the
+    /// exact peak pressure and the semi-axes (from the pressure's second moments) agree with
+    /// Hertz (Johnson 1985, §4.2) for the table's curvatures `A = cos γ / 2r`, `B = 1/(2 · 0.3)`
+    /// within 1 % (measured at y = 0: 0.04 %, 0.14 %, 0.03 % on the default 31 × 31 grid), the
+    /// lateral curvature read off the sampled gap equals the crown's to 1e-6, and the normal
+    /// force is exactly the vertical load over cos γ.
     #[test]
-    fn explore() {
+    fn cone_on_knife_edge_matches_hertz() {
         let w = shapes::cone(0.05, None).unwrap();
         let r = Profile::knife_edge(0.3).unwrap();
-        let t = table(&w, &r, RollKinematics::NoLateralShift);
-        let pair = ProfilePair::new(&w, &r, &t, RollKinematics::NoLateralShift).unwrap();
+        let kin = RollKinematics::NoLateralShift;
+        let t = table(&w, &r, kin);
+        let pair = ProfilePair::new(&w, &r, &t, kin).unwrap();
+        let mat = Material::default();
+        let q = 60e3;
         for y in [0.0, 3e-3] {
-            let s = solve_wheel(&pair, y, Side::Left, 60e3, &PatchSettings::default()).unwrap();
+            let s = solve_wheel(&pair, y, Side::Left, q, &small(25)).unwrap();
+            assert_eq!(s.patches.len(), 1);
             let p = &s.patches[0];
-            let h = p.hertz.unwrap();
+            let g = t.evaluate(y).unwrap().left.tread;
+            assert!((p.gap.contact_angle - g.contact_angle).abs() < 1e-9);
+            let (ac, bc) = (
+                g.contact_angle.cos() / (2.0 * g.rolling_radius),
+                0.5 * (g.wheel_lateral_curvature + g.rail_lateral_curvature),
+            );
+            let (_, b_gap) = p.gap.hertz_curvatures();
+            assert!((b_gap / bc - 1.0).abs() < 1e-6, "{b_gap} vs {bc}");
+            let n = q / g.contact_angle.cos();
+            assert!(
+                (p.normal.load_n - n).abs() < 1e-9 * n,
+                "{}",
+                p.normal.load_n
+            );
+            assert!((p.vertical_n - q).abs() < 1e-9 * q);
+            let h = hertz(ac, bc, n, &mat).unwrap();
+            let rel = |x: f64, y: f64| (x - y).abs() / y;
             let (a, b) = p.normal.semi_axes_from_moments();
-            eprintln!("cone y={y}: N={} p0={} vs {} a={} vs {} b={} vs {} B={} stats={:?} edge={}", p.normal.load_n, p.normal.max_pressure(), h.max_pressure_pa, a, h.a_m, b, h.b_m, h.b_curvature, s.statistics, p.edge_loaded);
+            assert!(
+                rel(p.normal.max_pressure(), h.max_pressure) < 0.01,
+                "{} vs {}",
+                p.normal.max_pressure(),
+                h.max_pressure
+            );
+            assert!(
+                rel(a, h.a) < 0.01 && rel(b, h.b) < 0.01,
+                "({a}, {b}) vs ({}, {})",
+                h.a,
+                h.b
+            );
+            assert!(!p.edge_loaded);
         }
-        let w = shapes::s1002();
-        let r = shapes::uic60();
-        let t = table(&w, &r, RollKinematics::Rigid);
-        eprintln!("two point {:?}", t.two_point_ranges(0.0));
-        let pair = ProfilePair::new(&w, &r, &t, RollKinematics::Rigid).unwrap();
-        for y in [0.0, 2e-3, 6e-3, 8e-3] {
-            let s = solve_wheel(&pair, y, Side::Left, 60e3, &PatchSettings::default()).unwrap();
-            eprintln!("s1002 y={y} stats={:?} sep={:?}", s.statistics, s.separated);
-            for p in &s.patches {
-                let (a, b) = p.normal.semi_axes_from_moments();
-                eprintln!("   {:?} gamma={} N={} V={} p0={} a={} b={} hertz={:?} edge={}", p.gap.kind, p.gap.contact_angle, p.normal.load_n, p.vertical_n, p.normal.max_pressure(), a, b, p.hertz, p.edge_loaded);
-            }
+    }
+
+    /// The multi-patch program with one patch (cos γ = 1) is the single-patch QP of
+    /// `super::solve_normal`: the same pressures to 1e-6 of the peak on a 12 × 12 grid.
+    #[test]
+    fn one_patch_program_is_solve_normal() {
+        let mat = Material::default();
+        let grid = Grid::around(0.006, 0.004, 12, 12, 1.3).unwrap();
+        let gap = super::super::hertz_gap(&grid, 1.1, 2.3);
+        let reference = super::super::solve_normal(&grid, &gap, 50e3, &mat).unwrap();
+        let problem = Problem {
+            grid,
+            gap: gap.clone(),
+            cos_gamma: 1.0,
+            influence: normal_influence(&grid, &mat),
+        };
+        let sol = solve_qp(&[problem], 50e3).unwrap();
+        let pmax = reference.max_pressure();
+        for (a, b) in sol.pressure[0].iter().zip(&reference.pressure) {
+            assert!((a - b).abs() < 1e-6 * pmax, "{a} vs {b}");
         }
+        assert!((sol.approach - reference.approach_m).abs() < 1e-6 * reference.approach_m);
+    }
+
+    /// Two-point contact: the AAR-style 1:20 wheel on UIC60 1:40 has a flange patch from
+    /// y = 6.3 mm (the table's rigid two-point onset); at y = 6.4 mm (rigid flange penetration
+    /// 0.12 mm) the left wheel has a tread and a flange patch, both loaded, whose normal forces'
+    /// vertical components sum to the wheel load to rounding (1e-9), the flange above 45°.
+    /// Measured on 15 × 15 per patch under 60 kN: tread 24.6 kN at 2.9°, flange 137 kN at 75.0°
+    /// (peak pressures 0.77 and 3.9 GPa). By 7 mm the flange lifts the tread off.
+    #[test]
+    fn two_point_contact_gives_two_loaded_patches() {
+        let (w, r) = (shapes::aar_1in20(), shapes::uic60());
+        let kin = RollKinematics::Rigid;
+        let t = table(&w, &r, kin);
+        assert!(t.evaluate(6.4e-3).unwrap().left.flange.is_some());
+        let pair = ProfilePair::new(&w, &r, &t, kin).unwrap();
+        let q = 60e3;
+        let s = solve_wheel(&pair, 6.4e-3, Side::Left, q, &small(15)).unwrap();
+        let kinds: Vec<PatchKind> = s.patches.iter().map(|p| p.gap.kind).collect();
+        assert_eq!(
+            kinds,
+            vec![PatchKind::Tread, PatchKind::Flange],
+            "{:?}",
+            s.separated
+        );
+        let vertical: f64 = s.patches.iter().map(|p| p.vertical_n).sum();
+        assert!((vertical - q).abs() < 1e-9 * q, "{vertical}");
+        for p in &s.patches {
+            assert!(
+                p.normal.load_n > 0.0 && !p.edge_loaded,
+                "{:?} {} {:?} {:?}",
+                p.gap.kind,
+                p.normal.load_n,
+                p.normal.grid,
+                s.statistics
+            );
+        }
+        assert!(s.patches[1].gap.contact_angle > FLANGE_ANGLE);
+    }
+
+    /// Bad input is a typed error naming it: y outside the table, a grid above the element
+    /// limit or with one element, a negative load.
+    #[test]
+    fn bad_input_is_refused() {
+        let (w, r) = (shapes::s1002(), shapes::uic60());
+        let kin = RollKinematics::Rigid;
+        let t = table(&w, &r, kin);
+        let pair = ProfilePair::new(&w, &r, &t, kin).unwrap();
+        let set = small(10);
+        assert!(matches!(
+            solve_wheel(&pair, 0.02, Side::Left, 1e4, &set),
+            Err(GapError::OutOfTable { y, .. }) if y == 0.02
+        ));
+        assert!(matches!(
+            solve_wheel(&pair, f64::NAN, Side::Left, 1e4, &set),
+            Err(GapError::OutOfTable { .. })
+        ));
+        assert!(matches!(
+            solve_wheel(&pair, 0.0, Side::Left, 1e4, &small(80)),
+            Err(GapError::Grid { nx: 80, ny: 80, .. })
+        ));
+        assert!(matches!(
+            solve_wheel(&pair, 0.0, Side::Left, 1e4, &small(1)),
+            Err(GapError::Grid { .. })
+        ));
+        assert!(matches!(
+            solve_wheel(&pair, 0.0, Side::Left, -1.0, &set),
+            Err(GapError::Argument { what: "load", .. })
+        ));
+        assert!(matches!(
+            ProfilePair::new(&r, &w, &t, kin),
+            Err(GapError::Profile { .. })
+        ));
     }
 }
