@@ -55,6 +55,7 @@ pub use railcurve_models as models;
 pub use railcurve_runtime as runtime;
 
 pub mod case;
+pub mod contact_patch;
 pub mod contact_tools;
 pub mod contracts;
 pub mod hunting;

@@ -294,10 +294,13 @@ pub struct PatchGap {
     /// Contact point on the wheel profile, m.
     pub wheel_y: f64,
     /// `s` of the lateral gap samples, m (increasing, toward the field side).
+    #[serde(skip)]
     pub s: Vec<f64>,
     /// Lateral gap `h_lat(s)`, m.
+    #[serde(skip)]
     pub h: Vec<f64>,
     /// Rolling-direction curvature `cos δ_w / r` of the wheel at each sample, 1/m.
+    #[serde(skip)]
     pub kx: Vec<f64>,
 }
 
