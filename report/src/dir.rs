@@ -71,6 +71,19 @@ impl ReportDir {
         Ok(p)
     }
 
+    /// Write an SVG figure drawn by hand (shown in the index with its caption).
+    pub fn svg(
+        &mut self,
+        name: &str,
+        svg: &str,
+        caption: impl Into<String>,
+    ) -> Result<PathBuf, ReportError> {
+        let p = self.dir.join(name);
+        write_atomic(&p, svg.as_bytes())?;
+        self.figures.push((p.clone(), caption.into()));
+        Ok(p)
+    }
+
     /// Write the markdown summary (`summary.md`, linked from the index).
     pub fn summary(&mut self, text: &str) -> Result<PathBuf, ReportError> {
         let p = self.dir.join("summary.md");

@@ -21,6 +21,7 @@ pub mod dir;
 pub mod geometry;
 pub mod html;
 pub mod locus;
+pub mod patch;
 pub mod plot;
 pub mod roughness;
 pub mod shard;
