@@ -170,8 +170,10 @@ pub struct PatchEntry {
     pub vertical_force_n: f64,
     /// Its lateral component, N (positive toward the track centre).
     pub lateral_force_n: f64,
-    /// Normal approach of the patch, m.
+    /// Rigid normal displacement of the wheel at the patch, `δ_z cos γ`, m.
     pub approach_m: f64,
+    /// Elastic compression at the contact point, approach less the rigid gap, m.
+    pub compression_m: f64,
     /// Peak pressure, Pa.
     pub max_pressure_pa: f64,
     /// Contact area, m².
@@ -273,6 +275,7 @@ fn entry(w: &WheelPatches) -> WheelEntry {
                     vertical_force_n: p.vertical_n,
                     lateral_force_n: p.lateral_n,
                     approach_m: p.normal.approach_m,
+                    compression_m: p.normal.approach_m - p.gap.min_gap,
                     max_pressure_pa: pmax,
                     area_m2: p.area_m2,
                     extent_m: (ex.1 - ex.0 + g.dx, es.1 - es.0 + g.dy),

@@ -68,7 +68,7 @@ pub fn text(r: &PatchReport) -> String {
             );
             w!(
                 s,
-                "         normal force {:.2} kN (vertical {:.2} kN, lateral {:.2} kN toward the track centre), peak pressure {:.1} MPa, area {:.2} mm², extent {:.2} × {:.2} mm (x × s), normal approach {:.2} µm",
+                "         normal force {:.2} kN (vertical {:.2} kN, lateral {:.2} kN toward the track centre), peak pressure {:.1} MPa, area {:.2} mm², extent {:.2} × {:.2} mm (x × s), compression {:.2} µm",
                 p.normal_force_n * 1e-3,
                 p.vertical_force_n * 1e-3,
                 p.lateral_force_n * 1e-3,
@@ -76,7 +76,7 @@ pub fn text(r: &PatchReport) -> String {
                 p.area_m2 * 1e6,
                 p.extent_m.0 * 1e3,
                 p.extent_m.1 * 1e3,
-                p.approach_m * 1e6
+                p.compression_m * 1e6
             );
             match &p.hertz {
                 Some(h) => w!(

@@ -62,13 +62,13 @@ fn non_negative(flag: &str, v: f64, what: &str) -> Result<f64, CliError> {
     }
 }
 
-fn to_json<T: Serialize>(v: &T) -> Result<String, CliError> {
+pub(super) fn to_json<T: Serialize>(v: &T) -> Result<String, CliError> {
     serde_json::to_string_pretty(v)
         .map_err(|e| msg(format!("cannot serialise the result as JSON: {e}")))
 }
 
 /// A contact-tool error with the flag it came from.
-fn tool_error(e: ContactToolError) -> CliError {
+pub(super) fn tool_error(e: ContactToolError) -> CliError {
     match &e {
         ContactToolError::Profile { field, .. } => msg(format!("--{field} {e}")),
         ContactToolError::Rotation { .. } => msg(format!("--rail-inclination: the rail {e}")),
@@ -103,9 +103,9 @@ fn tool_error(e: ContactToolError) -> CliError {
 // geometry
 // ---------------------------------------------------------------------------------------------
 
-/// `geometry` arguments.
+/// The profile pair and its track and wheelset: the arguments `geometry` and `patch` share.
 #[derive(Debug, Args)]
-pub struct GeometryArgs {
+pub struct ProfilePairArgs {
     /// Wheel profile: `s1002`, `s1002-benchmark`, `aar-1in20`, `heumann`, `cone:λ`,
     /// `cone:λ:flange-clearance-mm=8`, or a profile file (.prw, or two columns in mm).
     #[arg(long, value_name = "SPEC")]
@@ -147,6 +147,14 @@ pub struct GeometryArgs {
     /// `rigid`, or `no-lateral-shift`.
     #[arg(long, value_name = "KIND", default_value = "auto")]
     pub roll_kinematics: String,
+}
+
+/// `geometry` arguments.
+#[derive(Debug, Args)]
+pub struct GeometryArgs {
+    /// The profile pair, track and wheelset.
+    #[command(flatten)]
+    pub pair: ProfilePairArgs,
     /// Largest tabulated |y|, mm (the table covers ±this).
     #[arg(
         long,
@@ -179,9 +187,13 @@ pub struct GeometryArgs {
     pub out: Option<PathBuf>,
 }
 
-fn geometry_request(a: &GeometryArgs) -> Result<GeometryRequest, CliError> {
+/// The geometry request of a profile pair over a table of ±`y_max_mm` with `step_mm`.
+pub(super) fn pair_request(
+    a: &ProfilePairArgs,
+    y_max_mm: f64,
+    step_mm: f64,
+) -> Result<GeometryRequest, CliError> {
     let mm = |flag: &str, v: f64, what: &str| positive(flag, v, what).map(|v| v * M_PER_MM);
-    positive("print-step-mm", a.print_step_mm, "the printed row spacing")?;
     let rail_rotation = match &a.rail_inclination {
         None => None,
         Some(text) => Some(parse_inclination(text).map_err(|_| {
@@ -206,24 +218,26 @@ fn geometry_request(a: &GeometryArgs) -> Result<GeometryRequest, CliError> {
         r0_m: mm("r0-mm", a.r0_mm, "the nominal rolling radius")?,
         rail_rotation,
         kinematics,
-        y_max_m: mm("y-max-mm", a.y_max_mm, "the table half-range")?,
-        step_m: mm("step-mm", a.step_mm, "the grid step")?,
+        y_max_m: mm("y-max-mm", y_max_mm, "the table half-range")?,
+        step_m: mm("step-mm", step_mm, "the grid step")?,
     };
     if req.step_m > req.y_max_m {
         return Err(msg(format!(
-            "--step-mm {} is larger than --y-max-mm {}: give a finer step (default 0.05 mm)",
-            a.step_mm, a.y_max_mm
+            "--step-mm {step_mm} is larger than --y-max-mm {y_max_mm}: give a finer step (default 0.05 mm)"
         )));
     }
     if req.y_max_m / req.step_m > 0.5 * ct::MAX_TABLE_POINTS {
         return Err(msg(format!(
-            "--y-max-mm {} with --step-mm {} gives more than {} grid points: use a coarser step",
-            a.y_max_mm,
-            a.step_mm,
+            "--y-max-mm {y_max_mm} with --step-mm {step_mm} gives more than {} grid points: use a coarser step",
             ct::MAX_TABLE_POINTS
         )));
     }
     Ok(req)
+}
+
+fn geometry_request(a: &GeometryArgs) -> Result<GeometryRequest, CliError> {
+    positive("print-step-mm", a.print_step_mm, "the printed row spacing")?;
+    pair_request(&a.pair, a.y_max_mm, a.step_mm)
 }
 
 /// `railcurve geometry`: contact table and equivalent conicity of a profile pair.
@@ -231,10 +245,10 @@ pub fn geometry(a: &GeometryArgs, out: &mut Out) -> Result<i32, CliError> {
     let req = geometry_request(a)?;
     let g = ct::geometry(&req).map_err(tool_error)?;
     let built_in = g.built_in_inclination();
-    if built_in != 0.0 && g.rotation != 0.0 && a.rail_inclination.is_some() {
+    if built_in != 0.0 && g.rotation != 0.0 && a.pair.rail_inclination.is_some() {
         eprintln!(
             "note: rail `{}` is already inclined by {built_in:.5} rad; --rail-inclination rotates it by a further {:.5} rad (total {:.5} rad); give `--rail-inclination 0` to use it as it is",
-            a.rail,
+            a.pair.rail,
             g.rotation,
             g.track.rail_inclination
         );

@@ -12,6 +12,7 @@ mod contact_cmds;
 mod inspect;
 mod merge;
 mod out;
+mod patch;
 mod roughness;
 mod simulate;
 mod stability;
@@ -75,6 +76,8 @@ pub enum Command {
     Creep(contact_cmds::CreepArgs),
     /// Hertz contact ellipse from curvatures and normal force.
     Hertz(contact_cmds::HertzArgs),
+    /// Exact (non-Hertzian) contact patches of a real profile pair at one lateral position.
+    Patch(patch::PatchArgs),
     /// Linear critical speed (lowest speed at which a mode's damping reaches zero).
     CriticalSpeed(stability::CriticalSpeedArgs),
     /// Curving/stability tradeoff: critical speed against flanging-wheel work as a parameter varies.
@@ -270,6 +273,7 @@ pub fn run(cli: Cli, out: &mut Out) -> Result<i32, CliError> {
         Some(Command::Geometry(a)) => contact_cmds::geometry(&a, out),
         Some(Command::Creep(a)) => contact_cmds::creep(&a, out),
         Some(Command::Hertz(a)) => contact_cmds::hertz(&a, out),
+        Some(Command::Patch(a)) => patch::run(&a, out),
         Some(Command::CriticalSpeed(a)) => stability::critical_speed(&a, out),
         Some(Command::Eigen(a)) => stability::eigen(&a, out),
         Some(Command::RootLocus(a)) => stability::root_locus(&a, out),
