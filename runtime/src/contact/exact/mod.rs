@@ -35,6 +35,8 @@
 //! holds to the solver's tolerance and the pressures are then rescaled so that it holds to
 //! rounding. The approach is recovered as the mean of `h_i + u_i` over the loaded elements.
 
+pub mod rolling;
+
 use super::hertz::Material;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -73,8 +75,18 @@ pub enum ExactError {
         /// Valid range.
         reason: &'static str,
     },
+    /// An iteration stopped at its limit before converging.
+    #[error(
+        "the exact contact solution did not converge: {iterations} iterations, last change {change:.3e} of the traction scale"
+    )]
+    NotConverged {
+        /// Sweeps or time steps taken.
+        iterations: usize,
+        /// The last relative change.
+        change: f64,
+    },
     /// The optimiser did not reach an optimal solution.
-    #[error("the normal-contact QP was not solved: clarabel ended with {status}")]
+    #[error("the exact contact problem was not solved: clarabel ended with {status}")]
     NotSolved {
         /// clarabel's status.
         status: String,
