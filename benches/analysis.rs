@@ -71,6 +71,7 @@ fn bench(c: &mut Criterion) {
             b: h.b,
             coefficients: f,
             friction: 0.5,
+            poisson_ratio: mat.poisson_ratio,
         };
         let cr = Creepages {
             xi: 2e-3,

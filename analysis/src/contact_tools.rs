@@ -719,6 +719,7 @@ pub fn creep(req: &CreepRequest) -> Result<CreepReport, ContactToolError> {
         b: bm,
         coefficients: f,
         friction: mu,
+        poisson_ratio: req.poisson,
     };
     let out = req
         .law

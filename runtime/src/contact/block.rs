@@ -417,6 +417,13 @@ impl WheelRailOptions {
             pos("polach.k_a", p.k_a)?;
             pos("polach.k_s", p.k_s)?;
         }
+        if let CreepLaw::Exact(e) = self.creep_law {
+            e.validate().map_err(|_| OptionError {
+                option: "exact grid",
+                value: (e.nx * e.ny) as f64,
+                reason: "at least 2 × 2 and at most 2,500 elements",
+            })?;
+        }
         if let CreepLaw::Fastsim(f) = self.creep_law {
             if !(2..=creep::fastsim::MAX_GRID).contains(&f.nx)
                 || !(1..=creep::fastsim::MAX_GRID).contains(&f.ny)
@@ -676,6 +683,7 @@ impl WheelRailBlock {
                         b,
                         coefficients,
                         friction,
+                        poisson_ratio: o.material.poisson_ratio,
                     },
                 )
                 .map_err(|e| failed(&self.name, e))?;

@@ -41,10 +41,11 @@
 //!
 //! ## Laws
 //!
-//! One law per file: [`linear`], [`she`] (Shen–Hedrick–Elkins), [`polach`] and [`fastsim`]
-//! (Kalker's simplified theory), selected by [`CreepLaw`]. All are generic over [`Real`] and
-//! so give exact first derivatives through [`dual::Dual`] numbers (for FASTSIM, the exact
-//! derivative of the discrete algorithm). [`CreepLaw::evaluate`] returns the forces with their
+//! One law per file: [`linear`], [`she`] (Shen–Hedrick–Elkins), [`polach`], [`fastsim`]
+//! (Kalker's simplified theory) and [`exact`] (Kalker's exact theory on a grid, a slow
+//! reference), selected by [`CreepLaw`]. All are generic over [`Real`]; the first four give
+//! exact first derivatives through [`dual::Dual`] numbers (for FASTSIM, the exact derivative of
+//! the discrete algorithm), the exact law finite differences of its converged solution. [`CreepLaw::evaluate`] returns the forces with their
 //! 3×3 Jacobian in `(ξ, η, φ)`; it is the unit to benchmark (≈ one patch per call).
 //!
 //! ## Contact work and wear
@@ -54,6 +55,7 @@
 
 pub mod creepage;
 pub mod dual;
+pub mod exact;
 pub mod fastsim;
 pub mod linear;
 pub mod polach;
@@ -61,6 +63,7 @@ pub mod she;
 pub mod work;
 
 pub use creepage::{creepage_jacobian, creepages, CreepageJacobian, PatchPoint, WheelsetMotion};
+pub use exact::Exact;
 pub use fastsim::Fastsim;
 pub use polach::Polach;
 pub use work::{contact_work, WearIndices};
@@ -111,9 +114,17 @@ pub enum CreepError {
         /// Offending value.
         value: f64,
     },
+    /// A law could not evaluate the patch (the exact law's solver failed).
+    #[error("creep law `{law}` failed: {message}")]
+    Failed {
+        /// The law.
+        law: &'static str,
+        /// Why.
+        message: String,
+    },
     /// A creep-law name did not parse.
     #[error(
-        "unknown creep law `{token}`; expected one of: linear, she, polach, fastsim, fastsim-elliptic"
+        "unknown creep law `{token}`; expected one of: linear, she, polach, fastsim, fastsim-elliptic, exact"
     )]
     UnknownLaw {
         /// The token given.
@@ -145,6 +156,8 @@ pub struct PatchInput<T = f64> {
     pub coefficients: CreepCoefficients<T>,
     /// Coefficient of friction `μ ≥ 0`.
     pub friction: f64,
+    /// Poisson's ratio of the (quasi-identical) bodies, used by the exact law.
+    pub poisson_ratio: f64,
 }
 
 /// Creep forces on the wheel in the contact frame.
@@ -196,12 +209,14 @@ pub enum CreepLaw {
     /// Kalker's FASTSIM (simplified theory), with the parabolic (Kalker's) or the elliptic
     /// traction bound.
     Fastsim(Fastsim),
+    /// Kalker's exact theory solved on a grid (slow: a reference).
+    Exact(Exact),
 }
 
 impl FromStr for CreepLaw {
     type Err = CreepError;
-    /// `linear`, `she`, `polach`, `fastsim` (parabolic bound) or `fastsim-elliptic` (default
-    /// parameters), case-insensitive.
+    /// `linear`, `she`, `polach`, `fastsim` (parabolic bound), `fastsim-elliptic` or `exact`
+    /// (default parameters), case-insensitive.
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s.trim().to_ascii_lowercase().as_str() {
             "linear" => Ok(CreepLaw::Linear),
@@ -209,6 +224,7 @@ impl FromStr for CreepLaw {
             "polach" => Ok(CreepLaw::Polach(Polach::default())),
             "fastsim" => Ok(CreepLaw::Fastsim(Fastsim::default())),
             "fastsim-elliptic" => Ok(CreepLaw::Fastsim(Fastsim::elliptic())),
+            "exact" => Ok(CreepLaw::Exact(Exact::default())),
             _ => Err(CreepError::UnknownLaw {
                 token: s.to_string(),
             }),
@@ -226,6 +242,7 @@ impl fmt::Display for CreepLaw {
                 "fastsim-elliptic"
             }
             CreepLaw::Fastsim(_) => "fastsim",
+            CreepLaw::Exact(_) => "exact",
         })
     }
 }
@@ -298,13 +315,17 @@ impl CreepLaw {
         check_patch(
             c,
             p,
-            matches!(self, CreepLaw::Polach(_) | CreepLaw::Fastsim(_)),
+            matches!(
+                self,
+                CreepLaw::Polach(_) | CreepLaw::Fastsim(_) | CreepLaw::Exact(_)
+            ),
         )?;
         Ok(match self {
             CreepLaw::Linear => linear::forces(c, p),
             CreepLaw::ShenHedrickElkins => she::forces(c, p),
             CreepLaw::Polach(law) => law.forces(c, p),
             CreepLaw::Fastsim(law) => law.forces(c, p)?,
+            CreepLaw::Exact(law) => law.forces(c, p)?,
         })
     }
 
@@ -326,6 +347,7 @@ impl CreepLaw {
             b: D::cst(p.b),
             coefficients: CreepCoefficients::constant(&p.coefficients),
             friction: p.friction,
+            poisson_ratio: p.poisson_ratio,
         };
         let f = self.forces(&cd, &pd)?;
         Ok(CreepOutput {
@@ -356,6 +378,7 @@ pub(crate) mod test_support {
             b: h.b,
             coefficients: f,
             friction: mu,
+            poisson_ratio: mat.poisson_ratio,
         }
     }
 }

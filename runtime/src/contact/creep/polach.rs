@@ -197,6 +197,7 @@ mod tests {
                 b,
                 coefficients: creep_coefficients(a, b, g, nu).expect("valid"),
                 friction: 0.4,
+                poisson_ratio: nu,
             };
             for (xi, eta, phi) in [
                 (1e-3, 1e-3, 0.5),
