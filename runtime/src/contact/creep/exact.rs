@@ -193,3 +193,142 @@ impl Exact {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::creep::{linear, CreepLaw, Fastsim};
+    use crate::contact::kalker::creep_coefficients;
+
+    /// A Hertzian patch with a/b = 0.5 (the case), 80 kN, μ = 0.3, steel.
+    fn patch() -> PatchInput<f64> {
+        let mat = Material::default();
+        let (a, b) = (3e-3, 6e-3);
+        PatchInput {
+            normal_force: 80e3,
+            a,
+            b,
+            coefficients: creep_coefficients(a, b, mat.shear_modulus(), mat.poisson_ratio).unwrap(),
+            friction: 0.3,
+            poisson_ratio: mat.poisson_ratio,
+        }
+    }
+
+    /// At vanishing creepage the exact law is Kalker's linear law to within its discretisation
+    /// error on the default 16 × 16 grid: within 6 %, all above (measured up to 5.3 %, for the
+    /// spin moment from lateral creepage; first order in the element size, and the discrete
+    /// ellipse's area).
+    #[test]
+    fn small_creepage_is_the_linear_law() {
+        let p = patch();
+        let law = Exact::default();
+        for c in [
+            Creepages {
+                xi: 1e-7,
+                eta: 0.0,
+                phi: 0.0,
+            },
+            Creepages {
+                xi: 0.0,
+                eta: 1e-7,
+                phi: 0.0,
+            },
+        ] {
+            let e = law.forces(&c, &p).unwrap();
+            let l = linear::forces(&c, &p);
+            for (got, want) in [(e.fx, l.fx), (e.fy, l.fy), (e.mz, l.mz)] {
+                if want.abs() > 0.0 {
+                    let r = got / want - 1.0;
+                    assert!((0.0..0.06).contains(&r), "{c:?}: {got} vs {want} ({r:+.4})");
+                }
+            }
+        }
+    }
+
+    /// The finite-difference Jacobian of the law against central differences of its forces
+    /// (steps 1e-3 of the saturation creepage; agreement 1e-3 of the largest entry per row).
+    #[test]
+    fn jacobian_matches_central_differences() {
+        let p = patch();
+        let law = CreepLaw::Exact(Exact { nx: 10, ny: 10 });
+        let c = Creepages {
+            xi: 6e-4,
+            eta: -3e-4,
+            phi: 0.2,
+        };
+        let out = law.evaluate(&c, &p).unwrap();
+        let h = [2.6e-6, 2.6e-6, 2.6e-6 / (3e-3f64 * 6e-3).sqrt()];
+        for j in 0..3 {
+            let mut up = c;
+            let mut dn = c;
+            match j {
+                0 => (up.xi, dn.xi) = (c.xi + h[0], c.xi - h[0]),
+                1 => (up.eta, dn.eta) = (c.eta + h[1], c.eta - h[1]),
+                _ => (up.phi, dn.phi) = (c.phi + h[2], c.phi - h[2]),
+            }
+            let fu = law.forces(&up, &p).unwrap();
+            let fd = law.forces(&dn, &p).unwrap();
+            let central = [
+                (fu.fx - fd.fx) / (2.0 * h[j]),
+                (fu.fy - fd.fy) / (2.0 * h[j]),
+                (fu.mz - fd.mz) / (2.0 * h[j]),
+            ];
+            for k in 0..3 {
+                let scale = out.jacobian[k].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                assert!(
+                    (out.jacobian[k][j] - central[k]).abs() < 2e-3 * scale,
+                    "d{k}/d{j}: {} vs {}",
+                    out.jacobian[k][j],
+                    central[k]
+                );
+            }
+        }
+    }
+
+    /// The exact law as the oracle of both FASTSIMs (the case): a/b = 0.5 at about 40 %
+    /// adhesion use (ξ = 0.002) on a 20 × 20 grid, Kalker's parabolic bound is within 3 % of the
+    /// exact theory and the elliptic bound more than 5 % above it (measured: exact 0.414 μN on
+    /// 20 × 20, 0.411 on 32 × 32; parabolic 0.4125, elliptic 0.4435).
+    #[test]
+    fn fastsim_against_the_exact_theory() {
+        let p = patch();
+        let c = Creepages {
+            xi: 2e-3,
+            eta: 0.0,
+            phi: 0.0,
+        };
+        let mu_n = 0.3 * 80e3;
+        let exact = Exact { nx: 20, ny: 20 }.forces(&c, &p).unwrap().fx / mu_n;
+        let parabolic = Fastsim::default().forces(&c, &p).unwrap().fx / mu_n;
+        let elliptic = Fastsim::elliptic().forces(&c, &p).unwrap().fx / mu_n;
+        assert!(
+            (parabolic / exact - 1.0).abs() < 0.03,
+            "parabolic {parabolic} vs exact {exact}"
+        );
+        assert!(
+            elliptic / exact - 1.0 > 0.05,
+            "elliptic {elliptic} vs exact {exact}"
+        );
+    }
+
+    /// Bad grids are refused; no friction gives no force.
+    #[test]
+    fn bad_grid_and_no_friction() {
+        let p = patch();
+        let c = Creepages {
+            xi: 1e-3,
+            eta: 0.0,
+            phi: 0.0,
+        };
+        assert!(matches!(
+            Exact { nx: 1, ny: 10 }.forces(&c, &p),
+            Err(CreepError::Argument {
+                what: "exact grid",
+                ..
+            })
+        ));
+        assert!(Exact { nx: 60, ny: 60 }.validate().is_err());
+        let free = PatchInput { friction: 0.0, ..p };
+        assert_eq!(Exact::default().forces(&c, &free).unwrap().fx, 0.0);
+    }
+}
