@@ -12,10 +12,11 @@
 
 use crate::contact_tools::{self, ContactToolError, GeometryRequest};
 use railcurve_runtime::contact::block::PatchKind;
-use railcurve_runtime::contact::creep::Side;
+use railcurve_runtime::contact::creep::{Creepages, Side};
 use railcurve_runtime::contact::exact::gap::{
     solve_wheel, GapError, PatchSettings, PatchStatistics, ProfilePair, WheelPatches,
 };
+use railcurve_runtime::contact::exact::rolling::{solve_steady, ElementState, RollingSettings};
 use railcurve_runtime::contact::exact::{ExactError, Grid};
 use railcurve_runtime::contact::hertz::Material;
 use serde::Serialize;
@@ -62,6 +63,53 @@ pub struct PatchRequest {
     pub grid: (usize, usize),
     /// Both bodies' material.
     pub material: Material,
+    /// The tangential (steady rolling) problem to solve on every loaded patch, if any.
+    pub tangential: Option<TangentialRequest>,
+}
+
+/// Creepages and friction of the tangential problem, in railcurve's contact frame of each
+/// patch (`railcurve_runtime::contact::creep`: `x̂` forward, `t̂` across in the contact plane
+/// toward the track's `+y`, spin about the normal into the wheel). The same creepages are
+/// applied to every loaded patch of a wheel (in two-point contact the flange's kinematic
+/// creepages differ from the tread's: solve the patch you mean).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TangentialRequest {
+    /// Longitudinal creepage ξ.
+    pub xi: f64,
+    /// Lateral creepage η.
+    pub eta: f64,
+    /// Spin creepage φ, 1/m.
+    pub spin_per_m: f64,
+    /// Coefficient of friction μ.
+    pub mu: f64,
+}
+
+/// The steady tangential solution of one patch, forces on the wheel in the patch's railcurve
+/// contact frame.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TangentialEntry {
+    /// Longitudinal creep force, N.
+    pub fx_n: f64,
+    /// Lateral creep force along `t̂` (toward the track's `+y` in the contact plane), N.
+    pub fy_n: f64,
+    /// Spin moment about the normal into the wheel, N·m.
+    pub mz_nm: f64,
+    /// Frictional work dissipated in the slip area per distance rolled, N (J/m).
+    pub frictional_work_n: f64,
+    /// Contact work `−(Fx ξ + Fy η + Mz φ)`, N (J/m).
+    pub contact_work_n: f64,
+    /// Elements in adhesion.
+    pub adhesion_elements: usize,
+    /// Elements in slip.
+    pub slip_elements: usize,
+    /// Active-set/Newton iterations.
+    pub iterations: usize,
+    /// Traction on the wheel along `x` per element, Pa (the patch grid's order).
+    pub traction_x_pa: Vec<f64>,
+    /// Traction on the wheel along the grid's `s` (toward the field side), Pa.
+    pub traction_s_pa: Vec<f64>,
+    /// Element states.
+    pub state: Vec<ElementState>,
 }
 
 impl Default for PatchRequest {
@@ -74,6 +122,7 @@ impl Default for PatchRequest {
             load_n: DEFAULT_WHEEL_LOAD_N,
             grid: (s.nx, s.ny),
             material: Material::default(),
+            tangential: None,
         }
     }
 }
@@ -190,6 +239,8 @@ pub struct PatchEntry {
     pub gap_m: Vec<f64>,
     /// Pressure per element, Pa (same order).
     pub pressure_pa: Vec<f64>,
+    /// The tangential solution, when asked for.
+    pub tangential: Option<TangentialEntry>,
 }
 
 /// A candidate patch that carries no load.
@@ -290,6 +341,7 @@ fn entry(w: &WheelPatches) -> WheelEntry {
                     grid: g.into(),
                     gap_m: p.element_gap.clone(),
                     pressure_pa: p.normal.pressure.clone(),
+                    tangential: None,
                 }
             })
             .collect(),
@@ -379,7 +431,13 @@ pub fn patch(req: &PatchRequest) -> Result<PatchReport, PatchError> {
             _ => invalid("profiles", e.to_string()),
         })?;
         roll = w.roll;
-        wheels.push(entry(&w));
+        let mut e = entry(&w);
+        if let Some(t) = &req.tangential {
+            for p in &mut e.patches {
+                p.tangential = Some(tangential(side, p, t, &req.material)?);
+            }
+        }
+        wheels.push(e);
     }
     Ok(PatchReport {
         wheel: req.geometry.wheel.clone(),
@@ -390,6 +448,81 @@ pub fn patch(req: &PatchRequest) -> Result<PatchReport, PatchError> {
         youngs_modulus_pa: req.material.youngs_modulus,
         poisson: req.material.poisson_ratio,
         wheels,
+    })
+}
+
+/// The steady rolling solution of one patch. The patch grid's `s` points toward the field side,
+/// i.e. along `t̂` on the left wheel and against it on the right, where the problem is solved
+/// in the mirrored frame (`η → −η`, `φ → −φ`, and back `Fy → −Fy`, `Mz → −Mz`).
+fn tangential(
+    side: Side,
+    p: &PatchEntry,
+    t: &TangentialRequest,
+    material: &Material,
+) -> Result<TangentialEntry, PatchError> {
+    let invalid = |field, message: String| PatchError::Invalid { field, message };
+    if !(t.mu.is_finite() && t.mu >= 0.0) {
+        return Err(invalid(
+            "mu",
+            format!("{}: must be zero or positive and finite", t.mu),
+        ));
+    }
+    let m = side.sign();
+    let c = Creepages {
+        xi: t.xi,
+        eta: m * t.eta,
+        phi: m * t.spin_per_m,
+    };
+    let g = p.grid;
+    let grid = Grid {
+        nx: g.nx,
+        ny: g.ns,
+        x0: g.x0_m,
+        y0: g.s0_m,
+        dx: g.dx_m,
+        dy: g.ds_m,
+    };
+    let r = solve_steady(
+        &grid,
+        &p.pressure_pa,
+        &c,
+        t.mu,
+        material,
+        &RollingSettings::default(),
+        None,
+    )
+    .map_err(|e| match e {
+        ExactError::Argument { what, .. } => invalid(
+            match what {
+                "xi" | "eta" | "phi" => "creepages",
+                "friction" => "mu",
+                _ => "material",
+            },
+            e.to_string(),
+        ),
+        ExactError::NotConverged { iterations, change } => PatchError::NotSolved {
+            side,
+            status: format!(
+                "the steady rolling iteration did not converge in {iterations} iterations (last change {change:.2e} of the traction scale)"
+            ),
+        },
+        ExactError::NotSolved { status } => PatchError::NotSolved {
+            side,
+            status: status_words(&status),
+        },
+    })?;
+    Ok(TangentialEntry {
+        fx_n: r.fx,
+        fy_n: m * r.fy,
+        mz_nm: m * r.mz,
+        frictional_work_n: r.frictional_work_n,
+        contact_work_n: r.work(&c),
+        adhesion_elements: r.adhesion_elements,
+        slip_elements: r.slip_elements,
+        iterations: r.iterations,
+        traction_x_pa: r.traction_x,
+        traction_s_pa: r.traction_y,
+        state: r.state,
     })
 }
 
@@ -442,5 +575,77 @@ mod tests {
         assert_eq!(bad(&|q| q.y_m = 0.02), "y_m");
         assert_eq!(bad(&|q| q.grid = (100, 100)), "grid");
         assert_eq!(bad(&|q| q.load_n = 0.0), "load_n");
+    }
+
+    /// The tangential problem on the exact patches. Mirror symmetry of the cone-on-knife-edge
+    /// pair at y = 0: the right wheel under creepages (ξ, η, φ) in railcurve's contact frame is
+    /// the mirror image of the left wheel under (ξ, −η, −φ) (the mirror in the track's x–z plane
+    /// reverses lateral slip and spin about the normal), so Fx agrees and Fy, Mz change sign (to
+    /// 1e-9); the lateral force opposes the lateral creepage. A large longitudinal creepage
+    /// (ξ = 0.02, about 30 times the adhesion limit) slides the patch fully: `Fx = −μN` within
+    /// 0.5 %, no lateral force, the contact work `μN ξ` within 0.5 % and the frictional work (on
+    /// the 14 × 14 grid) within 3 % of it.
+    #[test]
+    fn tangential_on_exact_patches() {
+        let base = PatchRequest {
+            geometry: GeometryRequest {
+                wheel: "cone:0.05".into(),
+                rail: "knife-edge".into(),
+                ..GeometryRequest::default()
+            },
+            grid: (14, 14),
+            ..PatchRequest::default()
+        };
+        let (xi, eta, spin) = (1e-4, 5e-4, 0.2);
+        let solve = |wheels, eta: f64, spin_per_m: f64| {
+            let r = patch(&PatchRequest {
+                wheels,
+                tangential: Some(TangentialRequest {
+                    xi,
+                    eta,
+                    spin_per_m,
+                    mu: 0.3,
+                }),
+                ..base.clone()
+            })
+            .unwrap();
+            r.wheels[0].patches[0].tangential.clone().unwrap()
+        };
+        let rt = solve(Wheels::Right, eta, spin);
+        let l = solve(Wheels::Left, -eta, -spin);
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9 * a.abs().max(b.abs()).max(1.0);
+        assert!(close(l.fx_n, rt.fx_n), "{} {}", l.fx_n, rt.fx_n);
+        assert!(close(l.fy_n, -rt.fy_n), "{} {}", l.fy_n, rt.fy_n);
+        assert!(close(l.mz_nm, -rt.mz_nm), "{} {}", l.mz_nm, rt.mz_nm);
+        assert!(
+            rt.fy_n < 0.0,
+            "the lateral force opposes the lateral creepage: {}",
+            rt.fy_n
+        );
+        let mu = 0.3;
+        let r = patch(&PatchRequest {
+            wheels: Wheels::Left,
+            tangential: Some(TangentialRequest {
+                xi: 0.02,
+                eta: 0.0,
+                spin_per_m: 0.0,
+                mu,
+            }),
+            ..base
+        })
+        .unwrap();
+        let p = &r.wheels[0].patches[0];
+        let t = p.tangential.as_ref().unwrap();
+        let mun = mu * p.normal_force_n;
+        assert!((t.fx_n + mun).abs() < 5e-3 * mun, "{} vs {}", t.fx_n, -mun);
+        assert!(t.fy_n.abs() < 1e-6 * mun);
+        // The discrete slip is the upwind difference of the displacements (first order in the
+        // element size): the dissipated work falls short of the contact work by 2.0 % here.
+        assert!(
+            (t.frictional_work_n / (mun * 0.02) - 1.0).abs() < 0.03,
+            "{}",
+            t.frictional_work_n
+        );
+        assert!((t.contact_work_n / (mun * 0.02) - 1.0).abs() < 5e-3);
     }
 }

@@ -117,6 +117,7 @@ fn request(a: &PatchArgs) -> Result<PatchRequest, CliError> {
         load_n: a.load_kn * 1e3,
         grid: parse_grid(&a.grid)?,
         material,
+        tangential: None,
     })
 }
 
