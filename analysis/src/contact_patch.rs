@@ -290,6 +290,8 @@ pub struct PatchReport {
     pub youngs_modulus_pa: f64,
     /// Poisson's ratio.
     pub poisson: f64,
+    /// The tangential request, if any.
+    pub tangential: Option<TangentialRequest>,
     /// The wheels.
     pub wheels: Vec<WheelEntry>,
 }
@@ -447,6 +449,7 @@ pub fn patch(req: &PatchRequest) -> Result<PatchReport, PatchError> {
         rail_rotation_rad: g.rotation,
         youngs_modulus_pa: req.material.youngs_modulus,
         poisson: req.material.poisson_ratio,
+        tangential: req.tangential,
         wheels,
     })
 }

@@ -7,6 +7,7 @@ use crate::{num, Csv, ReportDir, ReportError};
 use railcurve::contact_patch::{PatchEntry, PatchReport, WheelEntry};
 use railcurve::runtime::contact::block::PatchKind;
 use railcurve::runtime::contact::creep::Side;
+use railcurve::runtime::contact::exact::rolling::ElementState;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -44,6 +45,16 @@ pub fn text(r: &PatchReport) -> String {
         r.youngs_modulus_pa,
         r.poisson
     );
+    if let Some(t) = &r.tangential {
+        w!(
+            s,
+            "tangential (steady rolling, Kalker's exact theory): ξ = {}, η = {}, φ = {} 1/m, μ = {} on every loaded patch",
+            t.xi,
+            t.eta,
+            t.spin_per_m,
+            t.mu
+        );
+    }
     for wh in &r.wheels {
         w!(
             s,
@@ -89,6 +100,23 @@ pub fn text(r: &PatchReport) -> String {
                     h.max_pressure_pa * 1e-6
                 ),
                 None => w!(s, "         Hertz: not applicable (lateral gap curvature not positive)"),
+            }
+            if let Some(t) = &p.tangential {
+                let n = t.adhesion_elements + t.slip_elements;
+                w!(
+                    s,
+                    "         tangential: Fx = {:.1} N, Fy = {:.1} N, Mz = {:.3} N·m (on the wheel, contact frame); |F|/(μN) = {:.3}; frictional work {:.4} N (J/m), contact work {:.4} N; slip {} of {} elements ({:.0} %), {} iterations",
+                    t.fx_n,
+                    t.fy_n,
+                    t.mz_nm,
+                    t.fx_n.hypot(t.fy_n) / (r.tangential.map_or(f64::NAN, |q| q.mu) * p.normal_force_n),
+                    t.frictional_work_n,
+                    t.contact_work_n,
+                    t.slip_elements,
+                    n,
+                    100.0 * t.slip_elements as f64 / n.max(1) as f64,
+                    t.iterations
+                );
             }
             w!(
                 s,
@@ -139,24 +167,67 @@ fn ramp(t: f64) -> String {
 /// toward the field side) up, equal scales, elements without pressure white, with a colour bar
 /// in MPa.
 pub fn pressure_svg(title: &str, p: &PatchEntry) -> String {
+    heat_svg(title, p, &p.pressure_pa, "pressure", None)
+}
+
+/// The traction map of one patch: the traction magnitude `|q|` as a heat map (MPa), arrows of
+/// the traction on the wheel on a lattice of at most 12 × 12, and a dot on every element in
+/// slip (elements in adhesion have none). `None` without a tangential solution.
+pub fn traction_svg(title: &str, p: &PatchEntry) -> Option<String> {
+    let t = p.tangential.as_ref()?;
+    let mag: Vec<f64> = t
+        .traction_x_pa
+        .iter()
+        .zip(&t.traction_s_pa)
+        .map(|(x, y)| x.hypot(*y))
+        .collect();
+    let slip: Vec<bool> = t.state.iter().map(|s| *s == ElementState::Slip).collect();
+    Some(heat_svg(
+        title,
+        p,
+        &mag,
+        "|traction|",
+        Some((&t.traction_x_pa, &t.traction_s_pa, &slip)),
+    ))
+}
+
+type Overlay<'a> = (&'a [f64], &'a [f64], &'a [bool]);
+
+fn heat_svg(
+    title: &str,
+    p: &PatchEntry,
+    values: &[f64],
+    what: &str,
+    overlay: Option<Overlay<'_>>,
+) -> String {
     let g = &p.grid;
     let (w_mm, h_mm) = (g.nx as f64 * g.dx_m * 1e3, g.ns as f64 * g.ds_m * 1e3);
     let (left, top, plot_w, plot_h) = (70.0, 50.0, 480.0, 400.0);
     let scale = (plot_w / w_mm).min(plot_h / h_mm);
     let (pw, ph) = (w_mm * scale, h_mm * scale);
-    let pmax = p.max_pressure_pa.max(f64::MIN_POSITIVE);
+    let vmax = values
+        .iter()
+        .fold(0.0f64, |a, v| a.max(*v))
+        .max(f64::MIN_POSITIVE);
     let mut s = String::new();
     let _ = write!(
         s,
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"700\" height=\"{}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"{left}\" y=\"25\" font-size=\"14\">{}</text>\n",
-        (top + ph + 60.0).max(300.0),
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"700\" height=\"{}\" font-family=\"sans-serif\" font-size=\"12\">\n<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" markerWidth=\"5\" markerHeight=\"5\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"black\"/></marker></defs>\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"{left}\" y=\"25\" font-size=\"14\">{}</text>\n",
+        (top + ph + 70.0).max(300.0),
         escape(title)
     );
     let (ex, es) = (g.dx_m * 1e3 * scale, g.ds_m * 1e3 * scale);
-    for (k, v) in p.pressure_pa.iter().enumerate() {
+    let centre = |k: usize| {
         let (i, j) = (k % g.nx, k / g.nx);
-        let fill = if *v > 1e-6 * pmax {
-            ramp(v / pmax)
+        (
+            left + (i as f64 + 0.5) * ex,
+            top + ph - (j as f64 + 0.5) * es,
+        )
+    };
+    for (k, v) in values.iter().enumerate() {
+        let (i, j) = (k % g.nx, k / g.nx);
+        let fill = if *v > 1e-6 * vmax {
+            ramp(v / vmax)
         } else {
             "#ffffff".into()
         };
@@ -168,6 +239,39 @@ pub fn pressure_svg(title: &str, p: &PatchEntry) -> String {
             ex,
             es
         );
+    }
+    if let Some((qx, qs, slip)) = overlay {
+        let r = (0.15 * ex.min(es)).clamp(0.6, 2.5);
+        for (k, sl) in slip.iter().enumerate() {
+            if *sl {
+                let (cx, cy) = centre(k);
+                let _ = writeln!(
+                    s,
+                    "<circle cx=\"{cx:.2}\" cy=\"{cy:.2}\" r=\"{r:.2}\" fill=\"black\" fill-opacity=\"0.5\"/>"
+                );
+            }
+        }
+        let (si, sj) = (g.nx.div_ceil(12).max(1), g.ns.div_ceil(12).max(1));
+        let len = 0.9 * (si as f64 * ex).min(sj as f64 * es);
+        for j in (sj / 2..g.ns).step_by(sj) {
+            for i in (si / 2..g.nx).step_by(si) {
+                let k = j * g.nx + i;
+                let m = qx[k].hypot(qs[k]);
+                if m <= 1e-3 * vmax {
+                    continue;
+                }
+                let (cx, cy) = centre(k);
+                let (dx, dy) = (len * qx[k] / vmax, -len * qs[k] / vmax);
+                let _ = writeln!(
+                    s,
+                    "<line x1=\"{:.2}\" y1=\"{:.2}\" x2=\"{:.2}\" y2=\"{:.2}\" stroke=\"black\" stroke-width=\"1\" marker-end=\"url(#arrow)\"/>",
+                    cx - 0.5 * dx,
+                    cy - 0.5 * dy,
+                    cx + 0.5 * dx,
+                    cy + 0.5 * dy
+                );
+            }
+        }
     }
     let _ = writeln!(
         s,
@@ -215,15 +319,22 @@ pub fn pressure_svg(title: &str, p: &PatchEntry) -> String {
     }
     let _ = writeln!(
         s,
-        "<text x=\"{:.1}\" y=\"{:.1}\">{:.0} MPa</text><text x=\"{:.1}\" y=\"{:.1}\">0</text><text x=\"{:.1}\" y=\"{:.1}\">pressure</text>",
+        "<text x=\"{:.1}\" y=\"{:.1}\">{:.0} MPa</text><text x=\"{:.1}\" y=\"{:.1}\">0</text><text x=\"{:.1}\" y=\"{:.1}\">{what}</text>",
         bx + 20.0,
         top + 10.0,
-        pmax * 1e-6,
+        vmax * 1e-6,
         bx + 20.0,
         top + ph,
         bx,
         top - 8.0
     );
+    if overlay.is_some() {
+        let _ = writeln!(
+            s,
+            "<text x=\"{left}\" y=\"{:.1}\">arrows: traction on the wheel; dots: elements in slip (none: adhesion)</text>",
+            top + ph + 50.0
+        );
+    }
     s.push_str("</svg>\n");
     s
 }
@@ -246,6 +357,9 @@ pub fn write(out: &Path, r: &PatchReport) -> Result<PathBuf, ReportError> {
             "s_mm",
             "gap_um",
             "pressure_MPa",
+            "traction_x_MPa",
+            "traction_s_MPa",
+            "state",
         ]
         .map(String::from)
         .to_vec(),
@@ -274,9 +388,29 @@ pub fn write(out: &Path, r: &PatchReport) -> Result<PathBuf, ReportError> {
                 &pressure_svg(&title, p),
                 title.clone(),
             )?;
+            if let Some(svg) = traction_svg(&title.replace("Pressure", "Traction"), p) {
+                dir.svg(
+                    &format!("traction-{name}.svg"),
+                    &svg,
+                    title.replace("Pressure", "Traction"),
+                )?;
+            }
             let g = &p.grid;
             for (k, (gap, pr)) in p.gap_m.iter().zip(&p.pressure_pa).enumerate() {
                 let (i, j) = (k % g.nx, k / g.nx);
+                let (tx, ts, state) = match &p.tangential {
+                    Some(t) => (
+                        num(t.traction_x_pa[k] * 1e-6),
+                        num(t.traction_s_pa[k] * 1e-6),
+                        match t.state[k] {
+                            ElementState::Exterior => "exterior",
+                            ElementState::Adhesion => "adhesion",
+                            ElementState::Slip => "slip",
+                        }
+                        .to_string(),
+                    ),
+                    None => (String::new(), String::new(), String::new()),
+                };
                 csv.rows.push(vec![
                     side_name(wh.side).into(),
                     name.clone(),
@@ -286,6 +420,9 @@ pub fn write(out: &Path, r: &PatchReport) -> Result<PathBuf, ReportError> {
                     num((g.s0_m + j as f64 * g.ds_m) * 1e3),
                     num(gap * 1e6),
                     num(pr * 1e-6),
+                    tx,
+                    ts,
+                    state,
                 ]);
             }
         }
@@ -338,7 +475,7 @@ mod tests {
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines.len(), 1 + 2 * 48);
         for l in &lines {
-            assert_eq!(crate::csv::parse_record(l).unwrap().len(), 8, "{l}");
+            assert_eq!(crate::csv::parse_record(l).unwrap().len(), 11, "{l}");
         }
         let leftovers = std::fs::read_dir(&d)
             .unwrap()

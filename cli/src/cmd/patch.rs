@@ -6,7 +6,7 @@
 use super::contact_cmds::{pair_request, to_json, tool_error, ProfilePairArgs};
 use super::{CliError, Out};
 use clap::Args;
-use railcurve::contact_patch::{self as cp, PatchError, PatchRequest, Wheels};
+use railcurve::contact_patch::{self as cp, PatchError, PatchRequest, TangentialRequest, Wheels};
 use railcurve::contact_tools::GeometryRequest;
 use railcurve::runtime::contact::hertz::{Material, STEEL_POISSON_RATIO, STEEL_YOUNGS_MODULUS};
 use railcurve::units::M_PER_MM;
@@ -35,6 +35,25 @@ pub struct PatchArgs {
     /// Elements of each loaded patch, `NX,NY` (x rolling, y across; at most 4,900 in all).
     #[arg(long, value_name = "NX,NY", default_value = "31,31")]
     pub grid: String,
+    /// Longitudinal creepage ξ of the tangential solution (any of --xi, --eta, --spin-per-m
+    /// asks for it; the others default to 0). Contact frame of `railcurve creep`, applied to
+    /// every loaded patch.
+    #[arg(long, value_name = "XI", allow_hyphen_values = true)]
+    pub xi: Option<f64>,
+    /// Lateral creepage η (in the contact plane, toward the track's +y).
+    #[arg(long, value_name = "ETA", allow_hyphen_values = true)]
+    pub eta: Option<f64>,
+    /// Spin creepage φ about the contact normal, 1/m.
+    #[arg(long, value_name = "PHI", allow_hyphen_values = true)]
+    pub spin_per_m: Option<f64>,
+    /// Coefficient of friction μ of the tangential solution (≥ 0).
+    #[arg(
+        long,
+        value_name = "MU",
+        default_value_t = 0.3,
+        allow_hyphen_values = true
+    )]
+    pub mu: f64,
     /// Young's modulus of both bodies, Pa.
     #[arg(long, value_name = "PA", default_value_t = STEEL_YOUNGS_MODULUS, allow_hyphen_values = true)]
     pub youngs_modulus_pa: f64,
@@ -60,7 +79,8 @@ pub struct PatchArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Write pressure-map SVGs, elements.csv, summary.md and index.html into DIR.
+    /// Write pressure-map (and, with creepages, traction-map) SVGs, elements.csv, summary.md and
+    /// index.html into DIR.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }
@@ -117,8 +137,31 @@ fn request(a: &PatchArgs) -> Result<PatchRequest, CliError> {
         load_n: a.load_kn * 1e3,
         grid: parse_grid(&a.grid)?,
         material,
-        tangential: None,
+        tangential: tangential(a)?,
     })
+}
+
+/// The tangential request, if any creepage is given.
+fn tangential(a: &PatchArgs) -> Result<Option<TangentialRequest>, CliError> {
+    if a.xi.is_none() && a.eta.is_none() && a.spin_per_m.is_none() {
+        return Ok(None);
+    }
+    let finite = |flag: &str, v: Option<f64>| match v {
+        Some(v) if !v.is_finite() => Err(msg(format!("--{flag} = {v}: must be a finite number"))),
+        v => Ok(v.unwrap_or(0.0)),
+    };
+    if !(a.mu.is_finite() && a.mu >= 0.0) {
+        return Err(msg(format!(
+            "--mu = {}: the friction coefficient must be zero or positive and finite (dry rail: 0.3–0.4)",
+            a.mu
+        )));
+    }
+    Ok(Some(TangentialRequest {
+        xi: finite("xi", a.xi)?,
+        eta: finite("eta", a.eta)?,
+        spin_per_m: finite("spin-per-m", a.spin_per_m)?,
+        mu: a.mu,
+    }))
 }
 
 /// `railcurve patch`: exact contact patches of a profile pair at one lateral position.
@@ -137,6 +180,8 @@ pub fn run(a: &PatchArgs, out: &mut Out) -> Result<i32, CliError> {
                 "grid" => "--grid",
                 "load_n" => "--load-kn",
                 "material" => "--youngs-modulus-pa/--poisson",
+                "mu" => "--mu",
+                "creepages" => "--xi/--eta/--spin-per-m",
                 _ => "--wheel/--rail",
             };
             return Err(msg(format!("{flag}: {message}")));
