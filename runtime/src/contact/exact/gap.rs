@@ -704,6 +704,9 @@ impl Problem {
     }
 }
 
+/// A closed interval `(low, high)`, m.
+type Span = (f64, f64);
+
 /// The outcome of one solve: pressures per patch (Pa), vertical approach (m), iterations.
 struct QpSolution {
     pressure: Vec<Vec<f64>>,
@@ -1033,7 +1036,8 @@ pub fn solve_wheel(
         }
     }
     // Final grids over the coarse loaded boxes plus one coarse element each way.
-    let mut finals: Vec<(usize, (f64, f64), (f64, f64))> = Vec::new();
+    // (candidate, x range, s range) of each loaded patch, m.
+    let mut finals: Vec<(usize, Span, Span)> = Vec::new();
     let mut separated = Vec::new();
     let pmax = peak(
         coarse
@@ -1052,8 +1056,8 @@ pub fn solve_wheel(
             None => separated.push(*i),
         }
     }
-    for i in 0..gaps.len() {
-        if !merged[i] && !finals.iter().any(|f| f.0 == i) && !separated.contains(&i) {
+    for (i, m) in merged.iter().enumerate() {
+        if !m && !finals.iter().any(|f| f.0 == i) && !separated.contains(&i) {
             separated.push(i);
         }
     }
