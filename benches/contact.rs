@@ -1,0 +1,97 @@
+//! Speed of the contact laws against the exact theory (criterion), issue 13's list:
+//!
+//! * one exact creep point (Kalker's steady rolling, partial slip with spin: ξ = 1e-3,
+//!   η = 5e-4, φ = 0.3 1/m on a 6 × 4 mm Hertzian patch, 80 kN, μ = 0.3) on 10 × 10, 20 × 20 and
+//!   40 × 40 grids, forces only (`rolling::solve_steady`, the influence table included);
+//! * the exact law with its finite-difference derivatives on the default 16 × 16 grid
+//!   (`CreepLaw::evaluate`, what a steady solve pays per patch);
+//! * one normal problem (clarabel QP) on a 20 × 20 grid for the Hertzian gap;
+//! * FASTSIM with the parabolic and the elliptic bound on its default 20 × 20 grid, with and
+//!   without derivatives (`CreepLaw::forces` on `f64`, `CreepLaw::evaluate` with dual numbers).
+//!
+//! Issue 13's goal is an exact point on 20 × 20 in under 5 ms; the dense active-set solve
+//! (an LU of 2m ≈ 630 unknowns per Newton iteration) does not reach it (see
+//! `docs/exact-contact.md`).
+//!
+//! Run `cargo bench -p railcurve --bench contact -- --warm-up-time 1 --measurement-time 3`.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use railcurve::runtime::contact::creep::{CreepLaw, Creepages, Exact, Fastsim, PatchInput};
+use railcurve::runtime::contact::exact::rolling::{hertz_pressure, solve_steady, RollingSettings};
+use railcurve::runtime::contact::exact::{hertz_gap, solve_normal, Grid};
+use railcurve::runtime::contact::hertz::{hertz, Material};
+use railcurve::runtime::contact::kalker::creep_coefficients;
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let mat = Material::default();
+    let (a, b, n, mu) = (6e-3, 4e-3, 80e3, 0.3);
+    let cr = Creepages {
+        xi: 1e-3,
+        eta: 5e-4,
+        phi: 0.3,
+    };
+    let mut g = c.benchmark_group("exact_point");
+    g.sample_size(10);
+    for nx in [10usize, 20, 40] {
+        let grid = Grid::around(a, b, nx, nx, 1.0).unwrap();
+        let p = hertz_pressure(&grid, a, b, n);
+        g.bench_function(format!("{nx}x{nx}"), |bch| {
+            bch.iter(|| {
+                solve_steady(
+                    black_box(&grid),
+                    &p,
+                    &cr,
+                    mu,
+                    &mat,
+                    &RollingSettings::default(),
+                    None,
+                )
+                .unwrap()
+            })
+        });
+    }
+    g.finish();
+
+    let f = creep_coefficients(a, b, mat.shear_modulus(), mat.poisson_ratio).unwrap();
+    let patch = PatchInput {
+        normal_force: n,
+        a,
+        b,
+        coefficients: f,
+        friction: mu,
+        poisson_ratio: mat.poisson_ratio,
+    };
+    let mut g = c.benchmark_group("laws");
+    g.sample_size(10);
+    let exact = CreepLaw::Exact(Exact::default());
+    g.bench_function("exact_16x16_with_derivatives", |bch| {
+        bch.iter(|| exact.evaluate(black_box(&cr), &patch).unwrap())
+    });
+    for (name, law) in [
+        ("fastsim", CreepLaw::Fastsim(Fastsim::default())),
+        ("fastsim_elliptic", CreepLaw::Fastsim(Fastsim::elliptic())),
+    ] {
+        g.bench_function(format!("{name}_forces"), |bch| {
+            bch.iter(|| law.forces(black_box(&cr), &patch).unwrap())
+        });
+        g.bench_function(format!("{name}_with_derivatives"), |bch| {
+            bch.iter(|| law.evaluate(black_box(&cr), &patch).unwrap())
+        });
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("normal");
+    g.sample_size(10);
+    let (ac, bc) = (0.5 / 0.46, 0.5 / 0.3);
+    let h = hertz(ac, bc, 60e3, &mat).unwrap();
+    let grid = Grid::around(h.a, h.b, 20, 20, 1.2).unwrap();
+    let gap = hertz_gap(&grid, ac, bc);
+    g.bench_function("hertz_gap_20x20", |bch| {
+        bch.iter(|| solve_normal(black_box(&grid), &gap, 60e3, &mat).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
