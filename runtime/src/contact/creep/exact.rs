@@ -273,13 +273,12 @@ mod tests {
                 (fu.fy - fd.fy) / (2.0 * h[j]),
                 (fu.mz - fd.mz) / (2.0 * h[j]),
             ];
-            for k in 0..3 {
-                let scale = out.jacobian[k].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (k, (row, want)) in out.jacobian.iter().zip(central).enumerate() {
+                let scale = row.iter().fold(0.0f64, |m, v| m.max(v.abs()));
                 assert!(
-                    (out.jacobian[k][j] - central[k]).abs() < 2e-3 * scale,
-                    "d{k}/d{j}: {} vs {}",
-                    out.jacobian[k][j],
-                    central[k]
+                    (row[j] - want).abs() < 2e-3 * scale,
+                    "d{k}/d{j}: {} vs {want}",
+                    row[j]
                 );
             }
         }

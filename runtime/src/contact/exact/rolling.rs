@@ -800,7 +800,7 @@ pub fn linear_coefficients(
             reason: "must be positive and finite",
         });
     }
-    if !(4..=60).contains(&n) || n % 2 != 0 {
+    if !(4..=60).contains(&n) || !n.is_multiple_of(2) {
         return Err(ExactError::Argument {
             what: "grid",
             value: n as f64,
