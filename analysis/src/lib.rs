@@ -57,6 +57,8 @@ pub use railcurve_runtime as runtime;
 pub mod case;
 pub mod contact_tools;
 pub mod contracts;
+pub mod equations;
+pub mod fmu;
 pub mod hunting;
 pub mod interp;
 pub mod linear;

@@ -18,6 +18,7 @@
 
 pub mod csv;
 pub mod dir;
+pub mod fmu;
 pub mod geometry;
 pub mod html;
 pub mod locus;

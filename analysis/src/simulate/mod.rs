@@ -1454,7 +1454,7 @@ pub fn drive_on(
 }
 
 /// Per-wheel states of a contact report (left, right).
-fn wheel_samples(rep: &ContactReport) -> [WheelSample; 2] {
+pub(crate) fn wheel_samples(rep: &ContactReport) -> [WheelSample; 2] {
     let one = |side: Side| {
         let w = rep.wheels.iter().find(|w| w.side == side);
         let outward = if side == Side::Left { 1.0 } else { -1.0 };

@@ -9,6 +9,7 @@ use std::fmt;
 use std::path::PathBuf;
 
 mod contact_cmds;
+mod export;
 mod inspect;
 mod merge;
 mod out;
@@ -83,6 +84,9 @@ pub enum Command {
     Eigen(stability::EigenArgs),
     /// Root locus: damping and frequency of every oscillatory mode against speed (CSV, SVG).
     RootLocus(stability::RootLocusArgs),
+    /// Export a model for other tools: `fmu` (FMI 3.0 co-simulation / model exchange) or
+    /// `equations` (the derived equations of motion as LaTeX or Markdown).
+    Export(export::ExportArgs),
 }
 
 /// Which model: a built-in name or a DSL file.
@@ -273,6 +277,7 @@ pub fn run(cli: Cli, out: &mut Out) -> Result<i32, CliError> {
         Some(Command::CriticalSpeed(a)) => stability::critical_speed(&a, out),
         Some(Command::Eigen(a)) => stability::eigen(&a, out),
         Some(Command::RootLocus(a)) => stability::root_locus(&a, out),
+        Some(Command::Export(a)) => export::run(&a, out),
     }
 }
 
