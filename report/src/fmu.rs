@@ -116,6 +116,24 @@ pub fn write_fmu(path: &Path, package: &FmuPackage, library: &[u8]) -> Result<()
     write_atomic(path, &bytes)
 }
 
+/// Write an FMU input table as CSV (`time`, then the input names; full precision), atomically.
+pub fn write_inputs(path: &Path, table: &railcurve::fmu::InputTable) -> Result<(), ReportError> {
+    let mut s = String::from("time");
+    for n in &table.names {
+        s.push(',');
+        s.push_str(n);
+    }
+    s.push('\n');
+    for (t, row) in table.times.iter().zip(&table.rows) {
+        s.push_str(&format!("{t:e}"));
+        for v in row {
+            s.push_str(&format!(",{v:e}"));
+        }
+        s.push('\n');
+    }
+    write_atomic(path, s.as_bytes())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -413,45 +413,39 @@ impl Layout {
             )
         };
         for (k, slot) in info.inputs.iter().enumerate() {
-            let (name, unit, description, start) = match slot {
+            let name = input_name(info, slot);
+            let (unit, description, start) = match slot {
                 InputSlot::Speed => (
-                    "speed".to_string(),
                     Some("m/s".to_string()),
                     "vehicle speed V along the track (constant within a co-simulation step unless acceleration is set)".to_string(),
                     starts.speed_mps,
                 ),
                 InputSlot::Acceleration => (
-                    "acceleration".to_string(),
                     Some("m/s2".to_string()),
                     "vehicle acceleration dV/dt".to_string(),
                     0.0,
                 ),
                 InputSlot::Curvature { body: b } => (
-                    format!("track.curvature[{}]", body(*b)),
                     Some("1/m".into()),
                     format!("track curvature 1/R {} (positive for a curve turning right)", at(*b)),
                     0.0,
                 ),
                 InputSlot::CurvatureRate { body: b } => (
-                    format!("track.curvature_rate[{}]", body(*b)),
                     Some("1/(m.s)".into()),
                     format!("time rate of the track curvature {}, V dkappa/ds", at(*b)),
                     0.0,
                 ),
                 InputSlot::Cant { body: b } => (
-                    format!("track.cant[{}]", body(*b)),
                     Some("rad".into()),
                     format!("superelevation (cant) angle {}", at(*b)),
                     0.0,
                 ),
                 InputSlot::CantRate { body: b } => (
-                    format!("track.cant_rate[{}]", body(*b)),
                     Some("rad/s".into()),
                     format!("time rate of the cant angle {}", at(*b)),
                     0.0,
                 ),
                 InputSlot::User { name, dim } => (
-                    name.clone(),
                     unit_name(*dim),
                     if name.starts_with("irr_") {
                         if name.ends_with("_rate") {
@@ -628,6 +622,22 @@ impl Layout {
             .iter()
             .find(|v| matches!(v.kind, VarKind::Position(0)))
             .map_or(0, |v| v.vr)
+    }
+}
+
+/// The FMU name of input slot `slot`: `speed`, `acceleration`, `track.curvature[BODY]`,
+/// `track.curvature_rate[BODY]`, `track.cant[BODY]`, `track.cant_rate[BODY]`, or a user
+/// input's own name.
+pub fn input_name(info: &railcurve_runtime::ModelInfo, slot: &InputSlot) -> String {
+    let body = |b: &usize| info.bodies[*b].name.clone();
+    match slot {
+        InputSlot::Speed => "speed".into(),
+        InputSlot::Acceleration => "acceleration".into(),
+        InputSlot::Curvature { body: b } => format!("track.curvature[{}]", body(b)),
+        InputSlot::CurvatureRate { body: b } => format!("track.curvature_rate[{}]", body(b)),
+        InputSlot::Cant { body: b } => format!("track.cant[{}]", body(b)),
+        InputSlot::CantRate { body: b } => format!("track.cant_rate[{}]", body(b)),
+        InputSlot::User { name, .. } => name.clone(),
     }
 }
 

@@ -27,11 +27,13 @@
 
 pub mod instance;
 pub mod layout;
+pub mod route;
 pub mod structure;
 mod xml;
 
 pub use instance::Instance;
 pub use layout::{Layout, VarKind, Variable};
+pub use route::{route_inputs, InputTable};
 
 use crate::setup::{Assembly, DeckSource, ModelSource, SetupError, SetupSpec, TableCache};
 use serde::{Deserialize, Serialize};

@@ -1085,7 +1085,7 @@ pub fn drive(model: &dyn Model, setup: &ContactSetup, drive: &Drive) -> Result<R
 
 /// Check a drive's settings against the route and the model; the route with room for the
 /// whole vehicle at both ends.
-fn prepare_route(drive: &Drive, x_max: f64) -> Result<Route, SimulateError> {
+pub(crate) fn prepare_route(drive: &Drive, x_max: f64) -> Result<Route, SimulateError> {
     let bad = |name: &'static str, value: f64, reason: &'static str| {
         Err(SimulateError::InvalidSetting {
             name,

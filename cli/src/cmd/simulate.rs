@@ -89,6 +89,11 @@ pub struct SimulateArgs {
     pub irregularity_seed: u64,
     #[command(flatten)]
     pub contact: ContactArgs,
+    /// Also write the inputs of the model's FMU along this route as CSV (`time` then the FMU
+    /// input names; a repeated time marks a jump of the rates): the table that drives
+    /// `railcurve export fmu`'s FMU over the same route (docs/export.md).
+    #[arg(long, value_name = "FILE")]
+    pub fmu_inputs: Option<PathBuf>,
     /// Output folder.
     #[arg(long, default_value = "railcurve-simulation")]
     pub out: PathBuf,
@@ -196,6 +201,13 @@ pub fn run(a: &SimulateArgs, out: &mut Out) -> Result<i32, CliError> {
     let irregularity = irregularity(a)?;
     let asm = a.contact.apply(a.model.spec()?).build(&TableCache::new())?;
     super::notes(&asm.notes);
+    if let Some(path) = &a.fmu_inputs {
+        let table = railcurve::fmu::route_inputs(asm.model.as_ref(), &drive).map_err(flag_error)?;
+        if let Err(e) = railcurve_report::fmu::write_inputs(path, &table) {
+            eprintln!("error: {e}");
+            return Ok(3);
+        }
+    }
     if irregularity.is_some() && !has_flexible_rails(asm.model.as_ref()) {
         let flexible = railcurve::models::variant(asm.name(), railcurve::models::Rails::Flexible)
             .map(|v| format!("the model `{}` has laterally flexible rails", v.name))
