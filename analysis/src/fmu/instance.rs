@@ -322,16 +322,17 @@ impl Instance {
         let mut wheel_values: Vec<[f64; 10]> = Vec::with_capacity(self.layout.wheels.len());
         let mut reports = std::collections::BTreeMap::new();
         for w in &self.layout.wheels {
-            if !reports.contains_key(&w.slot) {
+            if let std::collections::btree_map::Entry::Vacant(e) = reports.entry(w.slot) {
                 let block = self
                     .assembly
                     .contact
                     .block_for(&info.externals[w.slot])
                     .map_err(crate::setup::SetupError::from)?;
-                let rep = block
-                    .evaluate_patches(&xs[w.slot])
-                    .map_err(|e| FmuError::Eval(e.to_string()))?;
-                reports.insert(w.slot, rep);
+                e.insert(
+                    block
+                        .evaluate_patches(&xs[w.slot])
+                        .map_err(|e| FmuError::Eval(e.to_string()))?,
+                );
             }
             let rep = &reports[&w.slot];
             let side = if w.left {
@@ -368,7 +369,7 @@ impl Instance {
                 sample.contact_angle_rad,
             ]);
         }
-        let outer_left = self.layout.lead_curvature.map_or(true, |k| u[k] >= 0.0);
+        let outer_left = self.layout.lead_curvature.is_none_or(|k| u[k] >= 0.0);
         let flanging = wheel_values
             .get(if outer_left { 0 } else { 1 })
             .copied()
