@@ -221,7 +221,29 @@ impl Printer<'_> {
     fn show(&mut self, id: ExprId) -> String {
         self.budget = MAX_PRINTED_NODES;
         let mut s = String::new();
-        self.expr(id, 0, &mut s);
+        match self.p.arena.node(id) {
+            // A LaTeX `multline` breaks only where told: after each term of a top-level sum
+            // (no `\left( ... \right)` is open there).
+            Node::Add(ts) if self.latex => {
+                for (i, &t) in ts.iter().enumerate() {
+                    let mut term = String::new();
+                    self.expr(t, 1, &mut term);
+                    if i > 0 {
+                        s.push_str(" \\\\\n");
+                        match term.strip_prefix('-') {
+                            Some(rest) => {
+                                s.push_str("- ");
+                                s.push_str(rest);
+                                continue;
+                            }
+                            None => s.push_str("+ "),
+                        }
+                    }
+                    s.push_str(&term);
+                }
+            }
+            _ => self.expr(id, 0, &mut s),
+        }
         if self.budget == 0 {
             format!("(expression of more than {MAX_PRINTED_NODES} printed nodes, omitted)")
         } else {

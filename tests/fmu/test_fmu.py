@@ -31,10 +31,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-fmpy = pytest.importorskip("fmpy")
-from fmpy import simulate_fmu  # noqa: E402
-from fmpy.validation import validate_fmu  # noqa: E402
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
 
 ROOT = Path(__file__).resolve().parents[2]
 CLI = os.environ.get("RAILCURVE_CLI", str(ROOT / "target" / "release" / "railcurve"))
