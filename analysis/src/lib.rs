@@ -58,6 +58,8 @@ pub mod case;
 pub mod contact_patch;
 pub mod contact_tools;
 pub mod contracts;
+pub mod equations;
+pub mod fmu;
 pub mod hunting;
 pub mod interp;
 pub mod linear;

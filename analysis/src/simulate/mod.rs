@@ -1085,7 +1085,7 @@ pub fn drive(model: &dyn Model, setup: &ContactSetup, drive: &Drive) -> Result<R
 
 /// Check a drive's settings against the route and the model; the route with room for the
 /// whole vehicle at both ends.
-fn prepare_route(drive: &Drive, x_max: f64) -> Result<Route, SimulateError> {
+pub(crate) fn prepare_route(drive: &Drive, x_max: f64) -> Result<Route, SimulateError> {
     let bad = |name: &'static str, value: f64, reason: &'static str| {
         Err(SimulateError::InvalidSetting {
             name,
@@ -1454,7 +1454,7 @@ pub fn drive_on(
 }
 
 /// Per-wheel states of a contact report (left, right).
-fn wheel_samples(rep: &ContactReport) -> [WheelSample; 2] {
+pub(crate) fn wheel_samples(rep: &ContactReport) -> [WheelSample; 2] {
     let one = |side: Side| {
         let w = rep.wheels.iter().find(|w| w.side == side);
         let outward = if side == Side::Left { 1.0 } else { -1.0 };
