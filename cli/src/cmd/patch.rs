@@ -89,11 +89,11 @@ fn msg(s: impl Into<String>) -> CliError {
     CliError::input(s)
 }
 
-/// `NX,NY`: two whole numbers ≥ 2.
+/// `NX,NY`: two whole numbers (the library checks the range: at least 4 each).
 fn parse_grid(text: &str) -> Result<(usize, usize), CliError> {
     let bad = |why: String| {
         msg(format!(
-            "--grid `{text}`: {why}; give two whole numbers NX,NY of at least 2, e.g. `31,31` (at most 4,900 elements in all)"
+            "--grid `{text}`: {why}; give two whole numbers NX,NY of at least 4, e.g. `31,31` (at most 4,900 elements in all)"
         ))
     };
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();

@@ -93,6 +93,12 @@ const FLANGE_ANGLE: f64 = std::f64::consts::FRAC_PI_4;
 /// Scan spacing of the vertical gap when looking for its local minima, m (the tables' default
 /// scan step).
 const SCAN_STEP: f64 = 2.5e-4;
+/// Fewest elements per side of a patch grid (fewer cannot resolve a pressure distribution, and
+/// the area sizing needs an interior).
+pub const MIN_ELEMENTS_PER_SIDE: usize = 4;
+/// A knife-edge patch whose lateral gap falls this far below its value at the knife is refused
+/// (the nominal crown is flatter than the wheel there), m.
+const KNIFE_NEGATIVE_GAP: f64 = 1e-7;
 /// Pressure below this fraction of the largest counts as no contact (for areas and edges).
 const CONTACT_FRACTION: f64 = 1e-6;
 
@@ -241,15 +247,15 @@ impl Default for PatchSettings {
 }
 
 impl PatchSettings {
-    /// Check the grid: `nx, ny ≥ 2`, `nx·ny ≤` [`MAX_ELEMENTS`], `coarse` in 4..=40; and the
+    /// Check the grid: `nx, ny ≥` [`MIN_ELEMENTS_PER_SIDE`], `nx·ny ≤` [`MAX_ELEMENTS`], `coarse` in 4..=40; and the
     /// material.
     pub fn validate(&self) -> Result<(), GapError> {
         let grid = |nx: usize, ny: usize, reason: String| GapError::Grid { nx, ny, reason };
-        if self.nx < 2 || self.ny < 2 {
+        if self.nx < MIN_ELEMENTS_PER_SIDE || self.ny < MIN_ELEMENTS_PER_SIDE {
             return Err(grid(
                 self.nx,
                 self.ny,
-                "needs at least 2 elements each way".into(),
+                format!("needs at least {MIN_ELEMENTS_PER_SIDE} elements each way"),
             ));
         }
         if self.nx.saturating_mul(self.ny) > MAX_ELEMENTS {
@@ -664,6 +670,17 @@ pub fn patch_gaps(
         }
     };
     let gaps: Vec<PatchGap> = starts.iter().filter_map(|yw| sec.patch_gap(*yw)).collect();
+    if let (Rail::Knife(r), Some(g)) = (&pair.rail, gaps.first()) {
+        // The crown stands in for the knife only where it is more curved than the wheel: a
+        // hollow (concave) wheel flatter than the crown would make the knife a line contact.
+        if g.h.iter().any(|h| *h < g.min_gap - KNIFE_NEGATIVE_GAP) {
+            return Err(GapError::Profile {
+                message: format!(
+                    "knife-edge rail: the wheel is more conformal than the nominal crown (R = {r} m) at the knife, so the gap is not smallest there; use a curve rail profile (e.g. uic60) or a conical or convex wheel"
+                ),
+            });
+        }
+    }
     if gaps.is_empty() {
         return Err(no_contact(
             "the gap could not be sampled at the contact point",
@@ -825,7 +842,8 @@ mod tests {
     }
 
     /// Bad input is a typed error naming it: y outside the table, a grid above the element
-    /// limit or with one element, a negative load.
+    /// limit or with fewer than four elements a side, a negative load, swapped profiles, a
+    /// knife edge under a wheel more conformal than its nominal crown.
     #[test]
     fn bad_input_is_refused() {
         let (w, r) = (shapes::s1002(), shapes::uic60());
@@ -846,8 +864,16 @@ mod tests {
             Err(GapError::Grid { nx: 80, ny: 80, .. })
         ));
         assert!(matches!(
-            solve_wheel(&pair, 0.0, Side::Left, 1e4, &small(1)),
+            solve_wheel(&pair, 0.0, Side::Left, 1e4, &small(3)),
             Err(GapError::Grid { .. })
+        ));
+        // S1002's tread is more conformal than a knife edge's nominal crown: refused.
+        let knife = Profile::knife_edge(0.3).unwrap();
+        let t = table(&w, &knife, RollKinematics::NoLateralShift);
+        let pair = ProfilePair::new(&w, &knife, &t, RollKinematics::NoLateralShift).unwrap();
+        assert!(matches!(
+            solve_wheel(&pair, 0.0, Side::Left, 1e4, &set),
+            Err(GapError::Profile { .. })
         ));
         assert!(matches!(
             solve_wheel(&pair, 0.0, Side::Left, -1.0, &set),

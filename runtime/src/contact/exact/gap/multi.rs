@@ -451,7 +451,6 @@ pub fn solve_wheel(
     for ((f, pb), p) in finals.iter().zip(problems).zip(sol.pressure) {
         let g = &gaps[f.0];
         let n_load: f64 = p.iter().sum::<f64>() * pb.grid.area();
-        let pmax = p.iter().fold(0.0f64, |a, v| a.max(*v));
         let e = loaded_edges(&pb.grid, &p, all_max);
         let (ac, bc) = g.hertz_curvatures();
         let hz = (bc > 0.0)
@@ -465,7 +464,10 @@ pub fn solve_wheel(
                 max_pressure_pa: h.max_pressure,
                 approach_m: h.approach,
             });
-        let contact_elements = p.iter().filter(|v| **v > CONTACT_FRACTION * pmax).count();
+        let contact_elements = p
+            .iter()
+            .filter(|v| **v > CONTACT_FRACTION * all_max)
+            .count();
         patches.push(PatchSolution {
             gap: g.clone(),
             element_gap: pb.gap.clone(),
