@@ -782,6 +782,36 @@ mod tests {
         }
     }
 
+    /// The candidates' geometry is the contact table's: on S1002/UIC60 1:40 the tread patch's
+    /// contact angle, lateral position and wheel radius (taken here from the rail normal at the
+    /// refined gap minimum of the splines) agree with the table's Hermite interpolation at
+    /// excursions between its grid points, within 2e-5 rad, 1 µm and 0.1 µm (measured at
+    /// 14 points on both wheels between −6 and +6 mm: at most 4.8e-6 rad, 0.06 µm, 0.03 µm).
+    #[test]
+    fn candidates_agree_with_the_contact_table() {
+        let (w, r) = (shapes::s1002(), shapes::uic60());
+        let kin = RollKinematics::Rigid;
+        let t = table(&w, &r, kin);
+        let pair = ProfilePair::new(&w, &r, &t, kin).unwrap();
+        for y in [-6.01e-3, -3.02e-3, 0.0, 1.03e-3, 2.51e-3, 3.77e-3, 6.02e-3] {
+            for side in [Side::Left, Side::Right] {
+                let (_, gaps) = patch_gaps(&pair, y, side).unwrap();
+                let c = t.evaluate(y).unwrap();
+                let tw = if side == Side::Left { c.left } else { c.right }.tread;
+                let g = &gaps[0];
+                assert!(
+                    (g.contact_angle - tw.contact_angle).abs() < 2e-5,
+                    "{y} {side:?}"
+                );
+                assert!((g.contact_y - tw.contact_y).abs() < 1e-6, "{y} {side:?}");
+                assert!(
+                    (g.rolling_radius - tw.rolling_radius).abs() < 1e-7,
+                    "{y} {side:?}"
+                );
+            }
+        }
+    }
+
     /// The multi-patch program with one patch (cos γ = 1) is the single-patch QP of
     /// `super::solve_normal`: the same pressures to 1e-6 of the peak on a 12 × 12 grid.
     #[test]
