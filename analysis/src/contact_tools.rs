@@ -32,7 +32,7 @@
 //! setup does; otherwise rigid roll about the wheelset centre. [`Kinematics`] overrides it.
 
 use railcurve_runtime::contact::creep::{
-    contact_work, CreepForces, CreepLaw, Creepages, PatchInput,
+    contact_work, CreepForces, CreepLaw, Creepages, Exact, PatchInput,
 };
 use railcurve_runtime::contact::geometry::{
     equivalent_conicity, ConicityOptions, ContactTable, RollKinematics, Sample, TableOptions,
@@ -556,6 +556,34 @@ pub fn geometry(req: &GeometryRequest) -> Result<GeometryReport, ContactToolErro
         table,
         conicity,
     })
+}
+
+/// The exact law's grid from `NX,NY` (elements in the rolling direction, then across; `N` alone
+/// is `N,N`), checked against the exact law's limits. The message says what to give.
+pub fn parse_exact_grid(text: &str) -> Result<Exact, String> {
+    let bad = |why: String| {
+        format!(
+            "`{text}`: {why}; give NX,NY, e.g. 16,16 (the default) or 24,24 for a finer reference"
+        )
+    };
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let n = |p: &str| {
+        p.parse::<usize>()
+            .map_err(|_| bad(format!("`{p}` is not a whole number of elements")))
+    };
+    let grid = match parts.as_slice() {
+        [k] => Exact {
+            nx: n(k)?,
+            ny: n(k)?,
+        },
+        [x, y] => Exact {
+            nx: n(x)?,
+            ny: n(y)?,
+        },
+        _ => return Err(bad(format!("{} values given", parts.len()))),
+    };
+    grid.validate().map_err(|e| bad(e.to_string()))?;
+    Ok(grid)
 }
 
 /// Poisson's ratio of [`creep`] when none is given (wheel and rail steel).

@@ -43,7 +43,7 @@ fn run() -> i32 {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
-            2
+            e.exit_code()
         }
     };
     match out.flush() {

@@ -9,17 +9,20 @@
 //! One module per analysis report: [`sweep`] (with the resumable checkpoint), [`roughness`]
 //! (the Monte Carlo curve-entry study), [`shard`] (shard files of sharded runs and their
 //! merge), [`locus`],
-//! [`simulate`], [`geometry`], [`tradeoff`] (the `tradeoff` command's curves and region maps),
+//! [`simulate`], [`geometry`], [`creep_curve`] and [`kalker`] (the exact contact reference's
+//! creep curves and coefficients), [`tradeoff`] (the `tradeoff` command's curves and region maps),
 //! and [`studies`] (the baseline, parametric and tradeoff studies). The building blocks are
 //! [`csv`], [`plot`], [`html`] and [`dir`] (a report folder that collects its figures and
 //! tables for the index).
 
 #![warn(missing_docs)]
 
+pub mod creep_curve;
 pub mod csv;
 pub mod dir;
 pub mod geometry;
 pub mod html;
+pub mod kalker;
 pub mod locus;
 pub mod plot;
 pub mod roughness;

@@ -54,7 +54,8 @@ pub const DEFAULT_TABLE_Y_MAX_MM: f64 = 15.0;
 pub const CONTACT_KEYS: &[ContactKey] = &[
     ContactKey { key: "wheel", unit: "spec", default: "aar-1in20", meaning: "wheel profile of the main pair (aar-1in20, heumann, s1002, s1002-benchmark, cone:LAMBDA, or a profile file)" },
     ContactKey { key: "rail", unit: "spec", default: "worn-aar", meaning: "rail profile of the main pair (worn-aar, uic60, knife-edge, or a profile file)" },
-    ContactKey { key: "law", unit: "-", default: "she", meaning: "creep-force law: linear, she (Shen-Hedrick-Elkins), polach, fastsim (Kalker's, parabolic bound), fastsim-elliptic" },
+    ContactKey { key: "law", unit: "-", default: "she", meaning: "creep-force law: linear, she (Shen-Hedrick-Elkins), polach, fastsim (Kalker's, parabolic bound), fastsim-elliptic, exact (Kalker's exact theory on a grid: slow, a reference)" },
+    ContactKey { key: "exact_grid", unit: "NX,NY", default: "16,16", meaning: "grid of law = exact: elements in the rolling direction and across (only with law = exact)" },
     ContactKey { key: "mu", unit: "-", default: "0.5", meaning: "tread coefficient of friction" },
     ContactKey { key: "flange_mu", unit: "-", default: "= mu", meaning: "flange coefficient of friction" },
     ContactKey { key: "kalker_factor", unit: "-", default: "1", meaning: "factor on Kalker's creep coefficients (the seed's fraction of Kalker)" },
@@ -401,9 +402,24 @@ impl ContactConfig {
                 setting_error(
                     "law",
                     l,
-                    format!("{e}; choose linear, she, polach, fastsim or fastsim-elliptic"),
+                    format!("{e}; choose linear, she, polach, fastsim, fastsim-elliptic or exact"),
                 )
             })?;
+        }
+        if let Some(g) = settings.get("exact_grid") {
+            match &mut options.creep_law {
+                CreepLaw::Exact(grid) => {
+                    *grid = crate::contact_tools::parse_exact_grid(g)
+                        .map_err(|e| setting_error("exact_grid", g, e))?;
+                }
+                other => {
+                    return Err(setting_error(
+                        "exact_grid",
+                        g,
+                        format!("the grid is the exact law's, but the law is `{other}`; set law = exact (--law exact) or drop exact_grid"),
+                    ))
+                }
+            }
         }
         if let Some(m) = get_f64("mu")? {
             options.friction = m;

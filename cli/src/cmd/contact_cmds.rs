@@ -32,7 +32,7 @@ fn msg(s: impl Into<String>) -> CliError {
 }
 
 /// `v` if finite, else an error naming `--flag`.
-fn finite(flag: &str, v: f64) -> Result<f64, CliError> {
+pub(super) fn finite(flag: &str, v: f64) -> Result<f64, CliError> {
     if v.is_finite() {
         Ok(v)
     } else {
@@ -41,7 +41,7 @@ fn finite(flag: &str, v: f64) -> Result<f64, CliError> {
 }
 
 /// `v` if finite and > 0, else an error naming `--flag`.
-fn positive(flag: &str, v: f64, what: &str) -> Result<f64, CliError> {
+pub(super) fn positive(flag: &str, v: f64, what: &str) -> Result<f64, CliError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
@@ -52,7 +52,7 @@ fn positive(flag: &str, v: f64, what: &str) -> Result<f64, CliError> {
 }
 
 /// `v` if finite and ≥ 0, else an error naming `--flag`.
-fn non_negative(flag: &str, v: f64, what: &str) -> Result<f64, CliError> {
+pub(super) fn non_negative(flag: &str, v: f64, what: &str) -> Result<f64, CliError> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
@@ -62,13 +62,21 @@ fn non_negative(flag: &str, v: f64, what: &str) -> Result<f64, CliError> {
     }
 }
 
-fn to_json<T: Serialize>(v: &T) -> Result<String, CliError> {
+pub(super) fn to_json<T: Serialize>(v: &T) -> Result<String, CliError> {
     serde_json::to_string_pretty(v)
         .map_err(|e| msg(format!("cannot serialise the result as JSON: {e}")))
 }
 
+/// The exact law's grid from `--flag NX,NY`.
+pub(super) fn exact_grid(
+    flag: &str,
+    text: &str,
+) -> Result<railcurve::runtime::contact::creep::Exact, CliError> {
+    ct::parse_exact_grid(text).map_err(|e| msg(format!("--{flag} {e}")))
+}
+
 /// A contact-tool error with the flag it came from.
-fn tool_error(e: ContactToolError) -> CliError {
+pub(super) fn tool_error(e: ContactToolError) -> CliError {
     match &e {
         ContactToolError::Profile { field, .. } => msg(format!("--{field} {e}")),
         ContactToolError::Rotation { .. } => msg(format!("--rail-inclination: the rail {e}")),
@@ -87,6 +95,7 @@ fn tool_error(e: ContactToolError) -> CliError {
                 "shear_modulus_pa" => "shear-modulus-pa",
                 "youngs_modulus_pa" | "youngs_modulus_pa/poisson" => "youngs-modulus-pa/--poisson",
                 "curvatures/normal_n" => "curvatures/--normal-n",
+                "mu*normal_n" => "mu/--normal-n",
                 other => other,
             };
             msg(format!("--{flag}: {e}"))
@@ -282,9 +291,12 @@ pub struct CreepArgs {
     /// Coefficient of friction μ (≥ 0).
     #[arg(long, value_name = "MU", allow_hyphen_values = true)]
     pub mu: f64,
-    /// Creep law: `linear`, `she` (Shen–Hedrick–Elkins), `polach`, `fastsim` (Kalker's FASTSIM, parabolic traction bound), `fastsim-elliptic` (Hertzian bound).
+    /// Creep law: `linear`, `she` (Shen–Hedrick–Elkins), `polach`, `fastsim` (Kalker's FASTSIM, parabolic traction bound), `fastsim-elliptic` (Hertzian bound), `exact` (Kalker's exact theory on a grid: slow, a reference).
     #[arg(long, value_name = "LAW", default_value = "she")]
     pub law: String,
+    /// Grid of `--law exact`: elements in the rolling direction and across (default 16,16).
+    #[arg(long, value_name = "NX,NY")]
+    pub grid: Option<String>,
     /// Poisson's ratio ν for Kalker's coefficients, in [0, 0.5].
     #[arg(
         long,
@@ -307,10 +319,20 @@ pub struct CreepArgs {
 }
 
 fn creep_request(a: &CreepArgs) -> Result<CreepRequest, CliError> {
-    let law: CreepLaw = a
+    let mut law: CreepLaw = a
         .law
         .parse()
         .map_err(|e| msg(format!("--law `{}`: {e}", a.law)))?;
+    if let Some(text) = &a.grid {
+        match &mut law {
+            CreepLaw::Exact(grid) => *grid = exact_grid("grid", text)?,
+            other => {
+                return Err(msg(format!(
+                    "--grid {text}: the grid is the exact law's, but --law is `{other}`; give --law exact or drop --grid"
+                )))
+            }
+        }
+    }
     if !(a.poisson.is_finite() && (0.0..=0.5).contains(&a.poisson)) {
         return Err(msg(format!(
             "--poisson = {}: Poisson's ratio must lie in [0, 0.5] (steel: 0.28–0.30)",

@@ -9,6 +9,7 @@ use std::fmt;
 use std::path::PathBuf;
 
 mod contact_cmds;
+mod creep_cmds;
 mod inspect;
 mod merge;
 mod out;
@@ -75,6 +76,10 @@ pub enum Command {
     Creep(contact_cmds::CreepArgs),
     /// Hertz contact ellipse from curvatures and normal force.
     Hertz(contact_cmds::HertzArgs),
+    /// Creep-force curves of several creep laws on one patch (CSV, SVG, largest differences).
+    CreepCurve(creep_cmds::CreepCurveArgs),
+    /// Kalker's creep coefficients recomputed by the exact solver next to the table values.
+    Kalker(creep_cmds::KalkerArgs),
     /// Linear critical speed (lowest speed at which a mode's damping reaches zero).
     CriticalSpeed(stability::CriticalSpeedArgs),
     /// Curving/stability tradeoff: critical speed against flanging-wheel work as a parameter varies.
@@ -169,9 +174,13 @@ pub struct ContactArgs {
     /// Rail profile (`worn-aar`, `uic60`, `knife-edge`, a file, ...).
     #[arg(long)]
     pub rail: Option<String>,
-    /// Creep law: `linear`, `she`, `polach`, `fastsim` (parabolic bound), `fastsim-elliptic`.
+    /// Creep law: `linear`, `she`, `polach`, `fastsim` (parabolic bound), `fastsim-elliptic`,
+    /// `exact` (Kalker's exact theory on a grid: slow, a reference).
     #[arg(long)]
     pub law: Option<String>,
+    /// Grid of `--law exact`, `NX,NY` (the `[contact]` key `exact_grid`; default 16,16).
+    #[arg(long, value_name = "NX,NY")]
+    pub exact_grid: Option<String>,
     /// Coefficient of friction.
     #[arg(long)]
     pub mu: Option<f64>,
@@ -188,6 +197,7 @@ impl ContactArgs {
             ("wheel", self.wheel.clone()),
             ("rail", self.rail.clone()),
             ("law", self.law.clone()),
+            ("exact_grid", self.exact_grid.clone()),
             ("mu", self.mu.map(|m| m.to_string())),
             ("table_y_max_mm", self.table_y_max_mm.map(|m| m.to_string())),
         ];
@@ -200,12 +210,14 @@ impl ContactArgs {
     }
 }
 
-/// Errors reported with exit code 2 (bad input) — every message names the field or flag and the
-/// fix.
+/// Errors of a command: bad input (exit code 2; every message names the field or flag and the
+/// fix) or an output that could not be written (exit code 3).
 #[derive(Debug)]
 pub enum CliError {
-    /// Bad input.
+    /// Bad input (exit code 2).
     Input(String),
+    /// An output file or folder could not be written (exit code 3).
+    Write(String),
 }
 
 impl CliError {
@@ -213,12 +225,20 @@ impl CliError {
     pub fn input(m: impl Into<String>) -> Self {
         CliError::Input(m.into())
     }
+
+    /// The exit code: 2 for bad input, 3 for a write failure.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Write(_) => 3,
+        }
+    }
 }
 
 impl fmt::Display for CliError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            CliError::Input(m) => write!(f, "{m}"),
+            CliError::Input(m) | CliError::Write(m) => write!(f, "{m}"),
         }
     }
 }
@@ -270,6 +290,8 @@ pub fn run(cli: Cli, out: &mut Out) -> Result<i32, CliError> {
         Some(Command::Geometry(a)) => contact_cmds::geometry(&a, out),
         Some(Command::Creep(a)) => contact_cmds::creep(&a, out),
         Some(Command::Hertz(a)) => contact_cmds::hertz(&a, out),
+        Some(Command::CreepCurve(a)) => creep_cmds::creep_curve(&a, out),
+        Some(Command::Kalker(a)) => creep_cmds::kalker(&a, out),
         Some(Command::CriticalSpeed(a)) => stability::critical_speed(&a, out),
         Some(Command::Eigen(a)) => stability::eigen(&a, out),
         Some(Command::RootLocus(a)) => stability::root_locus(&a, out),
