@@ -561,15 +561,11 @@ pub fn geometry(req: &GeometryRequest) -> Result<GeometryReport, ContactToolErro
 /// The exact law's grid from `NX,NY` (elements in the rolling direction, then across; `N` alone
 /// is `N,N`), checked against the exact law's limits. The message says what to give.
 pub fn parse_exact_grid(text: &str) -> Result<Exact, String> {
-    let bad = |why: String| {
-        format!(
-            "`{text}`: {why}; give NX,NY, e.g. 16,16 (the default) or 24,24 for a finer reference"
-        )
-    };
+    let fix = "give NX,NY, e.g. 16,16 (the default) or 24,24 for a finer reference";
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     let n = |p: &str| {
         p.parse::<usize>()
-            .map_err(|_| bad(format!("`{p}` is not a whole number of elements")))
+            .map_err(|_| format!("`{p}` is not a whole number of elements; {fix}"))
     };
     let grid = match parts.as_slice() {
         [k] => Exact {
@@ -580,9 +576,16 @@ pub fn parse_exact_grid(text: &str) -> Result<Exact, String> {
             nx: n(x)?,
             ny: n(y)?,
         },
-        _ => return Err(bad(format!("{} values given", parts.len()))),
+        _ => return Err(format!("{} values given; {fix}", parts.len())),
     };
-    grid.validate().map_err(|e| bad(e.to_string()))?;
+    if grid.validate().is_err() {
+        return Err(format!(
+            "{} × {} elements: the exact law needs at least 2 × 2 and at most {} elements; {fix}",
+            grid.nx,
+            grid.ny,
+            railcurve_runtime::contact::creep::exact::MAX_ELEMENTS
+        ));
+    }
     Ok(grid)
 }
 

@@ -470,8 +470,8 @@ mod tests {
         }
     }
 
-    /// Pure rolling gives no force under any law, and at ξ = 0.05 (about twenty times the
-    /// saturation creepage μN/f33 of this patch) every saturating law carries μN within 2 %,
+    /// Pure rolling gives no force under any law, and at ξ = 0.05 (about eleven times the
+    /// saturation creepage μN/f33 ≈ 0.0044 of this patch) every saturating law carries μN within 2 %,
     /// the exact one on an 8 × 8 grid included (its pressure carries N exactly).
     #[test]
     fn curves_start_at_zero_and_saturate_at_mu_n() {

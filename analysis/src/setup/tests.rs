@@ -223,3 +223,47 @@ fn contact_keys_are_checked_with_hints() {
         .to_string();
     assert!(e.contains("table_y_max_mm") && e.contains("100 mm"), "{e}");
 }
+
+/// `law = exact` (Kalker's exact theory, solved on a grid at every contact evaluation, its
+/// derivatives by finite differences) drives a steady curving solve like any other law: a
+/// single wheelset on the transit-baseline deck, 10° curve at balance speed, on a coarse 6 × 6
+/// grid (the key `exact_grid`) to keep the test fast. It converges, flanging, with the
+/// flanging wheel's work within 25 % of FASTSIM's (a release run on 8 × 8 gave 1085 N against
+/// FASTSIM's 1211 N). The grid reaches the block's law; it is refused with any other law.
+#[test]
+fn steady_curving_runs_with_the_exact_law() {
+    use railcurve_runtime::contact::creep::{CreepLaw, Exact};
+    let cache = TableCache::new();
+    let case = balanced_case(10.0).unwrap();
+    let spec = |law: &str| SetupSpec::builtin("wheelset").contact("law", law);
+    let exact = spec("exact").contact("exact_grid", "6,6");
+    let config = exact.configure().unwrap().contact_config().unwrap();
+    assert_eq!(
+        config.options.creep_law,
+        CreepLaw::Exact(Exact { nx: 6, ny: 6 })
+    );
+    let r = exact.build(&cache).unwrap().steady(&case).unwrap();
+    assert!(r.converged, "{}", r.status);
+    let fastsim = spec("fastsim")
+        .build(&cache)
+        .unwrap()
+        .steady(&case)
+        .unwrap();
+    assert!(fastsim.converged, "{}", fastsim.status);
+    let (w, w_ref) = (
+        r.flanging_wheel_work_n.unwrap(),
+        fastsim.flanging_wheel_work_n.unwrap(),
+    );
+    assert!(
+        (w / w_ref - 1.0).abs() < 0.25,
+        "exact {w} N vs fastsim {w_ref} N"
+    );
+    let e = spec("she")
+        .contact("exact_grid", "6,6")
+        .configure()
+        .unwrap()
+        .contact_config()
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("exact_grid") && e.contains("law = exact"), "{e}");
+}

@@ -72,7 +72,7 @@ pub(super) fn exact_grid(
     flag: &str,
     text: &str,
 ) -> Result<railcurve::runtime::contact::creep::Exact, CliError> {
-    ct::parse_exact_grid(text).map_err(|e| msg(format!("--{flag} {e}")))
+    ct::parse_exact_grid(text).map_err(|e| msg(format!("--{flag} `{text}`: {e}")))
 }
 
 /// A contact-tool error with the flag it came from.
