@@ -324,8 +324,9 @@ pub fn creep_curve(req: &CreepCurveRequest) -> Result<CreepCurveReport, CreepCur
     // Both ends of the range pass the `creep` tool's checks, hence every point between them.
     let first = creep_check(&patch_request(req, &creepages_at(req, req.start)))?;
     creep_check(&patch_request(req, &creepages_at(req, req.stop)))?;
+    // μ and N are finite and non-negative here (checked above), so μN is too.
     let mu_n = req.mu * req.normal_n;
-    if !(mu_n > 0.0) {
+    if mu_n <= 0.0 {
         return Err(ContactToolError::Invalid {
             field: "mu*normal_n",
             value: mu_n,

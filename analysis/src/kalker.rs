@@ -119,7 +119,7 @@ pub fn kalker(req: &KalkerRequest) -> Result<KalkerReport, KalkerError> {
             reason: "Poisson's ratio must lie in [0, 0.5) (steel: 0.28–0.30)".into(),
         });
     }
-    if !(4..=60).contains(&req.grid) || req.grid % 2 != 0 {
+    if !(4..=60).contains(&req.grid) || req.grid % 2 == 1 {
         return Err(KalkerError::Invalid {
             field: "grid",
             value: req.grid as f64,
