@@ -71,19 +71,26 @@ fn curve_args<'a>(out: &'a str, vary: &'a str) -> Vec<&'a str> {
 /// saturating law carries the full friction force μN within 2 % (the exact law's discrete
 /// pressure carries N exactly, so its full-sliding force is μN to rounding). The report folder
 /// holds the quoted CSV (creepage, then Fx, Fy, Mz, utilisation per law), the SVG and the
-/// summary with units and the largest differences from `exact`.
+/// summary with units and the largest differences from the reference, the Richardson
+/// extrapolation of the exact law from 8 × 8 and 4 × 4 (`--richardson`).
 #[test]
 fn creep_curve_is_zero_at_rolling_and_saturates_at_mu_n() {
     let dir = scratch("sat");
     let d = dir.to_string_lossy().to_string();
-    let r = json(&curve_args(&d, "xi=0:0.05:3"));
+    let mut args = curve_args(&d, "xi=0:0.05:3");
+    args.push("--richardson");
+    let r = json(&args);
     let mu_n = r["mu_n"].as_f64().unwrap();
     assert!((mu_n - 24_000.0).abs() < 1e-6);
     let curves = r["curves"].as_array().unwrap();
-    assert_eq!(curves.len(), 5);
+    assert_eq!(
+        curves.len(),
+        6,
+        "five laws and the extrapolated exact curve"
+    );
     assert_eq!(
         curves[r["reference"].as_u64().unwrap() as usize]["law"],
-        "exact"
+        "exact-richardson"
     );
     for c in curves {
         let pts = c["points"].as_array().unwrap();
@@ -106,13 +113,13 @@ fn creep_curve_is_zero_at_rolling_and_saturates_at_mu_n() {
     let csv = std::fs::read_to_string(dir.join("creep_curve.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     assert!(header.starts_with("xi,she.fx_n,she.fy_n,she.mz_nm,she.utilisation,"));
-    assert_eq!(header.split(',').count(), 1 + 5 * 4);
+    assert_eq!(header.split(',').count(), 1 + 6 * 4);
     assert_eq!(csv.lines().count(), 4);
     let svg = std::fs::read_to_string(dir.join("creep_curve.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("exact (8 × 8)"));
     let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
     assert!(
-        md.contains("Largest differences from `exact (8 × 8)`"),
+        md.contains("Largest differences from `exact, Richardson 8 × 8 / 4 × 4`"),
         "{md}"
     );
     assert!(
@@ -204,6 +211,22 @@ fn bad_inputs_exit_2_and_unwritable_output_exits_3() {
     check(&[("--grid", "1,8")], "xi=0:0.005:5", "--grid");
     check(&[("--law", "she,wrong")], "xi=0:0.005:5", "--law");
     check(&[("--law", "she,she")], "xi=0:0.005:5", "--law");
+    // --richardson without the exact law, or with an odd grid.
+    let mut a = with(&[("--law", "she")], "xi=0:0.005:5");
+    a.retain(|s| s != "--grid" && s != "8,8");
+    a.push("--richardson".into());
+    fails(
+        &a.iter().map(String::as_str).collect::<Vec<_>>(),
+        2,
+        "--richardson",
+    );
+    let mut a = with(&[("--grid", "7,8")], "xi=0:0.005:5");
+    a.push("--richardson".into());
+    fails(
+        &a.iter().map(String::as_str).collect::<Vec<_>>(),
+        2,
+        "--richardson",
+    );
     // --grid without the exact law.
     check(&[("--law", "she,polach")], "xi=0:0.005:5", "--grid");
     let creep = [

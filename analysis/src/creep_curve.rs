@@ -16,6 +16,14 @@
 //! `|ΔF| = √((Fx − Fx_ref)² + (Fy − Fy_ref)²)`, reported as `|ΔF|/(μN)` with the creepage where
 //! it is largest; the spin moment is tabulated but not part of that measure.
 //!
+//! # The reference's own error
+//!
+//! The exact law is first order in the element size: on 20 × 20 its forces at partial slip are
+//! a few per cent of μN above the converged values, as large as the differences between the fast
+//! laws. [`CreepCurveRequest::richardson`] adds the curve `exact-richardson`, the first-order
+//! Richardson extrapolation `2 F(nx, ny) − F(nx/2, ny/2)` of the exact forces (the exact law
+//! solved once more on the halved grid), and makes it the reference.
+//!
 //! # Cost
 //!
 //! The fast laws take microseconds per point; `exact` solves a dense problem of about
@@ -23,7 +31,7 @@
 //! 20 × 20 in a release build.
 
 use crate::contact_tools::{creep as creep_check, ContactToolError, CreepRequest};
-use railcurve_runtime::contact::creep::{CreepLaw, Creepages, PatchInput};
+use railcurve_runtime::contact::creep::{CreepLaw, Creepages, Exact, PatchInput};
 use railcurve_runtime::contact::kalker::creep_coefficients;
 use serde::Serialize;
 use std::fmt;
@@ -119,7 +127,14 @@ pub struct CreepCurveRequest {
     pub stop: f64,
     /// Number of points, 2..=[`MAX_POINTS`], evenly spaced from `start` to `stop`.
     pub count: usize,
+    /// Add the Richardson extrapolation of the exact law from its grid and the halved one
+    /// (curve `exact-richardson`, then the reference; needs `exact` with an even grid of at
+    /// least 4 × 4). Module docs.
+    pub richardson: bool,
 }
+
+/// The name of the extrapolated exact curve.
+pub const RICHARDSON: &str = "exact-richardson";
 
 /// Why a creep curve could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -138,6 +153,12 @@ pub enum CreepCurveError {
     /// The list of laws is bad.
     #[error("laws: {reason}")]
     Laws {
+        /// What is wrong and the fix.
+        reason: String,
+    },
+    /// The Richardson extrapolation cannot be formed.
+    #[error("richardson: {reason}")]
+    Richardson {
         /// What is wrong and the fix.
         reason: String,
     },
@@ -229,13 +250,16 @@ pub struct CreepCurveReport {
     pub mu_n: f64,
     /// The exact law's grid `(nx, ny)`, when `exact` is among the laws.
     pub exact_grid: Option<(usize, usize)>,
+    /// The halved grid of the curve `exact-richardson`, when asked for.
+    pub richardson_grid: Option<(usize, usize)>,
     /// The varied creepage.
     pub varied: Creepage,
     /// Its values (- or 1/m).
     pub creepage: Vec<f64>,
     /// One curve per law, in the order asked.
     pub curves: Vec<LawCurve>,
-    /// Index of the reference law in `curves` (`exact` when present, else the first law).
+    /// Index of the reference law in `curves` (`exact-richardson`, else `exact` when present,
+    /// else the first law).
     pub reference: usize,
     /// The largest difference of every other law from the reference.
     pub differences: Vec<LawDifference>,
@@ -321,6 +345,29 @@ pub fn creep_curve(req: &CreepCurveRequest) -> Result<CreepCurveReport, CreepCur
             exact_grid = Some((e.nx, e.ny));
         }
     }
+    let richardson_grid = match (req.richardson, exact_grid) {
+        (false, _) => None,
+        (true, None) => {
+            return Err(CreepCurveError::Richardson {
+                reason: "the Richardson extrapolation is the exact law's: add exact to the laws"
+                    .into(),
+            })
+        }
+        (true, Some((nx, ny))) => {
+            let coarse = Exact {
+                nx: nx / 2,
+                ny: ny / 2,
+            };
+            if nx % 2 == 1 || ny % 2 == 1 || coarse.validate().is_err() {
+                return Err(CreepCurveError::Richardson {
+                    reason: format!(
+                        "the Richardson extrapolation halves the exact grid {nx} × {ny}: give an even grid of at least 4 × 4"
+                    ),
+                });
+            }
+            Some(coarse)
+        }
+    };
     // Both ends of the range pass the `creep` tool's checks, hence every point between them.
     let first = creep_check(&patch_request(req, &creepages_at(req, req.start)))?;
     creep_check(&patch_request(req, &creepages_at(req, req.stop)))?;
@@ -360,47 +407,77 @@ pub fn creep_curve(req: &CreepCurveRequest) -> Result<CreepCurveReport, CreepCur
             }
         })
         .collect();
-    let mut curves = Vec::with_capacity(req.laws.len());
-    for (law, name) in req.laws.iter().zip(&names) {
-        let mut points = Vec::with_capacity(creepage.len());
-        for &v in &creepage {
-            let c = creepages_at(req, v);
-            let f = law
-                .forces::<f64>(&c, &patch)
-                .map_err(|e| CreepCurveError::Law {
-                    law: name.clone(),
+    let point = |name: &str, fx: f64, fy: f64, mz: f64, v: f64| {
+        for (quantity, x) in [("Fx", fx), ("Fy", fy), ("Mz", mz)] {
+            if !x.is_finite() {
+                return Err(CreepCurveError::NonFinite {
+                    law: name.to_string(),
                     creepage: req.vary,
                     value: v,
-                    message: e.to_string(),
-                })?;
-            for (quantity, x) in [("Fx", f.fx), ("Fy", f.fy), ("Mz", f.mz)] {
-                if !x.is_finite() {
-                    return Err(CreepCurveError::NonFinite {
-                        law: name.clone(),
+                    quantity,
+                });
+            }
+        }
+        // `+ 0.0` turns a negative zero into zero (a zero force has no sign).
+        Ok(CurvePoint {
+            fx_n: fx + 0.0,
+            fy_n: fy + 0.0,
+            mz_nm: mz + 0.0,
+            utilisation: fx.hypot(fy) / mu_n,
+        })
+    };
+    let curve = |law: &CreepLaw, name: &str| -> Result<Vec<CurvePoint>, CreepCurveError> {
+        creepage
+            .iter()
+            .map(|&v| {
+                let f = law
+                    .forces::<f64>(&creepages_at(req, v), &patch)
+                    .map_err(|e| CreepCurveError::Law {
+                        law: name.to_string(),
                         creepage: req.vary,
                         value: v,
-                        quantity,
-                    });
-                }
-            }
-            // `+ 0.0` turns a negative zero into zero (a zero force has no sign).
-            points.push(CurvePoint {
-                fx_n: f.fx + 0.0,
-                fy_n: f.fy + 0.0,
-                mz_nm: f.mz + 0.0,
-                utilisation: f.fx.hypot(f.fy) / mu_n,
-            });
-        }
+                        message: e.to_string(),
+                    })?;
+                point(name, f.fx, f.fy, f.mz, v)
+            })
+            .collect()
+    };
+    let mut curves = Vec::with_capacity(req.laws.len() + 1);
+    for (law, name) in req.laws.iter().zip(&names) {
         curves.push(LawCurve {
             law: name.clone(),
-            points,
+            points: curve(law, name)?,
         });
     }
-    let reference = req
+    let exact_index = req
         .laws
         .iter()
-        .position(|l| matches!(l, CreepLaw::Exact(_)))
-        .unwrap_or(0);
+        .position(|l| matches!(l, CreepLaw::Exact(_)));
+    let mut reference = exact_index.unwrap_or(0);
+    if let (Some(coarse), Some(i)) = (richardson_grid, exact_index) {
+        let half = curve(&CreepLaw::Exact(coarse), "exact")?;
+        let points = curves[i]
+            .points
+            .iter()
+            .zip(&half)
+            .zip(&creepage)
+            .map(|((f, c), &v)| {
+                let ex = |a: f64, b: f64| 2.0 * a - b;
+                point(
+                    RICHARDSON,
+                    ex(f.fx_n, c.fx_n),
+                    ex(f.fy_n, c.fy_n),
+                    ex(f.mz_nm, c.mz_nm),
+                    v,
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        curves.push(LawCurve {
+            law: RICHARDSON.into(),
+            points,
+        });
+        reference = curves.len() - 1;
+    }
     let differences = (0..curves.len())
         .filter(|&i| i != reference)
         .map(|i| {
@@ -439,6 +516,7 @@ pub fn creep_curve(req: &CreepCurveRequest) -> Result<CreepCurveReport, CreepCur
         shear_modulus_pa: first.shear_modulus_pa,
         mu_n,
         exact_grid,
+        richardson_grid: richardson_grid.map(|g| (g.nx, g.ny)),
         varied: req.vary,
         creepage,
         curves,
@@ -450,7 +528,6 @@ pub fn creep_curve(req: &CreepCurveRequest) -> Result<CreepCurveReport, CreepCur
 #[cfg(test)]
 mod tests {
     use super::*;
-    use railcurve_runtime::contact::creep::Exact;
 
     fn request(laws: Vec<CreepLaw>) -> CreepCurveRequest {
         CreepCurveRequest {
@@ -468,6 +545,7 @@ mod tests {
             start: 0.0,
             stop: 0.05,
             count: 6,
+            richardson: false,
         }
     }
 
@@ -483,9 +561,15 @@ mod tests {
             "fastsim-elliptic".parse().unwrap(),
             CreepLaw::Exact(Exact { nx: 8, ny: 8 }),
         ];
-        let r = creep_curve(&request(laws)).unwrap();
+        let mut req = request(laws);
+        let r = creep_curve(&req).unwrap();
         assert_eq!(r.reference_law(), "exact");
         assert_eq!(r.differences.len(), 4);
+        req.richardson = true;
+        let r = creep_curve(&req).unwrap();
+        assert_eq!(r.reference_law(), RICHARDSON);
+        assert_eq!((r.curves.len(), r.differences.len()), (6, 5));
+        assert_eq!(r.richardson_grid, Some((4, 4)));
         for c in &r.curves {
             let p0 = c.points[0];
             assert_eq!((p0.fx_n, p0.fy_n, p0.mz_nm), (0.0, 0.0, 0.0), "{}", c.law);
@@ -511,6 +595,18 @@ mod tests {
         ));
         let r = request(vec![CreepLaw::Linear, CreepLaw::Linear]);
         assert!(matches!(creep_curve(&r), Err(CreepCurveError::Laws { .. })));
+        let mut r = request(vec![CreepLaw::Linear]);
+        r.richardson = true;
+        assert!(matches!(
+            creep_curve(&r),
+            Err(CreepCurveError::Richardson { .. })
+        ));
+        let mut r = request(vec![CreepLaw::Exact(Exact { nx: 6, ny: 3 })]);
+        r.richardson = true;
+        assert!(matches!(
+            creep_curve(&r),
+            Err(CreepCurveError::Richardson { .. })
+        ));
         let mut r = request(vec![CreepLaw::Linear]);
         r.mu = 0.0;
         assert!(matches!(creep_curve(&r), Err(CreepCurveError::Patch(_))));

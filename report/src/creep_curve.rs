@@ -5,7 +5,7 @@
 //! every file written atomically. Also the text printed by the command.
 
 use crate::{num, Csv, Plot, ReportDir, ReportError, Series};
-use railcurve::creep_curve::{CreepCurveReport, Creepage};
+use railcurve::creep_curve::{CreepCurveReport, Creepage, RICHARDSON};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -74,8 +74,11 @@ pub fn plot(r: &CreepCurveReport) -> Plot {
 }
 
 fn law_label(r: &CreepCurveReport, law: &str) -> String {
-    match (law, r.exact_grid) {
-        ("exact", Some((nx, ny))) => format!("exact ({nx} × {ny})"),
+    match (law, r.exact_grid, r.richardson_grid) {
+        ("exact", Some((nx, ny)), _) => format!("exact ({nx} × {ny})"),
+        (RICHARDSON, Some((nx, ny)), Some((cx, cy))) => {
+            format!("exact, Richardson {nx} × {ny} / {cx} × {cy}")
+        }
         _ => law.to_string(),
     }
 }
@@ -125,6 +128,14 @@ pub fn summary(r: &CreepCurveReport) -> String {
             "The exact law (Kalker's exact theory) is solved on a {nx} × {ny} grid over the patch."
         );
     }
+    if let Some((cx, cy)) = r.richardson_grid {
+        let _ = writeln!(
+            s,
+            "`{RICHARDSON}` is the first-order Richardson extrapolation 2 F(fine) − F(coarse) of \
+             the exact forces from that grid and a {cx} × {cy} one (the exact law is first order \
+             in the element size)."
+        );
+    }
     let _ = writeln!(
         s,
         "\nUnits in `creep_curve.csv`: the creepage column `{}` ({}), `LAW.fx_n` and `LAW.fy_n` \
@@ -159,7 +170,7 @@ pub fn summary(r: &CreepCurveReport) -> String {
             let _ = writeln!(
                 s,
                 "| {} | {:.4} | {} | {:.4} | {:.4} |",
-                r.curves[d.law_index].law,
+                law_label(r, &r.curves[d.law_index].law),
                 d.max_force_difference_over_mu_n,
                 at(r.varied, d.at_creepage),
                 d.utilisation,
@@ -225,7 +236,7 @@ pub fn text(r: &CreepCurveReport) -> String {
         let _ = writeln!(
             s,
             "  {:<17} {:.4} at {} (|F|/μN {:.4} vs {:.4})",
-            r.curves[d.law_index].law,
+            law_label(r, &r.curves[d.law_index].law),
             d.max_force_difference_over_mu_n,
             at(r.varied, d.at_creepage),
             d.utilisation,

@@ -89,6 +89,11 @@ pub struct CreepCurveArgs {
     /// Grid of the exact law: elements in the rolling direction and across (default 16,16).
     #[arg(long, value_name = "NX,NY")]
     pub grid: Option<String>,
+    /// Add `exact-richardson`, the extrapolation 2 F(grid) − F(grid/2) of the exact law (solved
+    /// once more on the halved grid), as the reference: the exact law is first order in the
+    /// element size. Needs `exact` in --law and an even --grid.
+    #[arg(long)]
+    pub richardson: bool,
     /// Write creep_curve.csv, creep_curve.svg, summary.md and index.html into DIR.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -168,6 +173,7 @@ fn creep_curve_request(a: &CreepCurveArgs) -> Result<CreepCurveRequest, CliError
         start,
         stop,
         count,
+        richardson: a.richardson,
     })
 }
 
@@ -182,6 +188,7 @@ fn creep_curve_error(e: CreepCurveError, varied: Creepage) -> CliError {
         CreepCurveError::Patch(e) => tool_error(e),
         e @ CreepCurveError::Vary { .. } => msg(format!("--{e}")),
         e @ CreepCurveError::Laws { .. } => msg(format!("--law: {e}")),
+        e @ CreepCurveError::Richardson { .. } => msg(format!("--{e}")),
         e => msg(e.to_string()),
     }
 }
