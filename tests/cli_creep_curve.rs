@@ -256,6 +256,7 @@ fn bad_inputs_exit_2_and_unwritable_output_exits_3() {
     c.extend(["--law", "exact", "--grid", "6,6", "--json"]);
     let r = json(&c);
     assert_eq!(r["law"], "exact");
+    assert_eq!(r["exact_grid"], serde_json::json!([6, 6]));
     for (flag, value) in [("--a-over-b", "0"), ("--poisson", "0.5"), ("--grid", "7")] {
         let mut k = vec![
             "kalker",

@@ -624,6 +624,10 @@ pub struct CreepRequest {
 pub struct CreepReport {
     /// Creep law.
     pub law: String,
+    /// The exact law's grid `[nx, ny]` (elements in the rolling direction, across); absent for
+    /// the other laws.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exact_grid: Option<[usize; 2]>,
     /// Semi-axis (rolling), m.
     pub a_m: f64,
     /// Semi-axis (lateral), m.
@@ -796,6 +800,10 @@ pub fn creep(req: &CreepRequest) -> Result<CreepReport, ContactToolError> {
     )?;
     Ok(CreepReport {
         law: req.law.to_string(),
+        exact_grid: match req.law {
+            CreepLaw::Exact(e) => Some([e.nx, e.ny]),
+            _ => None,
+        },
         a_m: am,
         b_m: bm,
         normal_n: n,

@@ -405,9 +405,13 @@ pub fn geometry(g: &GeometryReport, print_step_mm: f64) -> String {
 /// forces, the work and the adhesion utilisation.
 pub fn creep(r: &CreepReport) -> String {
     let mut s = String::new();
+    let law = match r.exact_grid {
+        Some([nx, ny]) => format!("{} on a {nx} × {ny} grid", r.law),
+        None => r.law.clone(),
+    };
     w!(s,
         "creep: law {}, ellipse a = {:.3} mm (rolling) × b = {:.3} mm (lateral), N = {:.1} N, μ = {}, G = {:.4e} Pa, ν = {}",
-        r.law,
+        law,
         r.a_m * 1e3,
         r.b_m * 1e3,
         r.normal_n,
