@@ -32,7 +32,7 @@
 //! setup does; otherwise rigid roll about the wheelset centre. [`Kinematics`] overrides it.
 
 use railcurve_runtime::contact::creep::{
-    contact_work, CreepForces, CreepLaw, Creepages, PatchInput,
+    contact_work, CreepForces, CreepLaw, Creepages, Exact, PatchInput,
 };
 use railcurve_runtime::contact::geometry::{
     equivalent_conicity, ConicityOptions, ContactTable, RollKinematics, Sample, TableOptions,
@@ -558,6 +558,37 @@ pub fn geometry(req: &GeometryRequest) -> Result<GeometryReport, ContactToolErro
     })
 }
 
+/// The exact law's grid from `NX,NY` (elements in the rolling direction, then across; `N` alone
+/// is `N,N`), checked against the exact law's limits. The message says what to give.
+pub fn parse_exact_grid(text: &str) -> Result<Exact, String> {
+    let fix = "give NX,NY, e.g. 16,16 (the default) or 24,24 for a finer reference";
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let n = |p: &str| {
+        p.parse::<usize>()
+            .map_err(|_| format!("`{p}` is not a whole number of elements; {fix}"))
+    };
+    let grid = match parts.as_slice() {
+        [k] => Exact {
+            nx: n(k)?,
+            ny: n(k)?,
+        },
+        [x, y] => Exact {
+            nx: n(x)?,
+            ny: n(y)?,
+        },
+        _ => return Err(format!("{} values given; {fix}", parts.len())),
+    };
+    if grid.validate().is_err() {
+        return Err(format!(
+            "{} × {} elements: the exact law needs at least 2 × 2 and at most {} elements; {fix}",
+            grid.nx,
+            grid.ny,
+            railcurve_runtime::contact::creep::exact::MAX_ELEMENTS
+        ));
+    }
+    Ok(grid)
+}
+
 /// Poisson's ratio of [`creep`] when none is given (wheel and rail steel).
 pub const CREEP_DEFAULT_POISSON: f64 = 0.28;
 /// Combined shear modulus of [`creep`] when none is given, Pa (wheel and rail steel).
@@ -593,6 +624,10 @@ pub struct CreepRequest {
 pub struct CreepReport {
     /// Creep law.
     pub law: String,
+    /// The exact law's grid `[nx, ny]` (elements in the rolling direction, across); absent for
+    /// the other laws.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exact_grid: Option<[usize; 2]>,
     /// Semi-axis (rolling), m.
     pub a_m: f64,
     /// Semi-axis (lateral), m.
@@ -765,6 +800,10 @@ pub fn creep(req: &CreepRequest) -> Result<CreepReport, ContactToolError> {
     )?;
     Ok(CreepReport {
         law: req.law.to_string(),
+        exact_grid: match req.law {
+            CreepLaw::Exact(e) => Some([e.nx, e.ny]),
+            _ => None,
+        },
         a_m: am,
         b_m: bm,
         normal_n: n,
