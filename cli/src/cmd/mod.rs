@@ -9,8 +9,8 @@ use std::fmt;
 use std::path::PathBuf;
 
 mod contact_cmds;
-mod export;
 mod creep_cmds;
+mod export;
 mod inspect;
 mod merge;
 mod out;
