@@ -779,6 +779,8 @@ mod tests {
                 h.b
             );
             assert!(!p.edge_loaded);
+            // The work: one coarse sizing solve and one final solve, no enlargement.
+            assert_eq!(s.statistics.qp_solves, 2, "{:?}", s.statistics);
         }
     }
 
@@ -869,6 +871,7 @@ mod tests {
             );
         }
         assert!(s.patches[1].gap.contact_angle > FLANGE_ANGLE);
+        assert_eq!(s.statistics.qp_solves, 2, "{:?}", s.statistics);
     }
 
     /// Bad input is a typed error naming it: y outside the table, a grid above the element
