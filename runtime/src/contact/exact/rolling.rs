@@ -219,6 +219,10 @@ pub struct RollingSolution {
     /// Spin moment on the wheel about the normal `ΔA Σ (x q_y − y q_x)`, N·m.
     pub mz: f64,
     /// Frictional work per distance rolled, dissipated in the slip area, `−ΔA Σ q·s`, N (J/m).
+    /// It falls short of the contact work [`RollingSolution::work`] by `ΔA qᵀDq`, the numerical
+    /// dissipation of the first-order upwind difference, which vanishes only slowly with the
+    /// grid (ratio 0.71 on 20 × 20, 0.81 on 28 × 28 for a partial-slip case, docs): use the
+    /// contact work for totals, this one for where the slip area is.
     pub frictional_work_n: f64,
     /// Elements in adhesion.
     pub adhesion_elements: usize,
