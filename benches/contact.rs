@@ -5,7 +5,9 @@
 //!   40 × 40 grids, forces only (`rolling::solve_steady`, the influence table included);
 //! * the exact law with its finite-difference derivatives on the default 16 × 16 grid
 //!   (`CreepLaw::evaluate`, what a steady solve pays per patch);
-//! * one normal problem (clarabel QP) on a 20 × 20 grid for the Hertzian gap;
+//! * one normal problem (clarabel QP) on a 20 × 20 grid for the Hertzian gap, and the normal
+//!   problem of a real profile pair (S1002 on UIC60 at y = 0, the left wheel, 60 kN: a coarse
+//!   15 × 15 sizing solve and the final 20 × 20 one, the gap from the splines);
 //! * FASTSIM with the parabolic and the elliptic bound on its default 20 × 20 grid, with and
 //!   without derivatives (`CreepLaw::forces` on `f64`, `CreepLaw::evaluate` with dual numbers).
 //!
@@ -90,6 +92,32 @@ fn bench(c: &mut Criterion) {
     g.bench_function("hertz_gap_20x20", |bch| {
         bch.iter(|| solve_normal(black_box(&grid), &gap, 60e3, &mat).unwrap())
     });
+    {
+        use railcurve::runtime::contact::creep::Side;
+        use railcurve::runtime::contact::exact::gap::{solve_wheel, PatchSettings, ProfilePair};
+        use railcurve::runtime::contact::geometry::{
+            ContactTable, RollKinematics, TableOptions, TrackGeometry, WheelsetGeometryParams,
+        };
+        use railcurve::runtime::contact::profile::shapes;
+        let (w, r) = (shapes::s1002(), shapes::uic60());
+        let table = ContactTable::build(
+            &w,
+            &r,
+            &TrackGeometry::default(),
+            &WheelsetGeometryParams::default(),
+            &TableOptions::default(),
+        )
+        .unwrap();
+        let pair = ProfilePair::new(&w, &r, &table, RollKinematics::Rigid).unwrap();
+        let settings = PatchSettings {
+            nx: 20,
+            ny: 20,
+            ..PatchSettings::default()
+        };
+        g.bench_function("s1002_uic60_y0_20x20", |bch| {
+            bch.iter(|| solve_wheel(black_box(&pair), 0.0, Side::Left, 60e3, &settings).unwrap())
+        });
+    }
     g.finish();
 }
 
