@@ -638,3 +638,51 @@ fn deep_and_long_expressions_are_refused_or_compiled_never_crash() {
         let _ = std::fs::remove_file(&f);
     }
 }
+
+/// An output folder that cannot be created (under a regular file) is a write failure: exit 3,
+/// the message names the path, and nothing is left behind — for every command with `--out`
+/// (issue 16: the older commands exited 2 for it).
+#[test]
+fn unwritable_out_exits_3_naming_the_path() {
+    let file = temp_file("not-a-dir", "x");
+    let out = file.join("report");
+    let out = out.to_str().unwrap();
+    for args in [
+        vec!["sweep", "wheelset", "--vary", "k_y=1e6:2e6:2", "--out", out],
+        vec![
+            "root-locus",
+            "conventional",
+            "--v-max-mps",
+            "20",
+            "--out",
+            out,
+        ],
+        vec![
+            "simulate",
+            "wheelset",
+            "--track",
+            "tangent:5m",
+            "--speed-fps",
+            "30",
+            "--out",
+            out,
+        ],
+        vec![
+            "geometry",
+            "--wheel",
+            "cone:0.05",
+            "--rail",
+            "knife-edge",
+            "--out",
+            out,
+        ],
+    ] {
+        let o = rc(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(3), "{args:?}: {err}");
+        assert!(err.contains(out), "{args:?}: the path is not named: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    assert!(std::fs::read(&file).unwrap() == b"x");
+    std::fs::remove_file(&file).unwrap();
+}

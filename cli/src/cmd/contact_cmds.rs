@@ -263,7 +263,7 @@ pub fn geometry(a: &GeometryArgs, out: &mut Out) -> Result<i32, CliError> {
         );
     }
     if let Some(dir) = &a.out {
-        railcurve_report::geometry::write(dir, &g).map_err(|e| msg(format!("--out: {e}")))?;
+        railcurve_report::geometry::write(dir, &g).map_err(super::out_error)?;
     }
     if a.json {
         out.push(&format!("{}\n", to_json(&g.document())?));

@@ -275,9 +275,29 @@ from_error!(
     railcurve::tradeoff::TradeoffError,
     railcurve::studies::StudyError,
     railcurve::runtime::track::TrackError,
-    railcurve_report::ReportError,
     std::io::Error
 );
+
+/// A report error of `--out`, prefixed with the flag (exit 3 for a write failure, see the
+/// `From` conversion below).
+pub fn out_error(e: railcurve_report::ReportError) -> CliError {
+    match CliError::from(e) {
+        CliError::Write(m) => CliError::Write(format!("--out: {m}")),
+        CliError::Input(m) => CliError::Input(format!("--out: {m}")),
+    }
+}
+
+/// A report that could not be written is a write failure (exit 3); a report refused for its
+/// content (shards of different runs, an unreadable checkpoint, a plot without data) is bad
+/// input (exit 2).
+impl From<railcurve_report::ReportError> for CliError {
+    fn from(e: railcurve_report::ReportError) -> Self {
+        match e {
+            railcurve_report::ReportError::Io { .. } => CliError::Write(e.to_string()),
+            other => CliError::Input(other.to_string()),
+        }
+    }
+}
 
 /// Run a command; returns the exit code (0 success, 1 a solver did not converge).
 pub fn run(cli: Cli, out: &mut Out) -> Result<i32, CliError> {

@@ -188,7 +188,7 @@ pub fn run(a: &PatchArgs, out: &mut Out) -> Result<i32, CliError> {
         }
     };
     if let Some(dir) = &a.out {
-        railcurve_report::patch::write(dir, &r).map_err(|e| msg(format!("--out: {e}")))?;
+        railcurve_report::patch::write(dir, &r).map_err(super::out_error)?;
     }
     if a.json {
         out.push(&format!("{}\n", to_json(&r)?));
