@@ -686,3 +686,29 @@ fn unwritable_out_exits_3_naming_the_path() {
     assert!(std::fs::read(&file).unwrap() == b"x");
     std::fs::remove_file(&file).unwrap();
 }
+
+/// A valid case whose wheel would lift is reported in words (which wheel, its load, what to
+/// change), with exit 1 and no numbers — not as an input range of the contact block.
+#[test]
+fn an_unloaded_wheel_is_said_in_words() {
+    let o = rc(&[
+        "steady",
+        "conventional",
+        "--curve-deg",
+        "10",
+        "--speed-fps",
+        "150",
+    ]);
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(o.status.code(), Some(1), "{text}");
+    assert!(text.contains("right wheel is unloaded"), "{text}");
+    assert!(text.contains("lower the speed"), "{text}");
+    assert!(
+        !text.contains("load_right") && !text.contains("panicked"),
+        "{text}"
+    );
+}

@@ -30,6 +30,21 @@ pub enum BlockError {
         /// Upper bound of the valid range.
         max: f64,
     },
+    /// A wheel's vertical load came out negative: the case is well posed, but that wheel would
+    /// lift (the load transfer from cant deficiency, lateral forces or traction exceeds its
+    /// static share).
+    #[error(
+        "{block}: the {side} wheel is unloaded (its vertical load would be {kn:.1} kN): the load transfer from cant deficiency or lateral forces exceeds its share of the axle load; lower the speed (or the cant deficiency) or raise the superelevation",
+        kn = load / 1e3
+    )]
+    WheelUnloaded {
+        /// Block name.
+        block: String,
+        /// `left` or `right`.
+        side: &'static str,
+        /// The (negative) vertical load, N.
+        load: f64,
+    },
     /// An input was NaN or infinite.
     #[error("{block}: input `{input}` is not finite ({value})")]
     NotFinite {

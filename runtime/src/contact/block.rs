@@ -598,14 +598,12 @@ impl WheelRailBlock {
                 max: f64::INFINITY,
             });
         }
-        for k in [input::LOAD_LEFT, input::LOAD_RIGHT] {
+        for (k, side) in [(input::LOAD_LEFT, "left"), (input::LOAD_RIGHT, "right")] {
             if x[k] < 0.0 {
-                return Err(BlockError::OutOfRange {
+                return Err(BlockError::WheelUnloaded {
                     block: self.name.clone(),
-                    input: INPUTS[k],
-                    value: x[k],
-                    min: 0.0,
-                    max: f64::INFINITY,
+                    side,
+                    load: x[k],
                 });
             }
         }
@@ -1393,8 +1391,9 @@ mod tests {
         x[input::LOAD_RIGHT] = -5.0;
         assert!(matches!(
             block.outputs(&x),
-            Err(BlockError::OutOfRange {
-                input: "load_right",
+            Err(BlockError::WheelUnloaded {
+                side: "right",
+                load: -5.0,
                 ..
             })
         ));
