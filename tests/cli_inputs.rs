@@ -520,7 +520,14 @@ fn simulate_refuses_absurd_speeds_and_prints_no_numbers_for_a_failed_run() {
         text.contains("no results: the run did not reach the end"),
         "{text}"
     );
-    assert!(!text.contains("peak") && !text.contains("kN"), "{text}");
+    // No result numbers: no peak, and a force only inside the stop's explanation (which wheel
+    // unloaded, by how much).
+    assert!(!text.contains("peak"), "{text}");
+    assert!(
+        text.lines()
+            .all(|l| !l.contains("kN") || l.contains("unloaded")),
+        "{text}"
+    );
     assert!(
         !text.contains("Stopped {") && !text.contains("InputFailed"),
         "{text}"
@@ -687,17 +694,64 @@ fn unwritable_out_exits_3_naming_the_path() {
     std::fs::remove_file(&file).unwrap();
 }
 
+/// Physically absurd cases are refused naming the flag and the bound (exit 2): speeds of 1e5
+/// and 1e308 ft/s, a 1e-9 m radius, 50 in of cant deficiency, 30 in of superelevation.
+#[test]
+fn absurd_cases_are_refused_with_their_bound() {
+    for (args, needles) in [
+        (
+            vec!["--curve-deg", "1", "--speed-fps", "1e5"],
+            vec!["--speed-fps", "above 200 m/s"],
+        ),
+        (
+            vec!["--curve-deg", "0", "--speed-fps", "1e308"],
+            vec!["--speed-fps", "above 200 m/s"],
+        ),
+        (
+            vec!["--radius-m", "1e-9", "--speed-fps", "10"],
+            vec!["--radius-m", "below 10 m"],
+        ),
+        (
+            vec!["--curve-deg", "10", "--cant-deficiency-in", "50"],
+            vec!["--cant-deficiency-in", "beyond 0.35 rad"],
+        ),
+        (
+            vec!["--curve-deg", "10", "--speed-fps", "150"],
+            vec!["--speed-fps", "cant deficiency", "lower the speed"],
+        ),
+        (
+            vec![
+                "--curve-deg",
+                "1",
+                "--superelevation-in",
+                "30",
+                "--speed-fps",
+                "10",
+            ],
+            vec!["--superelevation-in", "above 0.2 rad"],
+        ),
+    ] {
+        let mut a = vec!["steady", "conventional"];
+        a.extend(args);
+        fails_with(&a, &needles);
+    }
+}
+
 /// A valid case whose wheel would lift is reported in words (which wheel, its load, what to
 /// change), with exit 1 and no numbers — not as an input range of the contact block.
 #[test]
 fn an_unloaded_wheel_is_said_in_words() {
+    // 12 in of cant deficiency is within bounds; a carbody centre of mass 3.5 m high unloads
+    // the inner wheels.
     let o = rc(&[
         "steady",
         "conventional",
         "--curve-deg",
         "10",
-        "--speed-fps",
-        "150",
+        "--cant-deficiency-in",
+        "12",
+        "--set",
+        "h_c=3.5",
     ]);
     let text = format!(
         "{}{}",

@@ -35,6 +35,15 @@ pub struct CaseSpec {
     pub cant_deficiency_in: Option<f64>,
 }
 
+/// Smallest curve radius accepted, m (tram curves go down to about 15 m; below this the
+/// small-angle wheelset kinematics no longer hold).
+pub const MIN_RADIUS_M: f64 = 10.0;
+/// Largest superelevation accepted, rad (about 12 in over 1.5 m; lines use at most 7–8 in).
+pub const MAX_CANT_RAD: f64 = 0.2;
+/// Largest cant deficiency accepted, rad (about 20 in over 1.5 m; tilting trains run up to
+/// about 12 in). Beyond it the case is not a curving case but an overturning one.
+pub const MAX_CANT_DEFICIENCY_RAD: f64 = 0.35;
+
 /// A field of a [`CaseSpec`] that is missing, doubled or out of range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{message}")]
@@ -171,6 +180,70 @@ impl CaseSpec {
                 s
             }
         };
+        // Physical bounds, each naming the flag that set the value.
+        let curve_flag = if self.curve_deg.is_some() {
+            "curve_deg"
+        } else {
+            "radius_m"
+        };
+        if curvature.abs() > 1.0 / MIN_RADIUS_M {
+            return Err(err(
+                &[curve_flag],
+                format!(
+                    "{}: the radius {:.4e} m is below {MIN_RADIUS_M} m, the smallest railcurve's small-angle wheelset kinematics allow (tram curves go down to about 15 m)",
+                    flag(curve_flag),
+                    1.0 / curvature.abs()
+                ),
+            ));
+        }
+        let se_flag = if self.superelevation_in.is_some() {
+            "superelevation_in"
+        } else {
+            "superelevation_mm"
+        };
+        if cant.abs() > MAX_CANT_RAD {
+            return Err(err(
+                &[se_flag],
+                format!(
+                    "{}: the superelevation {:.3} rad is above {MAX_CANT_RAD} rad (about 12 in over 1.5 m; lines use at most 7–8 in)",
+                    flag(se_flag),
+                    cant.abs()
+                ),
+            ));
+        }
+        let speed_flag = [
+            ("speed_mps", self.speed_mps),
+            ("speed_fps", self.speed_fps),
+            ("speed_mph", self.speed_mph),
+            ("cant_deficiency_in", self.cant_deficiency_in),
+        ]
+        .into_iter()
+        .find(|(_, v)| v.is_some())
+        .map_or("speed_mps", |(n, _)| n);
+        if speed > crate::simulate::MAX_SPEED_MPS {
+            return Err(err(
+                &[speed_flag],
+                format!(
+                    "{}: the speed {:.4e} m/s is above {} m/s (the rail speed record is 160 m/s)",
+                    flag(speed_flag),
+                    speed,
+                    crate::simulate::MAX_SPEED_MPS
+                ),
+            ));
+        }
+        let deficiency =
+            (speed * speed * curvature.abs() / railcurve_runtime::GRAVITY).atan() - cant;
+        if deficiency.abs() > MAX_CANT_DEFICIENCY_RAD {
+            return Err(err(
+                &[speed_flag],
+                format!(
+                    "{}: the cant deficiency {:.3} rad ({:.1} in over {spacing} m) is beyond {MAX_CANT_DEFICIENCY_RAD} rad (about 20 in; tilting trains run up to about 12 in): lower the speed or raise the superelevation",
+                    flag(speed_flag),
+                    deficiency,
+                    deficiency.sin() * spacing / 0.0254,
+                ),
+            ));
+        }
         // Superelevation raises the outer rail: the left one on a right-hand curve.
         let cant = if self.left_hand { -cant } else { cant };
         Ok(CurveCase {
