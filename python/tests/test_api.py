@@ -173,8 +173,10 @@ def test_bad_input_raises_with_the_cli_message(cli):
 
 
 def test_non_convergence_is_an_exception_with_status_or_a_flagged_result():
-    m = rc.Model("conventional")
-    case = dict(radius_m=20, speed_mps=40, superelevation_in=0)
+    # Within the physical bounds, but a carbody centre of mass 3.5 m high unloads the inner
+    # wheels at 12 in of cant deficiency.
+    m = rc.Model("conventional").with_params(h_c=3.5)
+    case = dict(curve_deg=10, cant_deficiency_in=12, superelevation_in=0)
     with pytest.raises(rc.NotConverged) as e:
         m.steady(**case)
     assert e.value.status["kind"] == "not_converged"
