@@ -25,6 +25,10 @@ pub(super) struct Assembly {
     pub scan_step: f64,
     /// Roll kinematics.
     pub kinematics: RollKinematics,
+    /// Wheel-profile height `z_w` at the scan abscissae of [`Self::scan_minima`] (`None` where
+    /// the spline does not reach), filled by [`Self::prepare_scan`]: the scan points are the
+    /// same at every excursion, so the wheel spline is evaluated there once per table.
+    pub scan_z: Vec<Option<f64>>,
 }
 
 /// A wheel point in the track frame and its derivatives with respect to the wheel-profile
@@ -113,17 +117,64 @@ impl Assembly {
         Some((g, g1, g2))
     }
 
-    /// All interior local minima of the vertical gap on side `s`, refined, in increasing `y_w`.
-    pub(super) fn scan_minima(&self, s: SideSign, y: f64, phi: f64) -> Vec<GapMin> {
+    /// The scan grid of [`Self::scan_minima`]: first abscissa, spacing and number of intervals.
+    fn scan_grid(&self) -> (f64, f64, usize) {
         let (lo, hi) = self.wheel.range();
         let n = ((hi - lo) / self.scan_step).ceil() as usize;
-        let h = (hi - lo) / n as f64;
-        let g: Vec<f64> = (0..=n)
-            .map(|k| {
-                self.gap(s, y, phi, lo + h * k as f64)
-                    .map_or(f64::INFINITY, |v| v.0)
-            })
+        (lo, (hi - lo) / n as f64, n)
+    }
+
+    /// Evaluate the wheel profile at the scan abscissae once ([`Self::scan_z`]).
+    pub(super) fn prepare_scan(mut self) -> Self {
+        let (lo, h, n) = self.scan_grid();
+        self.scan_z = (0..=n)
+            .map(|k| self.wheel.eval(lo + h * k as f64).map(|p| p.z))
             .collect();
+        self
+    }
+
+    /// The vertical gap at `zc = 0` at every scan abscissa (`∞` where the wheel point is off
+    /// either profile): bit for bit the value part of [`Self::gap`] there, computed from the
+    /// tabulated wheel heights, with one `sin_cos` a scan and the rail interval walked from the
+    /// previous point instead of searched.
+    fn scan_gaps(&self, s: SideSign, y: f64, phi: f64, lo: f64, h: f64, n: usize) -> Vec<f64> {
+        let (Some(rail), true) = (self.rail.as_ref(), self.scan_z.len() == n + 1) else {
+            // A knife edge, or not prepared: the plain evaluation (the same values).
+            return (0..=n)
+                .map(|k| {
+                    self.gap(s, y, phi, lo + h * k as f64)
+                        .map_or(f64::INFINITY, |v| v.0)
+                })
+                .collect();
+        };
+        let (sn, c) = phi.sin_cos();
+        let mut hint = 0usize;
+        self.scan_z
+            .iter()
+            .enumerate()
+            .map(|(k, zw)| {
+                let Some(zw) = *zw else {
+                    return f64::INFINITY;
+                };
+                let y_w = lo + h * k as f64;
+                let u = s * (self.b - y_w);
+                let v = -(self.r0 + zw);
+                let z = u * sn + v * c;
+                let big_y = match self.kinematics {
+                    RollKinematics::Rigid => y + (u * c - v * sn),
+                    RollKinematics::NoLateralShift => y + u,
+                };
+                let y_r = self.y_ref - s * big_y;
+                rail.value_near(y_r, &mut hint)
+                    .map_or(f64::INFINITY, |r| z - r)
+            })
+            .collect()
+    }
+
+    /// All interior local minima of the vertical gap on side `s`, refined, in increasing `y_w`.
+    pub(super) fn scan_minima(&self, s: SideSign, y: f64, phi: f64) -> Vec<GapMin> {
+        let (lo, h, n) = self.scan_grid();
+        let g = self.scan_gaps(s, y, phi, lo, h, n);
         let mut out: Vec<GapMin> = Vec::new();
         for k in 1..n {
             if g[k].is_finite()

@@ -260,7 +260,9 @@ impl ContactTable {
             y_ref,
             scan_step: options.scan_step,
             kinematics: options.kinematics,
-        };
+            scan_z: Vec::new(),
+        }
+        .prepare_scan();
 
         let span = options.y_max - options.y_min;
         let n = (span / options.step).round() as usize + 1;

@@ -535,3 +535,128 @@ fn options_deserialise_with_defaults() {
     let t: TrackGeometry = serde_json::from_str(r#"{"gauge": 1.43}"#).expect("valid");
     assert_eq!((t.gauge, t.gauge_depth), (1.43, 0.014));
 }
+
+/// FNV-1a digest of every field of every sample of a table (bit patterns).
+fn digest(t: &ContactTable) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    let mut put = |x: f64| {
+        for b in x.to_bits().to_le_bytes() {
+            h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for s in t.samples() {
+        put(s.y);
+        put(s.roll);
+        put(s.rise);
+        put(f64::from(u8::from(s.branch_switch)));
+        for w in [s.left, s.right] {
+            for p in std::iter::once(w.tread).chain(w.flange) {
+                for v in [
+                    p.rolling_radius,
+                    p.contact_angle,
+                    p.contact_y,
+                    p.gap,
+                    p.wheel_lateral_curvature,
+                    p.rail_lateral_curvature,
+                    p.wheel_y,
+                    p.rail_y,
+                ] {
+                    put(v);
+                }
+            }
+        }
+    }
+    h
+}
+
+/// Build time (best of 5) and sample digest of the default tables of the built-in pairs:
+/// `cargo test --release -p railcurve-runtime --lib table_build_timing -- --ignored --nocapture`.
+#[test]
+#[ignore = "a measurement, not a check"]
+fn table_build_timing() {
+    let pairs = [
+        ("aar-1in20", "worn-aar"),
+        ("s1002", "uic60"),
+        ("heumann", "worn-aar"),
+        ("cone:0.05", "knife-edge"),
+    ];
+    for (w, r) in pairs {
+        let wheel: crate::contact::profile::ProfileSpec = w.parse().expect("spec");
+        let rail: crate::contact::profile::ProfileSpec = r.parse().expect("spec");
+        let options = TableOptions {
+            kinematics: if r == "knife-edge" {
+                RollKinematics::NoLateralShift
+            } else {
+                RollKinematics::Rigid
+            },
+            ..TableOptions::default()
+        };
+        let mut best = f64::INFINITY;
+        let mut d = 0;
+        for _ in 0..5 {
+            let t0 = std::time::Instant::now();
+            let t = ContactTable::build_from_specs(
+                &wheel,
+                &rail,
+                &TrackGeometry::default(),
+                &WheelsetGeometryParams::default(),
+                &options,
+            )
+            .expect("builds");
+            best = best.min(t0.elapsed().as_secs_f64());
+            d = digest(&t);
+        }
+        let t0 = std::time::Instant::now();
+        let _ = (
+            wheel.build(crate::contact::profile::ProfileKind::Wheel),
+            rail.build(crate::contact::profile::ProfileKind::Rail),
+        );
+        let profiles = t0.elapsed().as_secs_f64();
+        println!(
+            "{w} on {r}: {:.2} ms (profiles {:.2} ms), digest {d:016x}",
+            best * 1e3,
+            profiles * 1e3
+        );
+    }
+}
+
+/// The builder's scan of the gap (wheel heights tabulated once, one `sin_cos` a scan, the rail
+/// interval walked) finds the same minima, bit for bit, as the plain evaluation of the gap at
+/// every scan point, on both sides, both kinematics, at excursions and rolls across the table.
+#[test]
+fn prepared_scan_is_bit_identical_to_plain_scan() {
+    let wheel = shapes::aar_1in20();
+    let rail = shapes::worn_aar_rail()
+        .rotated((1.0_f64 / 40.0).atan())
+        .expect("rotates");
+    for kinematics in [RollKinematics::Rigid, RollKinematics::NoLateralShift] {
+        let plain = super::solve::Assembly {
+            wheel: wheel.spline().expect("curve").clone(),
+            rail: rail.spline().cloned(),
+            knife_curvature: 0.0,
+            b: 0.75,
+            r0: 0.46,
+            y_ref: 0.7175,
+            scan_step: 2.5e-4,
+            kinematics,
+            scan_z: Vec::new(),
+        };
+        let prepared = plain.clone().prepare_scan();
+        assert!(!prepared.scan_z.is_empty());
+        let mut found = 0;
+        for y in [-0.012, -3e-3, 0.0, 2.5e-4, 4.9e-3, 0.011] {
+            for phi in [-2e-3, 0.0, 1e-3] {
+                for s in [1.0, -1.0] {
+                    let m = prepared.scan_minima(s, y, phi);
+                    found += m.len();
+                    assert_eq!(
+                        plain.scan_minima(s, y, phi),
+                        m,
+                        "y = {y}, φ = {phi}, side {s}"
+                    );
+                }
+            }
+        }
+        assert!(found >= 36, "{found} minima: the profiles must overlap");
+    }
+}

@@ -26,11 +26,27 @@ pub struct SplinePoint {
 
 /// A natural cubic spline through strictly increasing, finite abscissae (at least two knots).
 /// Built only by [`super::Profile`]'s constructors, which check those conditions.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Evaluation finds the knot interval through a uniform bucket index (one bucket a knot, each
+/// holding the interval of its left edge) and a short walk from there, instead of a binary
+/// search over the knots: the same interval, so the same value bit for bit, in O(1) for
+/// roughly even knot spacing (generated shapes are sampled every 0.1 mm, some 1,500 knots).
+#[derive(Debug, Clone)]
 pub struct CubicSpline {
     y: Vec<f64>,
     z: Vec<f64>,
     m: Vec<f64>,
+    /// Interval of the left edge of each bucket of width `(y_last − y_first) / buckets.len()`.
+    buckets: Vec<u32>,
+    /// `buckets.len() / (y_last − y_first)`.
+    bucket_scale: f64,
+}
+
+impl PartialEq for CubicSpline {
+    /// Equal knots and second derivatives (the bucket index follows from the knots).
+    fn eq(&self, other: &Self) -> bool {
+        self.y == other.y && self.z == other.z && self.m == other.m
+    }
 }
 
 impl CubicSpline {
@@ -67,7 +83,49 @@ impl CubicSpline {
                 m[j + 1] = (rhs[j] - upper[j] * m[j + 2]) / diag[j];
             }
         }
-        Self { y, z, m }
+        let (lo, hi) = (y[0], y[n - 1]);
+        let count = n.min(u32::MAX as usize);
+        let bucket_scale = count as f64 / (hi - lo);
+        let mut buckets = Vec::with_capacity(count);
+        let mut i = 0usize;
+        for j in 0..count {
+            let edge = lo + j as f64 / bucket_scale;
+            while i + 1 < n - 1 && y[i + 1] <= edge {
+                i += 1;
+            }
+            buckets.push(i as u32);
+        }
+        Self {
+            y,
+            z,
+            m,
+            buckets,
+            bucket_scale,
+        }
+    }
+
+    /// The interval `eval` uses at `y` (inside the range): the largest `i ≤ n − 2` with
+    /// `y_i ≤ y`, found by walking from `start` (any start gives the same answer).
+    #[inline]
+    fn walk(&self, y: f64, start: usize) -> usize {
+        let n = self.y.len();
+        let mut i = start.min(n - 2);
+        while i + 1 < n - 1 && self.y[i + 1] <= y {
+            i += 1;
+        }
+        while i > 0 && self.y[i] > y {
+            i -= 1;
+        }
+        i
+    }
+
+    /// The bucket-index start of [`Self::walk`] for `y` inside the range.
+    #[inline]
+    fn bucket_start(&self, y: f64) -> usize {
+        let j = ((y - self.y[0]) * self.bucket_scale) as usize;
+        self.buckets
+            .get(j.min(self.buckets.len().saturating_sub(1)))
+            .map_or(0, |&i| i as usize)
     }
 
     /// Knot abscissae.
@@ -92,9 +150,30 @@ impl CubicSpline {
         if !(y >= lo && y <= hi) {
             return None;
         }
-        let n = self.y.len();
-        let i = self.y.partition_point(|&k| k <= y).clamp(1, n - 1) - 1;
+        let i = self.walk(y, self.bucket_start(y));
         Some(self.eval_in(i, y))
+    }
+
+    /// `z(y)` alone, bit-identical to [`Self::eval`]`(y).z`, with the knot interval found by
+    /// walking from `*hint` (the interval of the previous call) instead of a binary search: for
+    /// the monotone scans of the contact-geometry builder this is O(1) a point. `*hint` is
+    /// updated; any value is valid (it is clamped). `None` outside the knot range.
+    pub(crate) fn value_near(&self, y: f64, hint: &mut usize) -> Option<f64> {
+        let (lo, hi) = self.range();
+        if !(y >= lo && y <= hi) {
+            return None;
+        }
+        let i = self.walk(y, *hint);
+        *hint = i;
+        let h = self.y[i + 1] - self.y[i];
+        let a = (self.y[i + 1] - y) / h;
+        let b = (y - self.y[i]) / h;
+        let (m0, m1) = (self.m[i], self.m[i + 1]);
+        Some(
+            a * self.z[i]
+                + b * self.z[i + 1]
+                + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0,
+        )
     }
 
     fn eval_in(&self, i: usize, y: f64) -> SplinePoint {
@@ -115,6 +194,59 @@ impl CubicSpline {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The bucket index and the hinted walk find the interval a binary search finds, so
+    /// evaluation is bit-identical to it: checked on unevenly spaced knots (clustered, with a
+    /// wide gap), at every knot, just beside each knot and at random points, from arbitrary
+    /// hints.
+    #[test]
+    fn interval_search_matches_binary_search() {
+        let mut y = vec![0.0];
+        let mut state = 12345u64;
+        let mut rnd = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for k in 0..400 {
+            let step = if (100..110).contains(&k) {
+                0.5
+            } else {
+                1e-3 * (0.1 + rnd())
+            };
+            y.push(y[y.len() - 1] + step);
+        }
+        let z: Vec<f64> = y.iter().map(|v| (3.0 * v).sin()).collect();
+        let s = CubicSpline::new(y.clone(), z);
+        let reference = |t: f64| {
+            let n = y.len();
+            let i = y.partition_point(|&k| k <= t).clamp(1, n - 1) - 1;
+            s.eval_in(i, t)
+        };
+        let (lo, hi) = s.range();
+        let mut points: Vec<f64> = Vec::new();
+        for &k in &y {
+            points.extend([k, k.next_up(), k.next_down()]);
+        }
+        points.extend((0..2000).map(|_| lo + (hi - lo) * rnd()));
+        let mut hint = 0;
+        for (j, &t) in points.iter().enumerate() {
+            if !(lo..=hi).contains(&t) {
+                assert!(s.eval(t).is_none());
+                continue;
+            }
+            let r = reference(t);
+            assert_eq!(s.eval(t), Some(r), "at {t}");
+            if j % 7 == 0 {
+                hint = (j * 31) % 500;
+            }
+            assert_eq!(
+                s.value_near(t, &mut hint).map(f64::to_bits),
+                Some(r.z.to_bits())
+            );
+        }
+    }
 
     /// A natural spline reproduces a straight line exactly (its second derivatives vanish), and
     /// a cubic `y³` is reproduced to the interpolation error bound `5/384 h⁴ max|z''''|` plus the
