@@ -114,7 +114,9 @@ mod solve;
 mod table;
 
 pub use conicity::{equivalent_conicity, ConicityOptions, ConicityPoint};
-pub use table::{ContactTable, PatchSample, Sample, WheelSample};
+pub use table::{
+    ContactTable, PatchSample, Sample, TableDecodeError, WheelSample, TABLE_BUILDER, TABLE_ENCODING,
+};
 
 use crate::contact::profile::ProfileError;
 

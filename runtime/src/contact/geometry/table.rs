@@ -300,6 +300,29 @@ impl ContactTable {
         samples.extend(neg);
         samples.extend(march(&asm, &origin, zc0, &positive, options)?);
 
+        Ok(Self::from_samples(
+            format!("contact_table[{} on {}]", wheel.label(), rail.label()),
+            options.y_min,
+            h,
+            samples,
+            *track,
+            *wheelset,
+            y_ref,
+        ))
+    }
+
+    /// The interpolation data of `samples` (grid `y0 + k h`): the one path from samples to a
+    /// table, for a fresh build and a decoded one alike, so both interpolate identically.
+    fn from_samples(
+        name: String,
+        y0: f64,
+        h: f64,
+        samples: Vec<Sample>,
+        track: TrackGeometry,
+        wheelset: WheelsetGeometryParams,
+        left_rail_reference: f64,
+    ) -> Self {
+        let n = samples.len();
         let mut values = vec![[f64::NAN; N_CH]; n];
         let mut flange = vec![[false; 2]; n];
         for (k, s) in samples.iter().enumerate() {
@@ -327,18 +350,154 @@ impl ContactTable {
             }
         }
         let slopes = pchip_slopes(&values, h);
-        Ok(Self {
-            name: format!("contact_table[{} on {}]", wheel.label(), rail.label()),
-            y0: options.y_min,
+        Self {
+            name,
+            y0,
             h,
             samples,
             values,
             slopes,
             flange,
-            track: *track,
-            wheelset: *wheelset,
-            left_rail_reference: y_ref,
-        })
+            track,
+            wheelset,
+            left_rail_reference,
+        }
+    }
+
+    /// The same table under another name (the name of [`BlockError`]s; a table read back
+    /// from a cache is named after the profiles of the request, not of the first build).
+    pub fn with_name(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
+    }
+
+    /// The table in the compact binary encoding [`TABLE_ENCODING`] (little-endian; the raw
+    /// samples with the grid, track and wheelset parameters; the interpolation data are
+    /// recomputed on decoding by the same code as after a build, so [`Self::from_bytes`] gives
+    /// a table whose every lookup is bit-identical to this one's). The name is not stored.
+    ///
+    /// Layout: `u32` encoding version; `f64` `y0`, `h`, gauge, gauge depth, rail inclination,
+    /// flange-back spacing, taping-line offset, nominal radius, left-rail reference; `u64`
+    /// sample count; per sample `f64` `y`, roll, rise, a flag byte (bit 0 branch switch, bit 1
+    /// left flange patch, bit 2 right flange patch), then the patches (left tread, left flange
+    /// if any, right tread, right flange if any), each eight `f64` in the field order of
+    /// [`PatchSample`].
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(96 + self.samples.len() * (25 + 4 * 64));
+        out.extend_from_slice(&TABLE_ENCODING.to_le_bytes());
+        let put = |out: &mut Vec<u8>, x: f64| out.extend_from_slice(&x.to_le_bytes());
+        for x in [
+            self.y0,
+            self.h,
+            self.track.gauge,
+            self.track.gauge_depth,
+            self.track.rail_inclination,
+            self.wheelset.flange_back_spacing,
+            self.wheelset.taping_line_offset,
+            self.wheelset.nominal_radius,
+            self.left_rail_reference,
+        ] {
+            put(&mut out, x);
+        }
+        out.extend_from_slice(&(self.samples.len() as u64).to_le_bytes());
+        for s in &self.samples {
+            for x in [s.y, s.roll, s.rise] {
+                put(&mut out, x);
+            }
+            let flags = u8::from(s.branch_switch)
+                | (u8::from(s.left.flange.is_some()) << 1)
+                | (u8::from(s.right.flange.is_some()) << 2);
+            out.push(flags);
+            for w in [&s.left, &s.right] {
+                for p in std::iter::once(&w.tread).chain(w.flange.as_ref()) {
+                    for x in patch_fields(p) {
+                        put(&mut out, x);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Decode [`Self::to_bytes`], checking everything a table needs: the encoding version, the
+    /// exact length, a grid of at least two points whose sample abscissae are `y0 + k h`, finite
+    /// values, and valid track and wheelset parameters. Never a table other than the one
+    /// encoded: bytes that are not one give a [`TableDecodeError`].
+    pub fn from_bytes(bytes: &[u8], name: impl Into<String>) -> Result<Self, TableDecodeError> {
+        let mut r = Reader { bytes, at: 0 };
+        let version = u32::from_le_bytes(r.take::<4>()?);
+        if version != TABLE_ENCODING {
+            return Err(TableDecodeError::Version {
+                found: version,
+                expected: TABLE_ENCODING,
+            });
+        }
+        let head: Vec<f64> = (0..9).map(|_| r.f64()).collect::<Result<_, _>>()?;
+        let (y0, h) = (head[0], head[1]);
+        let track = TrackGeometry {
+            gauge: head[2],
+            gauge_depth: head[3],
+            rail_inclination: head[4],
+        };
+        let wheelset = WheelsetGeometryParams {
+            flange_back_spacing: head[5],
+            taping_line_offset: head[6],
+            nominal_radius: head[7],
+        };
+        let left_rail_reference = head[8];
+        let invalid = TableDecodeError::Invalid;
+        if !(y0.is_finite() && h.is_finite() && h > 0.0 && left_rail_reference.is_finite()) {
+            return Err(invalid("grid or rail reference not finite"));
+        }
+        track
+            .validate()
+            .and_then(|()| wheelset.validate(&track))
+            .map_err(|_| invalid("track or wheelset parameters out of range"))?;
+        let n = u64::from_le_bytes(r.take::<8>()?);
+        // A sample takes at least 3 · 8 + 1 + 2 · 64 bytes: a count beyond the data is corrupt.
+        if n < 2 || n > (bytes.len() / 153) as u64 {
+            return Err(invalid("sample count"));
+        }
+        let n = n as usize;
+        let mut samples = Vec::with_capacity(n);
+        for k in 0..n {
+            let (y, roll, rise) = (r.f64()?, r.f64()?, r.f64()?);
+            let [flags] = r.take::<1>()?;
+            if flags & !0b111 != 0 {
+                return Err(invalid("sample flags"));
+            }
+            let expected = y0 + h * k as f64;
+            if !((y - expected).abs() <= 1e-9 * h && roll.is_finite() && rise.is_finite()) {
+                return Err(invalid("sample grid or roll/rise"));
+            }
+            let mut wheel = |has_flange: bool| -> Result<WheelSample, TableDecodeError> {
+                let tread = r.patch()?;
+                let flange = if has_flange { Some(r.patch()?) } else { None };
+                Ok(WheelSample { tread, flange })
+            };
+            let left = wheel(flags & 0b010 != 0)?;
+            let right = wheel(flags & 0b100 != 0)?;
+            samples.push(Sample {
+                y,
+                roll,
+                rise,
+                left,
+                right,
+                branch_switch: flags & 1 != 0,
+            });
+        }
+        if r.at != bytes.len() {
+            return Err(invalid("trailing bytes"));
+        }
+        Ok(Self::from_samples(
+            name.into(),
+            y0,
+            h,
+            samples,
+            track,
+            wheelset,
+            left_rail_reference,
+        ))
     }
 
     /// [`Self::build`] from profile specifications (names such as `s1002`, `uic60`,
@@ -499,6 +658,90 @@ impl ContactTable {
         let (l, dl) = w.eval(v0[cl], v1[cl], m0[cl], m1[cl]);
         let (r, dr) = w.eval(v0[cr], v1[cr], m0[cr], m1[cr]);
         Ok((l - r, dl - dr))
+    }
+}
+
+/// Version of the binary encoding of [`ContactTable::to_bytes`].
+pub const TABLE_ENCODING: u32 = 1;
+
+/// Version of the table builder's results: raised whenever a change to [`ContactTable::build`]
+/// changes any sample of any table, so that tables cached by an older builder are not reused
+/// (caches key their entries by it).
+pub const TABLE_BUILDER: u32 = 1;
+
+/// Why bytes are not an encoded [`ContactTable`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum TableDecodeError {
+    /// The data end before the table does.
+    #[error("truncated contact-table data")]
+    Truncated,
+    /// Another version of the encoding.
+    #[error("contact-table encoding version {found}, this build reads version {expected}")]
+    Version {
+        /// Version in the data.
+        found: u32,
+        /// Version this build writes and reads.
+        expected: u32,
+    },
+    /// The data are inconsistent.
+    #[error("invalid contact-table data: {0}")]
+    Invalid(&'static str),
+}
+
+fn patch_fields(p: &PatchSample) -> [f64; 8] {
+    [
+        p.rolling_radius,
+        p.contact_angle,
+        p.contact_y,
+        p.gap,
+        p.wheel_lateral_curvature,
+        p.rail_lateral_curvature,
+        p.wheel_y,
+        p.rail_y,
+    ]
+}
+
+/// A cursor over encoded table bytes.
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take<const N: usize>(&mut self) -> Result<[u8; N], TableDecodeError> {
+        let end = self.at.checked_add(N).ok_or(TableDecodeError::Truncated)?;
+        let chunk = self
+            .bytes
+            .get(self.at..end)
+            .ok_or(TableDecodeError::Truncated)?;
+        self.at = end;
+        let mut a = [0u8; N];
+        a.copy_from_slice(chunk);
+        Ok(a)
+    }
+
+    fn f64(&mut self) -> Result<f64, TableDecodeError> {
+        Ok(f64::from_le_bytes(self.take::<8>()?))
+    }
+
+    fn patch(&mut self) -> Result<PatchSample, TableDecodeError> {
+        let mut v = [0.0; 8];
+        for x in &mut v {
+            *x = self.f64()?;
+            if !x.is_finite() {
+                return Err(TableDecodeError::Invalid("patch value not finite"));
+            }
+        }
+        Ok(PatchSample {
+            rolling_radius: v[0],
+            contact_angle: v[1],
+            contact_y: v[2],
+            gap: v[3],
+            wheel_lateral_curvature: v[4],
+            rail_lateral_curvature: v[5],
+            wheel_y: v[6],
+            rail_y: v[7],
+        })
     }
 }
 

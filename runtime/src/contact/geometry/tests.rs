@@ -660,3 +660,72 @@ fn prepared_scan_is_bit_identical_to_plain_scan() {
         assert!(found >= 36, "{found} minima: the profiles must overlap");
     }
 }
+
+/// The binary encoding round-trips: the decoded table has the same samples and gives
+/// bit-identical lookups (values and derivatives, flange patches included) everywhere in its
+/// range; every truncation and a wrong version or count are typed errors, never a panic or
+/// another table.
+#[test]
+fn binary_encoding_round_trips_and_rejects_damage() {
+    let pairs = [
+        (
+            shapes::aar_1in20(),
+            shapes::worn_aar_rail(),
+            RollKinematics::Rigid,
+        ),
+        (
+            shapes::cone(LAMBDA, Some(0.008)).expect("cone"),
+            shapes::knife_edge(),
+            RollKinematics::NoLateralShift,
+        ),
+    ];
+    for (wheel, rail, kinematics) in pairs {
+        let options = TableOptions {
+            kinematics,
+            ..coarse()
+        };
+        let t = table(&wheel, &rail, &options);
+        let bytes = t.to_bytes();
+        let back = ContactTable::from_bytes(&bytes, t.name()).expect("decodes");
+        assert_eq!(back.samples(), t.samples());
+        assert_eq!(back.y_range(), t.y_range());
+        assert_eq!(back.left_rail_reference(), t.left_rail_reference());
+        assert_eq!((back.track(), back.wheelset()), (t.track(), t.wheelset()));
+        let (lo, hi) = t.y_range();
+        for k in 0..=1000 {
+            let y = lo + (hi - lo) * k as f64 / 1000.0;
+            assert_eq!(back.evaluate(y), t.evaluate(y), "y = {y}");
+        }
+        assert_eq!(back.to_bytes(), bytes);
+        assert_eq!(
+            ContactTable::from_bytes(&bytes, "other")
+                .expect("decodes")
+                .name(),
+            "other"
+        );
+        for cut in (0..bytes.len()).step_by(97).chain([bytes.len() - 1]) {
+            assert!(
+                ContactTable::from_bytes(&bytes[..cut], "t").is_err(),
+                "cut {cut}"
+            );
+        }
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert_eq!(
+            ContactTable::from_bytes(&longer, "t").err(),
+            Some(TableDecodeError::Invalid("trailing bytes"))
+        );
+        let mut version = bytes.clone();
+        version[0] ^= 0x40;
+        assert!(matches!(
+            ContactTable::from_bytes(&version, "t"),
+            Err(TableDecodeError::Version { .. })
+        ));
+        let mut count = bytes.clone();
+        count[4 + 9 * 8..4 + 10 * 8].copy_from_slice(&u64::MAX.to_le_bytes());
+        assert!(ContactTable::from_bytes(&count, "t").is_err());
+        let mut step = bytes.clone();
+        step[4 + 8..4 + 16].copy_from_slice(&(-1.0f64).to_le_bytes());
+        assert!(ContactTable::from_bytes(&step, "t").is_err());
+    }
+}
