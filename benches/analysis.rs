@@ -78,7 +78,7 @@ fn bench(c: &mut Criterion) {
             eta: -1e-3,
             phi: 0.1,
         };
-        let table = setup.table().clone();
+        let table = setup.table().expect("table");
         let mut g = c.benchmark_group("contact_per_wheel");
         g.bench_function("geometry_lookup", |b| {
             b.iter(|| table.evaluate(black_box(5.3e-3)).unwrap())

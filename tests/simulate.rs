@@ -265,6 +265,7 @@ fn perturbation_decays_below_the_critical_speed_and_hunts_above_it() {
     let clearance = a
         .contact
         .table()
+        .unwrap()
         .two_point_ranges(1e-5)
         .iter()
         .map(|r| r.0.abs().min(r.1.abs()))

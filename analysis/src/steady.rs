@@ -519,7 +519,7 @@ fn table_hint(
     z: &[f64],
     statuses: &[&NewtonStatus],
 ) -> Option<String> {
-    let (_, y_max) = setup.table().y_range();
+    let (_, y_max) = setup.table().ok()?.y_range();
     let info = model.info();
     let out_of_range = statuses.iter().any(|s| {
         matches!(

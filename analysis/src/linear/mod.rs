@@ -293,7 +293,8 @@ pub fn equivalent_conicity_of(setup: &ContactSetup, amplitude_m: f64) -> Result<
         amplitudes: vec![amplitude_m],
         ..ConicityOptions::default()
     };
-    let pts = equivalent_conicity(setup.table(), &opts).map_err(|e| err(e.to_string()))?;
+    let table = setup.table().map_err(|e| err(e.to_string()))?;
+    let pts = equivalent_conicity(&table, &opts).map_err(|e| err(e.to_string()))?;
     match pts.first() {
         Some(p) if p.conicity.is_finite() && p.conicity > 0.0 => Ok(p.conicity),
         Some(p) => Err(err(format!(

@@ -23,7 +23,7 @@ use railcurve_runtime::contact::profile::{ProfileKind, ProfileSpec};
 use railcurve_runtime::{ExternalSlot, Model};
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// One `[contact]` key: its unit, default and meaning.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -533,45 +533,91 @@ fn option_key(option: &str) -> &str {
     }
 }
 
+/// The geometry table of one pair, built on first use (clones share it).
+type LazyTable = Arc<OnceLock<Result<Arc<ContactTable>, ContactError>>>;
+
 /// A contact configuration with its geometry tables: the blocks of every pair.
+///
+/// Tables are built lazily, each the first time it is needed — by a block for a contact of
+/// that pair ([`Self::block_for`], [`Self::install`]) or by [`Self::table`] — and taken from
+/// the [`TableCache`] given to [`Self::new`]: a model without wheel/rail contacts, or a pair no
+/// contact uses, costs no table. Clones share the tables, built or not.
 #[derive(Debug, Clone)]
 pub struct ContactSetup {
     /// The configuration.
     pub config: ContactConfig,
-    tables: BTreeMap<String, Arc<ContactTable>>,
+    tables: BTreeMap<String, LazyTable>,
+    cache: TableCache,
 }
 
 impl ContactSetup {
-    /// Build (or take from `cache`) the geometry table of every pair of `config`.
+    /// The set-up of `config`, its tables to come from `cache` when first needed (a handle to
+    /// `cache` is kept). Building a table is deferred, so geometry errors (an unreadable
+    /// profile file, profiles that do not touch) arise where a table is first used.
     pub fn new(config: ContactConfig, cache: &TableCache) -> Result<Self, ContactError> {
-        let mut tables = BTreeMap::new();
-        for (name, pair) in &config.pairs {
-            let t = cache
-                .table(
-                    &pair.wheel,
-                    &pair.rail,
-                    &config.track,
-                    &config.wheelset,
-                    &config.table_options(pair),
-                )
-                .map_err(|message| ContactError::Geometry {
-                    wheel: pair.wheel.to_string(),
-                    rail: pair.rail.to_string(),
-                    message,
-                })?;
-            tables.insert(name.clone(), t);
-        }
-        Ok(Self { config, tables })
+        let tables = config
+            .pairs
+            .keys()
+            .map(|name| (name.clone(), LazyTable::default()))
+            .collect();
+        Ok(Self {
+            config,
+            tables,
+            cache: cache.clone(),
+        })
     }
 
-    /// The geometry table of the main pair.
-    pub fn table(&self) -> &Arc<ContactTable> {
-        &self.tables[MAIN_PAIR]
+    /// The table of pair `name`, built (or taken from the cache) on first use.
+    fn lazy(&self, name: &str) -> Option<Result<Arc<ContactTable>, ContactError>> {
+        let cell = self.tables.get(name)?;
+        let pair = self.config.pairs.get(name)?;
+        Some(
+            cell.get_or_init(|| {
+                self.cache
+                    .table(
+                        &pair.wheel,
+                        &pair.rail,
+                        &self.config.track,
+                        &self.config.wheelset,
+                        &self.config.table_options(pair),
+                    )
+                    .map_err(|message| ContactError::Geometry {
+                        wheel: pair.wheel.to_string(),
+                        rail: pair.rail.to_string(),
+                        message,
+                    })
+            })
+            .clone(),
+        )
     }
 
-    /// The geometry table of pair `name`.
-    pub fn pair_table(&self, name: &str) -> Option<&Arc<ContactTable>> {
-        self.tables.get(name)
+    /// The geometry table of the main pair (built on first use).
+    pub fn table(&self) -> Result<Arc<ContactTable>, ContactError> {
+        self.lazy(MAIN_PAIR).unwrap_or_else(|| {
+            Err(ContactError::UnknownPair {
+                slot: "the main pair".into(),
+                pair: MAIN_PAIR.into(),
+                known: self.pair_names(),
+            })
+        })
+    }
+
+    /// The geometry table of pair `name` (built on first use); `None` for an unknown pair.
+    pub fn pair_table(&self, name: &str) -> Option<Result<Arc<ContactTable>, ContactError>> {
+        self.lazy(name)
+    }
+
+    /// `true` once the table of pair `name` has been built or taken from the cache.
+    pub fn is_built(&self, name: &str) -> bool {
+        self.tables.get(name).is_some_and(|c| c.get().is_some())
+    }
+
+    fn pair_names(&self) -> String {
+        self.tables
+            .keys()
+            .map(|k| format!("`{k}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 
     /// The block options.
@@ -587,20 +633,12 @@ impl ContactSetup {
     /// The block for a wheel/rail slot of a model (its pair from the slot's `profile`).
     pub fn block_for(&self, slot: &ExternalSlot) -> Result<WheelRailBlock, ContactError> {
         let pair = slot.profile.as_deref().unwrap_or(MAIN_PAIR);
-        let table = self
-            .tables
-            .get(pair)
-            .ok_or_else(|| ContactError::UnknownPair {
-                slot: slot.name.clone(),
-                pair: pair.into(),
-                known: self
-                    .tables
-                    .keys()
-                    .map(|k| format!("`{k}`"))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })?;
-        WheelRailBlock::new(&slot.name, table.clone(), self.config.options)
+        let table = self.lazy(pair).ok_or_else(|| ContactError::UnknownPair {
+            slot: slot.name.clone(),
+            pair: pair.into(),
+            known: self.pair_names(),
+        })??;
+        WheelRailBlock::new(&slot.name, table, self.config.options)
             .map_err(|e| ContactError::Install(e.to_string()))
     }
 

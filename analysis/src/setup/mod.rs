@@ -33,7 +33,10 @@ pub mod cache;
 pub mod contact;
 pub mod deck;
 
-pub use cache::{CacheStatistics, TableCache};
+pub use cache::{
+    default_cache_dir, disk_cache_enabled_by_env, CacheStatistics, TableCache, CACHE_DIR_ENV,
+    CACHE_SWITCH_ENV, DISK_FORMAT,
+};
 pub use contact::{
     ContactConfig, ContactError, ContactKey, ContactSettings, ContactSetup, ProfilePair,
     CONTACT_KEYS, MAIN_PAIR,

@@ -84,9 +84,9 @@ fn profile_pairs_reach_the_contacts_that_name_them() {
         "[contact]\nwheel = \"aar-1in20\"\nrail = \"worn-aar\"\n[contact.pairs.worn]\nwheel = \"heumann\"\n",
     ));
     let a = spec.build(&cache).unwrap();
-    let main = a.contact.pair_table(MAIN_PAIR).unwrap();
-    let worn = a.contact.pair_table("worn").unwrap();
-    assert!(!Arc::ptr_eq(main, worn));
+    let main = a.contact.pair_table(MAIN_PAIR).unwrap().unwrap();
+    let worn = a.contact.pair_table("worn").unwrap().unwrap();
+    assert!(!Arc::ptr_eq(&main, &worn));
     assert_eq!(cache.statistics().built, 2);
     let worn_pair = &a.contact.config.pairs["worn"];
     assert_eq!(worn_pair.wheel.to_string(), "heumann");
@@ -266,4 +266,43 @@ fn steady_curving_runs_with_the_exact_law() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("exact_grid") && e.contains("law = exact"), "{e}");
+}
+
+/// Tables are built on first use: a model without wheel/rail contacts builds none, a pair no
+/// contact uses is not built until asked for, and clones share what is built.
+#[test]
+fn tables_are_built_lazily() {
+    let cache = TableCache::new();
+    let free = SetupSpec::new(ModelSource::Text {
+        name: "free.rcm".into(),
+        text: "model free {\n    param m = 10 kg \"mass\";\n    body b { mass = m; dofs = [y]; }\n    spring s between track and b along y { k = 1e4 N/m; }\n}\n".into(),
+    })
+    .deck(deck("[contact]\nwheel = \"heumann\"\n"))
+    .build(&cache)
+    .unwrap();
+    assert_eq!(cache.statistics().built, 0);
+    assert!(!free.contact.is_built(MAIN_PAIR));
+
+    let cache = TableCache::new();
+    let a = SetupSpec::new(model())
+        .deck(deck(
+            "[contact.pairs.worn]\nwheel = \"heumann\"\n[contact.pairs.spare]\nwheel = \"s1002\"\nrail = \"uic60\"\n",
+        ))
+        .build(&cache)
+        .unwrap();
+    assert_eq!(
+        cache.statistics().built,
+        2,
+        "main and worn, used by the contacts"
+    );
+    assert!(!a.contact.is_built("spare"));
+    let copy = a.contact.clone();
+    let spare = copy.pair_table("spare").unwrap().unwrap();
+    assert_eq!(cache.statistics().built, 3);
+    assert!(a.contact.is_built("spare"), "clones share the tables");
+    assert!(Arc::ptr_eq(
+        &spare,
+        &a.contact.pair_table("spare").unwrap().unwrap()
+    ));
+    assert!(a.contact.pair_table("none").is_none());
 }

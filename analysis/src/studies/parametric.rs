@@ -256,7 +256,11 @@ fn wheelset_maps(cache: &TableCache) -> Result<(Vec<WheelsetMap>, Vec<LvCurve>),
             .contact
             .block_for(&slot)
             .map_err(|e| StudyError::Setup(e.into()))?;
-        let (y0, y1) = a.contact.table().y_range();
+        let (y0, y1) = a
+            .contact
+            .table()
+            .map_err(|e| StudyError::Setup(e.into()))?
+            .y_range();
         let eval = |y: f64, psi: f64, kappa: f64| {
             let mut x = [0.0; 13];
             x[input::Y] = y;
