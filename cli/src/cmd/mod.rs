@@ -33,6 +33,21 @@ pub struct Cli {
     /// Command (default: the baseline comparative study).
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// Build every contact-geometry table afresh and keep none on disk (by default tables are
+    /// kept in `$RAILCURVE_CACHE_DIR`, else `$XDG_CACHE_HOME/railcurve`, else
+    /// `~/.cache/railcurve`, keyed by the profiles' points and the table options;
+    /// `RAILCURVE_TABLE_CACHE=off` does the same as this flag).
+    #[arg(long, global = true)]
+    pub no_table_cache: bool,
+}
+
+/// Whether `--no-table-cache` was given (set once, before the command runs).
+static NO_TABLE_CACHE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+
+/// The contact-geometry table cache of this process: on disk unless `--no-table-cache` or
+/// `RAILCURVE_TABLE_CACHE=off` (see [`railcurve::setup::TableCache::from_env`]).
+pub fn table_cache() -> railcurve::setup::TableCache {
+    railcurve::setup::TableCache::from_env(!NO_TABLE_CACHE.get().copied().unwrap_or(false))
 }
 
 /// Commands.
@@ -281,6 +296,7 @@ from_error!(
 
 /// Run a command; returns the exit code (0 success, 1 a solver did not converge).
 pub fn run(cli: Cli, out: &mut Out) -> Result<i32, CliError> {
+    let _ = NO_TABLE_CACHE.set(cli.no_table_cache);
     match cli.command {
         None => study::run(&study::StudyArgs::default(), out),
         Some(Command::Models) => inspect::models(out),

@@ -10,7 +10,6 @@ use railcurve::roughness::{
     run_selection_with, summarize, Realisation, RoughnessReport, RoughnessStudy, BAND_M, COMPONENTS,
 };
 use railcurve::runtime::track::spectrum::FraClass;
-use railcurve::setup::TableCache;
 use railcurve::shard::Shard;
 use railcurve_report::roughness::RoughnessMeta;
 use railcurve_report::shard::ShardFile;
@@ -97,7 +96,7 @@ pub fn run(a: &RoughnessArgs, out: &mut Out) -> Result<i32, CliError> {
         model,
     };
     let fp = study.fingerprint(&spec);
-    let cache = TableCache::new();
+    let cache = super::table_cache();
     if let Some(sh) = &a.shard {
         let shard = Shard::parse(sh).map_err(|e| CliError::input(e.to_string()))?;
         let path = a.out.join(railcurve_report::shard::file_name(shard));

@@ -6,7 +6,6 @@ use clap::Args;
 use railcurve::contracts::has_flexible_rails;
 use railcurve::runtime::track::irregularity::{IrregularityTable, RailIrregularity};
 use railcurve::runtime::track::spectrum::{FraClass, SyntheticIrregularity};
-use railcurve::setup::TableCache;
 use railcurve::simulate::track::describe;
 use railcurve::simulate::{drive_on, DriveSpec, EntrySpec, SimulateError};
 use railcurve::units::fps;
@@ -199,7 +198,10 @@ pub fn run(a: &SimulateArgs, out: &mut Out) -> Result<i32, CliError> {
     let drive = a.spec().resolve().map_err(flag_error)?;
     let speed = drive.speed;
     let irregularity = irregularity(a)?;
-    let asm = a.contact.apply(a.model.spec()?).build(&TableCache::new())?;
+    let asm = a
+        .contact
+        .apply(a.model.spec()?)
+        .build(&super::table_cache())?;
     super::notes(&asm.notes);
     if let Some(path) = &a.fmu_inputs {
         let table = railcurve::fmu::route_inputs(asm.model.as_ref(), &drive).map_err(flag_error)?;

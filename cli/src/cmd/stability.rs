@@ -11,7 +11,6 @@ use railcurve::linear::{
 };
 use railcurve::runtime::track::geometry as tg;
 use railcurve::runtime::Model;
-use railcurve::setup::TableCache;
 use railcurve::units::{mph, M_PER_MM};
 use std::path::PathBuf;
 
@@ -240,7 +239,7 @@ fn prepare(
     let c = contact.apply(model.spec()?).configure()?;
     super::notes(&c.notes);
     let config = c.contact_config()?;
-    let lc = LinearContact::new(&config, &TableCache::new(), lin).map_err(|e| match lin {
+    let lc = LinearContact::new(&config, &super::table_cache(), lin).map_err(|e| match lin {
         ContactLinearisation::EquivalentConicity { .. } => {
             CliError::input(format!("--conicity-amplitude-mm: {e}"))
         }

@@ -5,7 +5,6 @@ use crate::outln;
 use clap::Args;
 use railcurve::case::CaseSpec;
 use railcurve::runtime::track::geometry as tg;
-use railcurve::setup::TableCache;
 use railcurve::steady::{solve, CurveCase, SteadySettings};
 
 /// Curve, superelevation and speed of a case, in the units the seed uses or SI.
@@ -78,7 +77,10 @@ pub struct SteadyArgs {
 
 pub fn run(a: &SteadyArgs, out: &mut Out) -> Result<i32, CliError> {
     let case = a.case.case()?;
-    let asm = a.contact.apply(a.model.spec()?).build(&TableCache::new())?;
+    let asm = a
+        .contact
+        .apply(a.model.spec()?)
+        .build(&super::table_cache())?;
     super::notes(&asm.notes);
     let res = solve(
         asm.model.as_ref(),

@@ -4,7 +4,6 @@
 use super::{CliError, Out};
 use crate::outln;
 use clap::{Args, ValueEnum};
-use railcurve::setup::TableCache;
 use railcurve::studies::{baseline, curve_entry, parametric, tradeoff};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -51,7 +50,7 @@ impl Default for StudyArgs {
 
 pub fn run(a: &StudyArgs, out: &mut Out) -> Result<i32, CliError> {
     let t = Instant::now();
-    let cache = TableCache::new();
+    let cache = super::table_cache();
     let failed = match a.kind {
         StudyKind::Baseline => {
             eprintln!("railcurve: baseline comparative study (3 trucks × 2 profiles × 4 curves, steady curving) → {}", a.out.display());

@@ -8,7 +8,6 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use railcurve::contracts::STEERING_PARAMS;
 use railcurve::runtime::track::geometry as tg;
-use railcurve::setup::TableCache;
 use railcurve::shard::Shard;
 use railcurve::studies::{CURVES_DEG, SUPERELEVATION_IN};
 use railcurve::sweep::{
@@ -118,7 +117,7 @@ pub fn run(a: &SweepArgs, out: &mut Out) -> Result<i32, CliError> {
         }
         bar.inc(1);
     };
-    let points = run_sweep(&spec, &TableCache::new(), vary, curves, &done, &on_point)?;
+    let points = run_sweep(&spec, &super::table_cache(), vary, curves, &done, &on_point)?;
     bar.finish_and_clear();
     let csv = railcurve_report::sweep::write_with(&a.out, &points, &meta)?;
     checkpoint.finish()?;
@@ -161,7 +160,7 @@ fn run_shard(
                 let mine = shard_tasks(shard, nc, nv);
                 let points = run_tasks(
                     spec,
-                    &TableCache::new(),
+                    &super::table_cache(),
                     &meta.vary,
                     &meta.curves,
                     &mine,

@@ -4,7 +4,6 @@
 use super::{CliError, ContactArgs, ModelArgs, Out};
 use crate::outln;
 use clap::Args;
-use railcurve::setup::TableCache;
 use railcurve::studies::{balanced_case, CURVES_DEG};
 use railcurve::sweep::Vary;
 use railcurve::tradeoff::{
@@ -67,7 +66,7 @@ pub fn run(a: &TradeoffArgs, out: &mut Out) -> Result<i32, CliError> {
         }
     }
     let target = a.target_mph * MPS_PER_MPH;
-    let cache = TableCache::new();
+    let cache = super::table_cache();
     if let Some(v2) = &a.vary2 {
         let vary2 = Vary::parse(v2, probe.model.as_ref(), a.log2).map_err(|e| {
             let m = e.to_string();
