@@ -102,8 +102,20 @@
 //!
 //! # Cost
 //!
-//! Measured (release build): building the default table (±15 mm, 0.05 mm step, 601 points) for
-//! S1002/UIC60 takes about 45 ms; [`ContactTable::evaluate`] about 45 ns per call.
+//! Measured (release build, CPU time on the shared 2-core machine): building the default table
+//! (±15 mm, 0.05 mm step, 601 points) takes about 10–15 ms for the curved pairs (S1002/UIC60,
+//! AAR 1:20 or Heumann on worn AAR; about 43 ms before the scan below), 0.4 ms for a cone on
+//! knife edges (no scan: the wheel point above each knife is a 1-D Newton solve, so a separate
+//! closed-form path would save little); [`ContactTable::evaluate`] about 45 ns per call.
+//! Almost all of a build is the scan for gap minima (about 520 points a wheel at every grid
+//! point) and the Newton refinements of the minima. The scan reads the wheel heights at its
+//! abscissae from a list made once per table (they do not depend on `y` or `φ`), takes one
+//! `sin_cos` a scan and walks the rail's knot interval from the previous point; spline
+//! evaluations find their knot interval through a bucket index instead of a binary search. Both
+//! give the same floating-point values as the plain evaluation, so tables are bit-identical to
+//! the previous builder's (tested: the same minima; the same interval). Built tables can be
+//! stored with [`ContactTable::to_bytes`] and read back with [`ContactTable::from_bytes`]
+//! (the analysis library's table cache keeps them on disk).
 //!
 //! # Equivalent conicity
 //!
