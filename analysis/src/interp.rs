@@ -136,6 +136,11 @@ impl InterpretedModel {
         &self.program
     }
 
+    /// The compiled program, shared (no copy).
+    pub fn shared_program(&self) -> Arc<Program> {
+        Arc::clone(&self.program)
+    }
+
     fn refresh_positions(&mut self) {
         let x = self.body_positions();
         for (b, xi) in self.info.bodies.iter_mut().zip(x) {

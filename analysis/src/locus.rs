@@ -55,6 +55,9 @@ pub struct LocusSpeed {
     pub status: EigenStatus,
     /// Oscillatory modes.
     pub modes: Vec<LocusMode>,
+    /// The eigenvalue solver at this speed (`None` if none was run): the fast QR, or the dense
+    /// Schur fallback when the fast QR did not converge.
+    pub eigen_solver: Option<crate::linear::EigenSolver>,
 }
 
 /// A root locus.
@@ -137,6 +140,7 @@ pub fn root_locus(
                         failure: *failure,
                     },
                     modes: Vec::new(),
+                    eigen_solver: None,
                 });
                 continue;
             }
@@ -152,6 +156,7 @@ pub fn root_locus(
                         error,
                     },
                     modes: Vec::new(),
+                    eigen_solver: None,
                 });
                 continue;
             }
@@ -192,6 +197,7 @@ pub fn root_locus(
             speed_mps: v,
             status: EigenStatus::Found,
             modes,
+            eigen_solver: Some(analysis.solver),
         });
     }
     Ok(RootLocus {

@@ -40,7 +40,7 @@ pub fn status_line(s: &CriticalStatus) -> String {
             format!("FAILED: state matrix at V = {speed_mps:.4} m/s ({error})")
         }
         CriticalSpeedStatus::EigenFailed { speed_mps } => format!(
-            "FAILED: eigen analysis at V = {speed_mps:.4} m/s (the QR iteration did not converge)"
+            "FAILED: eigen analysis at V = {speed_mps:.4} m/s (neither the fast QR nor its fallbacks converged)"
         ),
         CriticalSpeedStatus::NoConvergence { speed_mps } => {
             format!("FAILED: Brent iteration did not converge (best estimate {speed_mps:.4} m/s)")
@@ -208,9 +208,11 @@ pub fn critical_speed(model: &str, r: &CriticalSpeedResult) -> String {
         );
     }
     let st = &r.statistics;
-    w!(s, "\n{} linear systems, {} eigen solves, {} eigenvectors, {} Brent iterations, {} equilibrium solves ({} Newton iterations), {:.3} s",
+    w!(s, "\n{} linear systems, {} eigen solves ({} by the fast QR, {} by a fallback), {} eigenvectors, {} Brent iterations, {} equilibrium solves ({} Newton iterations), {:.3} s",
         st.system_evals,
         st.eigen_solves,
+        st.eigen_solves - st.eigen_fallbacks,
+        st.eigen_fallbacks,
         st.eigenvectors,
         st.brent_iterations,
         r.equilibrium_solves,
@@ -247,6 +249,9 @@ pub fn eigen(model: &str, r: &EigenResult) -> String {
             );
             return s;
         }
+    }
+    if let Some(solver) = r.eigen_solver {
+        w!(s, "eigenvalue solver: {solver}");
     }
     if let Some(g) = r.max_oscillatory_real_part {
         w!(

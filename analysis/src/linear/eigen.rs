@@ -45,6 +45,8 @@ pub struct EigenEntry {
     pub residual: f64,
 }
 
+pub use railcurve_runtime::stability::EigenSolver;
+
 /// How an eigen analysis at one speed ended.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
@@ -87,6 +89,9 @@ pub struct EigenResult {
     /// Largest real part over the oscillatory modes (frequency above the critical-speed
     /// settings' `min_frequency_hz`), 1/s.
     pub max_oscillatory_real_part: Option<f64>,
+    /// The eigenvalue solver that produced the modes (`None` if none was run): the fast QR,
+    /// or the dense Schur fallback when the fast QR did not converge.
+    pub eigen_solver: Option<EigenSolver>,
     /// Equilibrium linearised about, with the state there.
     pub equilibrium: Equilibrium,
     /// DOF names and equilibrium values (positions, cyclic rates).
@@ -114,6 +119,7 @@ pub fn eigen_at(
         speed_mps: speed,
         modes: Vec::new(),
         max_oscillatory_real_part: None,
+        eigen_solver: None,
         equilibrium: eq,
         state: Vec::new(),
         linearisation: contact.linearisation,
@@ -147,6 +153,7 @@ pub fn eigen_at(
             return Ok(out);
         }
     };
+    out.eigen_solver = Some(analysis.solver);
     let fmin = settings.critical.min_frequency_hz;
     out.max_oscillatory_real_part = analysis
         .modes

@@ -64,7 +64,9 @@ pub mod critical;
 pub mod eigen;
 
 pub use critical::{critical_speed, CriticalSpeedResult, CriticalStatus};
-pub use eigen::{eigen_at, EigenEntry, EigenResult, EigenStatus, ModeKind, ZERO_EIGENVALUE_RATIO};
+pub use eigen::{
+    eigen_at, EigenEntry, EigenResult, EigenSolver, EigenStatus, ModeKind, ZERO_EIGENVALUE_RATIO,
+};
 
 use crate::setup::{ContactConfig, ContactError, ContactSetup, TableCache};
 use crate::steady::{self, CurveCase, SteadyError, SteadySettings, SteadyStatus};

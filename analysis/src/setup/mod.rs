@@ -40,6 +40,7 @@ pub use contact::{
 };
 pub use deck::{Deck, DeckError, DeckValue};
 
+use std::sync::Arc;
 use crate::contracts;
 use crate::interp::InterpretedModel;
 use railcurve_runtime::Model;
@@ -138,16 +139,23 @@ pub struct LoadedModel {
     pub builtin: Option<&'static railcurve_models::BuiltIn>,
     /// The rails a file or text was compiled for (a built-in's are its variant's).
     pub rails: railcurve_models::Rails,
+    /// The program a file or text was compiled to (the interpreter's own; `None` for a
+    /// built-in, whose generated code carries no program).
+    pub compiled: Option<Arc<railcurve_codegen::Program>>,
 }
 
 impl LoadedModel {
-    /// Compile the model's source again (to inspect or emit the program): a built-in as its
-    /// macro did, a file or text with its includes.
-    pub fn program(&self) -> Result<railcurve_codegen::Program, SetupError> {
+    /// The model's compiled program (to inspect or emit it): for a file or text the one it was
+    /// loaded from (not compiled again); a built-in's source compiled as its macro did.
+    pub fn program(&self) -> Result<Arc<railcurve_codegen::Program>, SetupError> {
+        if let Some(p) = &self.compiled {
+            return Ok(Arc::clone(p));
+        }
         match self.builtin {
             Some(b) => b.program(),
             None => railcurve_models::compile(&self.source, &self.file, self.rails),
         }
+        .map(Arc::new)
         .map_err(|e| SetupError::Compile(e.to_string()))
     }
 }
@@ -179,6 +187,7 @@ impl ModelSource {
                     default_deck: b.default_deck.to_string(),
                     builtin: Some(b),
                     rails: b.rails,
+                    compiled: None,
                 }),
                 None => {
                     let names: Vec<&str> =
@@ -212,6 +221,7 @@ impl ModelSource {
         let program = railcurve_models::compile(text, file, rails)
             .map_err(|e| SetupError::Compile(e.to_string()))?;
         let m = InterpretedModel::from_program(program);
+        let compiled = Some(m.shared_program());
         Ok(LoadedModel {
             model: Box::new(m),
             label: file.to_string(),
@@ -220,6 +230,7 @@ impl ModelSource {
             default_deck: "none".into(),
             builtin: None,
             rails,
+            compiled,
         })
     }
 }

@@ -267,3 +267,18 @@ fn steady_curving_runs_with_the_exact_law() {
         .to_string();
     assert!(e.contains("exact_grid") && e.contains("law = exact"), "{e}");
 }
+
+/// A model file or text is compiled once: its loaded model keeps the interpreter's program and
+/// hands out that same program (`railcurve check` and `expand` once compiled it twice), while a
+/// built-in, whose generated code has no program, compiles its source on request.
+#[test]
+fn a_loaded_text_model_is_compiled_once() {
+    let m = model().load().unwrap();
+    let kept = m.compiled.clone().expect("a text model keeps its program");
+    let p = m.program().unwrap();
+    assert!(Arc::ptr_eq(&kept, &p));
+    assert!(Arc::ptr_eq(&p, &m.program().unwrap()));
+    let b = ModelSource::Builtin("wheelset".into()).load().unwrap();
+    assert!(b.compiled.is_none());
+    assert_eq!(b.program().unwrap().dofs.len(), b.model.info().n_dof());
+}

@@ -45,7 +45,7 @@ pub use continuation::{
     continuation, ContinuationPoint, ContinuationReport, ContinuationSettings, ContinuationStatus,
     Predictor,
 };
-pub use newton::{solve, NewtonReport, NewtonSettings, NewtonStatus, Statistics};
+pub use newton::{solve, NewtonReport, NewtonSettings, NewtonStatus, Statistics, TrustNorm};
 pub use steady::{steady, SteadyProblem};
 
 use crate::EvalError;

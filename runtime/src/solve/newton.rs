@@ -67,6 +67,39 @@ pub struct NewtonSettings {
     pub residual_scale: Vec<f64>,
     /// Per-unknown scales `s_x` (e.g. 1e-3 m, 1e-3 rad). Empty means all ones.
     pub unknown_scale: Vec<f64>,
+    /// The norm of the trust region (and of every radius and step length above). Default
+    /// [`TrustNorm::Euclidean`].
+    pub trust_norm: TrustNorm,
+    /// MINPACK's adaptive scaling of the trust region (hybrj, `mode = 1`; Moré 1978): the
+    /// region is `‖D p‖ ≤ Δ` with `D = diag(d)`, `d_j` the largest Euclidean norm of column `j`
+    /// of `J̃` seen so far, and `Δ₀ = initial_trust_radius · ‖D z₀‖` (or
+    /// `initial_trust_radius` at `z₀ = 0`): unknowns on which the residual depends strongly (a
+    /// wheelset in flange contact) take short steps, the others long ones, each by its own
+    /// measure instead of one radius for all. Default `false`.
+    pub adaptive_scaling: bool,
+}
+
+/// The norm in which the trust region `‖p‖ ≤ Δ` of [`solve`] is measured (scaled unknowns).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrustNorm {
+    /// `‖p‖₂`: the classical dogleg (a ball). For a system of many loosely coupled parts (the
+    /// wheelsets of a long vehicle) the step each part may take shrinks like `1/√parts`.
+    #[default]
+    Euclidean,
+    /// `‖p‖∞`: a box, every scaled unknown moves at most `Δ`, whatever the number of unknowns;
+    /// the dogleg path is cut where it leaves the box.
+    Max,
+}
+
+impl TrustNorm {
+    /// `‖p‖` in this norm.
+    pub fn norm(self, p: &DVector<f64>) -> f64 {
+        match self {
+            TrustNorm::Euclidean => p.norm(),
+            TrustNorm::Max => p.amax(),
+        }
+    }
 }
 
 impl Default for NewtonSettings {
@@ -85,6 +118,8 @@ impl Default for NewtonSettings {
             gradient_tol: 1e-12,
             residual_scale: Vec::new(),
             unknown_scale: Vec::new(),
+            trust_norm: TrustNorm::Euclidean,
+            adaptive_scaling: false,
         }
     }
 }
@@ -257,26 +292,38 @@ fn first_non_finite<'a>(v: impl IntoIterator<Item = &'a f64>) -> Option<usize> {
     v.into_iter().position(|x| !x.is_finite())
 }
 
-/// The dogleg step on `‖p‖ ≤ delta` (see the module docs).
+/// The dogleg step on `‖p‖ ≤ delta` (see the module docs) in the norm `norm`.
 fn dogleg(
     newton: Option<&DVector<f64>>,
     cauchy: Option<&DVector<f64>>,
     g: &DVector<f64>,
     delta: f64,
+    norm: TrustNorm,
 ) -> DVector<f64> {
     if let Some(pn) = newton {
-        if pn.norm() <= delta {
+        if norm.norm(pn) <= delta {
             return pn.clone();
         }
     }
-    let boundary = || g * (-delta / g.norm());
+    let boundary = || g * (-delta / norm.norm(g));
     let pc = match cauchy {
-        Some(pc) if pc.norm() < delta => pc,
+        Some(pc) if norm.norm(pc) < delta => pc,
         _ => return boundary(),
     };
     let Some(pn) = newton else {
         return pc.clone();
     };
+    if norm == TrustNorm::Max {
+        // The first τ ∈ [0, 1] at which a component of pc + τ d reaches ±Δ (|pc_i| < Δ).
+        let d = pn - pc;
+        let tau = pc
+            .iter()
+            .zip(d.iter())
+            .filter(|(_, &di)| di != 0.0)
+            .map(|(&c, &di)| (delta.copysign(di) - c) / di)
+            .fold(1.0f64, f64::min);
+        return pc + d * tau.clamp(0.0, 1.0);
+    }
     // Solve ‖pc + τ d‖ = Δ for τ ∈ [0, 1]; c < 0 so the root is real and positive. The form
     // τ = −2c / (b + √(b² − 4ac)) avoids cancellation for b > 0.
     let d = pn - pc;
@@ -380,6 +427,9 @@ pub fn solve<P: Problem + ?Sized>(
     };
     let mut delta = settings.initial_trust_radius;
     let mut jac = DMatrix::zeros(n, n);
+    // The trust region's scaling `d` (ones unless adaptive; set at the first Jacobian).
+    let mut d = DVector::from_element(n, 1.0);
+    let mut first = true;
 
     loop {
         if f.amax() <= settings.residual_tol {
@@ -424,6 +474,21 @@ pub fn solve<P: Problem + ?Sized>(
             }
         }
 
+        if settings.adaptive_scaling {
+            for j in 0..n {
+                let c = jt.column(j).norm();
+                let c = if c > 0.0 && c.is_finite() { c } else { 1.0 };
+                d[j] = if first { c } else { d[j].max(c) };
+            }
+            if first {
+                let dz = settings.trust_norm.norm(&z.component_mul(&d));
+                if dz > 0.0 {
+                    delta = (settings.initial_trust_radius * dz).min(settings.max_trust_radius);
+                }
+            }
+        }
+        first = false;
+
         let g = jt.transpose() * &f;
         st.stats.factorisations += 1;
         let lu = jt.clone().full_piv_lu();
@@ -436,9 +501,13 @@ pub fn solve<P: Problem + ?Sized>(
                 .filter(|p| first_non_finite(p.iter()).is_none())
         };
         let singular = newton.is_none();
-        let jg = &jt * &g;
+        // The dogleg in the scaled step w = D p: Newton step D p_N, gradient D⁻¹ g, Cauchy
+        // point along −D⁻¹ g of the model ½‖F + J̃ D⁻¹ w‖².
+        let gw = g.component_div(&d);
+        let newton_w = newton.as_ref().map(|p| p.component_mul(&d));
+        let jg = &jt * gw.component_div(&d);
         let cauchy = if jg.norm_squared() > 0.0 {
-            Some(&g * (-g.norm_squared() / jg.norm_squared()))
+            Some(&gw * (-gw.norm_squared() / jg.norm_squared()))
         } else {
             None
         };
@@ -455,9 +524,17 @@ pub fn solve<P: Problem + ?Sized>(
         let mut accepted = false;
         let mut last_error: Option<EvalError> = None;
         for _ in 0..=settings.max_contractions {
-            let p = dogleg(newton.as_ref(), cauchy.as_ref(), &g, delta);
-            let pnorm = p.norm();
-            if pnorm.is_nan() || pnorm <= settings.step_tol * (z.norm() + settings.step_tol) {
+            let w = dogleg(
+                newton_w.as_ref(),
+                cauchy.as_ref(),
+                &gw,
+                delta,
+                settings.trust_norm,
+            );
+            let pnorm = settings.trust_norm.norm(&w);
+            let p = w.component_div(&d);
+            let znorm = settings.trust_norm.norm(&z.component_mul(&d));
+            if pnorm.is_nan() || pnorm <= settings.step_tol * (znorm + settings.step_tol) {
                 break;
             }
             let lin = &f + &jt * &p;
@@ -503,12 +580,12 @@ pub fn solve<P: Problem + ?Sized>(
         // direction.
         if settings.max_backtracks > 0 {
             st.stats.line_searches += 1;
-            let d = newton.clone().unwrap_or_else(|| -&g);
-            let slope = g.dot(&d);
+            let dir = newton.clone().unwrap_or_else(|| -&g);
+            let slope = g.dot(&dir);
             let mut alpha = 1.0;
             if slope < 0.0 {
                 for _ in 0..settings.max_backtracks {
-                    let trial = &z + &d * alpha;
+                    let trial = &z + &dir * alpha;
                     match st.eval(&trial) {
                         Ok((rn, fnew, phinew)) => {
                             last_error = None;
@@ -518,8 +595,12 @@ pub fn solve<P: Problem + ?Sized>(
                                 f = fnew;
                                 phi = phinew;
                                 // max/min rather than clamp: the bounds may cross for huge z.
-                                delta = (alpha * d.norm())
-                                    .max(settings.step_tol * (z.norm() + settings.step_tol))
+                                delta = (alpha * settings.trust_norm.norm(&dir.component_mul(&d)))
+                                    .max(
+                                        settings.step_tol
+                                            * (settings.trust_norm.norm(&z.component_mul(&d))
+                                                + settings.step_tol),
+                                    )
                                     .min(settings.max_trust_radius);
                                 accepted = true;
                                 break;

@@ -496,3 +496,61 @@ fn continuation_step_limits_and_failure_budget() {
         ));
     }
 }
+
+/// The trust-region variants (the box `TrustNorm::Max`, MINPACK's adaptive scaling, both)
+/// solve Rosenbrock's system from (−1.2, 1) and Powell's badly scaled one from (0, 1) to
+/// their roots (1e-8, and the published six digits to 5e-7 relative), and the box cuts the
+/// first step to the radius in every component: with Δ₀ = 0.1 no unknown moves more than 0.1.
+#[test]
+fn trust_region_variants_converge() {
+    for (norm, adaptive) in [
+        (TrustNorm::Max, false),
+        (TrustNorm::Euclidean, true),
+        (TrustNorm::Max, true),
+    ] {
+        let settings = NewtonSettings {
+            trust_norm: norm,
+            adaptive_scaling: adaptive,
+            residual_tol: 1e-12,
+            ..Default::default()
+        };
+        let rep = solve(&mut rosenbrock(), &[-1.2, 1.0], &settings).unwrap();
+        assert_eq!(rep.status, NewtonStatus::Converged, "{norm:?} {adaptive}: {rep:?}");
+        assert!((rep.x[0] - 1.0).abs() < 1e-8 && (rep.x[1] - 1.0).abs() < 1e-8);
+        let res = |x: &DVector<f64>, r: &mut DVector<f64>| {
+            r[0] = 1e4 * x[0] * x[1] - 1.0;
+            r[1] = (-x[0]).exp() + (-x[1]).exp() - 1.0001;
+        };
+        let mut p = FnProblem::new(
+            2,
+            |x: &DVector<f64>, r: &mut DVector<f64>| {
+                res(x, r);
+                Ok(())
+            },
+            |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+                res(x, r);
+                j[(0, 0)] = 1e4 * x[1];
+                j[(0, 1)] = 1e4 * x[0];
+                j[(1, 0)] = -(-x[0]).exp();
+                j[(1, 1)] = -(-x[1]).exp();
+                Ok(())
+            },
+        );
+        let rep = solve(&mut p, &[0.0, 1.0], &settings).unwrap();
+        assert_eq!(rep.status, NewtonStatus::Converged, "{norm:?} {adaptive}: {rep:?}");
+        assert!(((rep.x[0] - 1.098159e-5) / 1.098159e-5).abs() < 5e-7, "{:?}", rep.x);
+        assert!(((rep.x[1] - 9.106146) / 9.106146).abs() < 5e-7, "{:?}", rep.x);
+    }
+    let one_step = NewtonSettings {
+        trust_norm: TrustNorm::Max,
+        initial_trust_radius: 0.1,
+        max_iterations: 1,
+        ..Default::default()
+    };
+    let rep = solve(&mut rosenbrock(), &[-1.2, 1.0], &one_step).unwrap();
+    assert!(
+        (rep.x[0] + 1.2).abs() <= 0.1 + 1e-15 && (rep.x[1] - 1.0).abs() <= 0.1 + 1e-15,
+        "{:?}",
+        rep.x
+    );
+}

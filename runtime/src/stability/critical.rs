@@ -45,7 +45,8 @@
 //! `v_max` if no crossing was found) and the scan itself.
 
 use super::modes::{
-    describe_shape, eigenvalues, eigenvector, mac, refine_quadratic, EigenSettings, ModeComponent,
+    describe_shape, eigenvector, mac, refine_quadratic, spectrum, EigenSettings, EigenSolver,
+    ModeComponent,
 };
 use super::tracking::{best_match, ModeTrack};
 use super::{LinearSystem, StabilityError};
@@ -187,6 +188,9 @@ pub struct StabilityStatistics {
     pub system_evals: usize,
     /// Eigenvalue computations.
     pub eigen_solves: usize,
+    /// Of those, the spectra the fast QR did not converge on, computed by a fallback instead
+    /// ([`EigenSolver::NormwiseQr`] or [`EigenSolver::DenseSchur`]).
+    pub eigen_fallbacks: usize,
     /// Eigenvectors computed (inverse iterations).
     pub eigenvectors: usize,
     /// Brent iterations (all crossings).
@@ -285,8 +289,12 @@ where
                 error,
             })?;
         self.stats.eigen_solves += 1;
-        let eig = eigenvalues(&a, &self.settings.eigen)
-            .ok_or(CriticalSpeedStatus::EigenFailed { speed_mps: v })?;
+        let sp = spectrum(&a, &self.settings.eigen)
+            .map_err(|_| CriticalSpeedStatus::EigenFailed { speed_mps: v })?;
+        if sp.solver != EigenSolver::FastQr {
+            self.stats.eigen_fallbacks += 1;
+        }
+        let eig = sp.eigenvalues;
         let wmin = self.wmin();
         let osc = eig.into_iter().filter(|z| z.im > wmin).collect();
         Ok(Sample { v, sys, osc })

@@ -281,6 +281,32 @@ pub(crate) fn eigenvalues(
     tol: f64,
     max_iterations: usize,
 ) -> Option<Vec<Complex<f64>>> {
+    qr(a, tol, max_iterations, false)
+}
+
+/// As [`eigenvalues`], with the normwise deflation test
+/// `|h(k, k−1)| ≤ tol · max(|h(k−1, k−1)| + |h(k, k)|, ‖H‖_max)` (EISPACK's hqr uses `‖H‖` only
+/// where the two diagonal entries vanish), for the fallback with a `tol` above `ε`. The relative
+/// test cannot be met next to a (nearly) defective cluster of eigenvalues — a long chain of
+/// identical trucks at low speed has a fourfold real eigenvalue near −3·10⁴ 1/s whose 4 × 4
+/// block stalls with subdiagonal entries near 10⁻⁹ ‖H‖, the level to which rounding errors
+/// spread a Jordan block's eigenvalues (`ε^(1/4)`). Backward stable with backward error about
+/// `tol ‖H‖` (the eigenvalues of `A + E`, `‖E‖ ≈ tol ‖A‖`): well-separated eigenvalues keep
+/// their accuracy, a defective cluster's spread grows to about `tol^(1/k)` relative.
+pub(crate) fn eigenvalues_normwise(
+    a: &DMatrix<f64>,
+    tol: f64,
+    max_iterations: usize,
+) -> Option<Vec<Complex<f64>>> {
+    qr(a, tol, max_iterations, true)
+}
+
+fn qr(
+    a: &DMatrix<f64>,
+    tol: f64,
+    max_iterations: usize,
+    normwise: bool,
+) -> Option<Vec<Complex<f64>>> {
     let n = a.nrows();
     assert_eq!(n, a.ncols(), "eigenvalues of a non-square matrix");
     if a.iter().any(|x| !x.is_finite()) {
@@ -311,7 +337,7 @@ pub(crate) fn eigenvalues(
         let mut l = h;
         while l > 0 {
             let s = m.at(l - 1, l - 1).abs() + m.at(l, l).abs();
-            let s = if s == 0.0 { norm } else { s };
+            let s = if s == 0.0 || normwise { s.max(norm) } else { s };
             if m.at(l, l - 1).abs() <= (tol * s).max(small) {
                 *m.at_mut(l, l - 1) = 0.0;
                 break;
@@ -391,6 +417,38 @@ pub(crate) fn eigenvalues(
     } else {
         None
     }
+}
+
+/// All eigenvalues of `a` by nalgebra's real Schur decomposition (Francis double-shift QR with
+/// the orthogonal factor, whole rows and columns updated), after the same isolation of
+/// structurally decoupled eigenvalues and the same balancing as [`eigenvalues`]: the dense
+/// fallback when the fast iteration does not converge. `None` for a non-finite entry, or when
+/// the Schur iteration needs more than `max_iterations` steps.
+pub(crate) fn eigenvalues_dense_schur(
+    a: &DMatrix<f64>,
+    max_iterations: usize,
+) -> Option<Vec<Complex<f64>>> {
+    let n = a.nrows();
+    if n != a.ncols() || a.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let mut out = Vec::with_capacity(n);
+    let keep = isolate(a, &mut out);
+    let n = keep.len();
+    if n == 0 {
+        return Some(out);
+    }
+    let mut m = Square {
+        n,
+        a: (0..n * n).map(|k| a[(keep[k % n], keep[k / n])]).collect(),
+    };
+    balance(&mut m);
+    let b = DMatrix::from_column_slice(n, n, &m.a);
+    let schur = nalgebra::Schur::try_new(b, f64::EPSILON, max_iterations.max(1))?;
+    out.extend(schur.complex_eigenvalues().iter().copied());
+    out.iter()
+        .all(|z| z.re.is_finite() && z.im.is_finite())
+        .then_some(out)
 }
 
 #[cfg(test)]

@@ -15,7 +15,8 @@
 //! # Modes
 //!
 //! [`modes::modes`] computes all `2n` eigenvalues of `A` (balancing, Hessenberg form and the
-//! Francis double-shift QR iteration, eigenvalues only: `hqr`), and the eigenvector of each by
+//! Francis double-shift QR iteration, eigenvalues only: `hqr`; if it does not converge,
+//! nalgebra's dense Schur decomposition, [`EigenSolver::DenseSchur`]), and the eigenvector of each by
 //! inverse iteration with a complex LU of `A − σI`, `σ` next to the eigenvalue. For each mode
 //! (one of each conjugate pair) it reports
 //! the damping ratio `ζ = −Re λ / |λ|`, the damped frequency `|Im λ| / 2π` and the mode shape:
@@ -49,7 +50,10 @@ pub use critical::{
     critical_speed, CriticalSpeedReport, CriticalSpeedSettings, CriticalSpeedStatus, ScanPoint,
     StabilityStatistics,
 };
-pub use modes::{eigenvalues, mac, modes, EigenSettings, ModalAnalysis, Mode, ModeComponent};
+pub use modes::{
+    eigenvalues, mac, modes, spectrum, EigenSettings, EigenSolver, ModalAnalysis, Mode,
+    ModeComponent, Spectrum, NORMWISE_TOLERANCES,
+};
 
 use crate::{EvalError, InputSlot, Model};
 use nalgebra::DMatrix;
@@ -102,8 +106,9 @@ pub enum StabilityError {
         /// Model name.
         model: String,
     },
-    /// The QR iteration for the eigenvalues did not converge.
-    #[error("the Schur (QR) iteration did not converge within {iterations} iterations")]
+    /// The QR iteration for the eigenvalues did not converge (nor, if enabled, the dense Schur
+    /// fallback).
+    #[error("the eigenvalue iteration did not converge within {iterations} iterations (the fast QR, then the dense Schur fallback unless disabled)")]
     EigenNotConverged {
         /// Iteration limit used.
         iterations: usize,

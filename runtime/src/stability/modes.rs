@@ -1,7 +1,10 @@
 //! Eigenvalues and eigenvectors of the state matrix, and mode descriptions.
 //!
 //! Eigenvalues: balancing, Hessenberg reduction and the Francis double-shift QR iteration,
-//! eigenvalues only (module `hqr`).
+//! eigenvalues only (module `hqr`); when that iteration does not converge within its limit, the
+//! same QR with normwise deflation ([`EigenSolver::NormwiseQr`]), then nalgebra's dense real
+//! Schur decomposition of the same isolated and balanced matrix ([`EigenSolver::DenseSchur`]);
+//! [`spectrum`] says which one answered.
 //! Eigenvectors: inverse iteration `v ← (A − σI)⁻¹ v / ‖·‖` with a complex LU of the state
 //! matrix, `σ = λ + δ(1 + i)`, `δ = 10⁻¹⁰ (|λ| + ‖A‖_F / dim)`, from a fixed start vector; two
 //! or three iterations converge because `σ` is within rounding distance of `λ` (Golub & Van
@@ -23,6 +26,11 @@ pub struct EigenSettings {
     pub max_schur_iterations: usize,
     /// Inverse-iteration sweeps per eigenvector. Default `3`.
     pub inverse_iterations: usize,
+    /// When the fast QR does not converge within `max_schur_iterations`, compute the spectrum
+    /// by the fallbacks instead (each with the same limit): the same QR with normwise deflation
+    /// ([`EigenSolver::NormwiseQr`]), then nalgebra's dense real Schur decomposition
+    /// ([`EigenSolver::DenseSchur`]). Default `true`.
+    pub dense_fallback: bool,
 }
 
 impl Default for EigenSettings {
@@ -31,6 +39,7 @@ impl Default for EigenSettings {
             schur_tol: f64::EPSILON,
             max_schur_iterations: 10_000,
             inverse_iterations: 3,
+            dense_fallback: true,
         }
     }
 }
@@ -97,19 +106,130 @@ impl Mode {
     }
 }
 
+/// Which eigenvalue solver produced a spectrum.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EigenSolver {
+    /// railcurve's eigenvalue-only QR (balancing, Hessenberg form, Francis double-shift QR
+    /// with exceptional shifts on the active window only).
+    #[default]
+    FastQr,
+    /// The same QR with the normwise deflation test `|h(k, k−1)| ≤ tol ‖H‖` at the first of
+    /// [`NORMWISE_TOLERANCES`] that converges (the first fallback: the fast QR's relative test
+    /// cannot be met next to a nearly defective cluster of eigenvalues; the tolerance used is
+    /// [`Spectrum::deflation_tol`]).
+    NormwiseQr,
+    /// nalgebra's dense real Schur decomposition of the same isolated and balanced matrix (the
+    /// last fallback).
+    DenseSchur,
+}
+
+impl std::fmt::Display for EigenSolver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            EigenSolver::FastQr => "fast QR",
+            EigenSolver::NormwiseQr => {
+                "QR with normwise deflation (fallback: the fast QR did not converge)"
+            }
+            EigenSolver::DenseSchur => {
+                "dense Schur (fallback: neither the fast QR nor the normwise QR converged)"
+            }
+        })
+    }
+}
+
+/// All eigenvalues of a matrix and the solver that produced them ([`spectrum`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spectrum {
+    /// The eigenvalues, in no particular order, complex ones in conjugate pairs.
+    pub eigenvalues: Vec<Complex<f64>>,
+    /// The solver that converged.
+    pub solver: EigenSolver,
+    /// Its deflation tolerance, relative (the backward error is about this times `‖A‖`):
+    /// `schur_tol` for the fast QR and the dense Schur form, the tolerance used by the
+    /// normwise QR.
+    pub deflation_tol: f64,
+}
+
+/// The deflation tolerances the normwise-QR fallback tries, in order (backward errors of
+/// 10⁻¹⁴ to 10⁻¹⁰ ‖A‖; the defective clusters that need them are that sensitive anyway).
+pub const NORMWISE_TOLERANCES: [f64; 3] = [1e-14, 1e-12, 1e-10];
+
+/// All eigenvalues of the square real matrix `a`: the fast QR ([`eigenvalues`]) and, if it
+/// does not converge within `settings.max_schur_iterations` double-shift steps and
+/// `settings.dense_fallback` is set, the fallbacks, each with the same limit: the QR with
+/// normwise deflation at the tolerances [`NORMWISE_TOLERANCES`] in turn, then nalgebra's dense
+/// real Schur decomposition of the same isolated and balanced matrix.
+///
+/// # Errors
+///
+/// [`StabilityError::Dimension`] if `a` is not square, [`StabilityError::NonFinite`] for a
+/// non-finite entry, [`StabilityError::EigenNotConverged`] if no solver converged.
+pub fn spectrum(a: &DMatrix<f64>, settings: &EigenSettings) -> Result<Spectrum, StabilityError> {
+    if a.nrows() != a.ncols() {
+        return Err(StabilityError::Dimension {
+            what: "state matrix",
+            expected: a.nrows(),
+            found: a.ncols(),
+        });
+    }
+    if let Some(k) = a.iter().position(|x| !x.is_finite()) {
+        return Err(StabilityError::NonFinite {
+            what: "state matrix",
+            row: k % a.nrows(),
+            col: k / a.nrows(),
+        });
+    }
+    if let Some(eigenvalues) = eigenvalues(a, settings) {
+        return Ok(Spectrum {
+            eigenvalues,
+            solver: EigenSolver::FastQr,
+            deflation_tol: settings.schur_tol,
+        });
+    }
+    let failed = StabilityError::EigenNotConverged {
+        iterations: settings.max_schur_iterations,
+    };
+    if !settings.dense_fallback {
+        return Err(failed);
+    }
+    for tol in NORMWISE_TOLERANCES {
+        let tol = tol.max(settings.schur_tol);
+        if let Some(eigenvalues) =
+            super::hqr::eigenvalues_normwise(a, tol, settings.max_schur_iterations)
+        {
+            return Ok(Spectrum {
+                eigenvalues,
+                solver: EigenSolver::NormwiseQr,
+                deflation_tol: tol,
+            });
+        }
+    }
+    super::hqr::eigenvalues_dense_schur(a, settings.max_schur_iterations)
+        .map(|eigenvalues| Spectrum {
+            eigenvalues,
+            solver: EigenSolver::DenseSchur,
+            deflation_tol: settings.schur_tol,
+        })
+        .ok_or(failed)
+}
+
 /// Result of [`modes`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModalAnalysis {
     /// All `2n` eigenvalues of the state matrix.
     pub eigenvalues: Vec<Complex<f64>>,
+    /// The solver that produced them.
+    pub solver: EigenSolver,
     /// Modes (`Im λ ≥ 0`), sorted by increasing damped frequency, then decreasing real part.
     pub modes: Vec<Mode>,
 }
 
-/// All eigenvalues of a square real matrix (balancing, Hessenberg form and the Francis
-/// double-shift QR iteration, eigenvalues only), in no particular order, complex ones in
-/// conjugate pairs; `None` for a non-finite entry or when the QR iteration exceeds
-/// `settings.max_schur_iterations` double-shift steps.
+/// All eigenvalues of a square real matrix by the fast QR only (balancing, Hessenberg form and
+/// the Francis double-shift QR iteration, eigenvalues only), in no particular order, complex
+/// ones in conjugate pairs; `None` for a non-finite entry or when the QR iteration exceeds
+/// `settings.max_schur_iterations` double-shift steps. [`spectrum`] falls back to a dense Schur
+/// decomposition instead.
 ///
 /// # Panics
 ///
@@ -326,9 +446,11 @@ pub fn modes(
 ) -> Result<ModalAnalysis, StabilityError> {
     settings.validate()?;
     let a = sys.state_matrix()?;
-    let eig = eigenvalues(&a, settings).ok_or(StabilityError::EigenNotConverged {
-        iterations: settings.max_schur_iterations,
-    })?;
+    let Spectrum {
+        eigenvalues: eig,
+        solver,
+        ..
+    } = spectrum(&a, settings)?;
     let mut modes: Vec<Mode> = eig
         .iter()
         .filter(|z| z.im >= 0.0)
@@ -341,6 +463,7 @@ pub fn modes(
     });
     Ok(ModalAnalysis {
         eigenvalues: eig,
+        solver,
         modes,
     })
 }
