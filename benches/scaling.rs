@@ -202,7 +202,9 @@ fn bench(c: &mut Criterion) {
     // The exponent of time against axle count, from medians measured here.
     let quick = std::env::args().any(|a| a == "--quick");
     let budget = Duration::from_millis(if quick { 300 } else { 2000 });
-    println!("\ntime against axle count N (medians; exponent p of t ∝ N^p by least squares on log-log)");
+    println!(
+        "\ntime against axle count N (medians; exponent p of t ∝ N^p by least squares on log-log)"
+    );
     print!("{:<16}", "quantity");
     for n in AXLES {
         print!(" {:>12}", format!("N = {n}"));

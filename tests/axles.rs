@@ -85,7 +85,12 @@ fn fast_qr_fails_on_16_axles_at_low_speed_and_the_fallback_answers() {
 fn low_speed_spectrum_of_many_axles() {
     let cache = TableCache::new();
     let settings = LinearSettings::default();
-    for name in ["rigid_frame_10", "rigid_frame_12", "rigid_frame_16", "chain_16"] {
+    for name in [
+        "rigid_frame_10",
+        "rigid_frame_12",
+        "rigid_frame_16",
+        "chain_16",
+    ] {
         let asm = model(name, &cache);
         let lc = LinearContact::local(&asm.contact);
         for v in [0.2, 0.5, 1.0] {
@@ -124,7 +129,12 @@ fn low_speed_spectrum_of_many_axles() {
 #[test]
 fn critical_speed_of_many_axles() {
     let cache = TableCache::new();
-    for name in ["rigid_frame_10", "rigid_frame_12", "rigid_frame_16", "chain_16"] {
+    for name in [
+        "rigid_frame_10",
+        "rigid_frame_12",
+        "rigid_frame_16",
+        "chain_16",
+    ] {
         let asm = model(name, &cache);
         let lc = LinearContact::local(&asm.contact);
         let r = critical_speed(
@@ -157,7 +167,12 @@ fn steady_iterations_flat_in_axle_count() {
     let cache = TableCache::new();
     let case = balanced_case(1.0).unwrap();
     for family in [
-        &["rigid_frame_2", "rigid_frame_4", "rigid_frame_8", "rigid_frame_16"][..],
+        &[
+            "rigid_frame_2",
+            "rigid_frame_4",
+            "rigid_frame_8",
+            "rigid_frame_16",
+        ][..],
         &["chain_4", "chain_8", "chain_16"][..],
     ] {
         let mut iterations = Vec::new();
@@ -193,7 +208,10 @@ fn steady_iterations_flat_in_axle_count() {
 fn experiment_steady_variants() {
     use railcurve::runtime::solve::TrustNorm;
     let cache = TableCache::new();
-    let deg: f64 = std::env::var("DEG").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
+    let deg: f64 = std::env::var("DEG")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1.0);
     let case = balanced_case(deg).unwrap();
     let models: Vec<String> = std::env::var("MODELS")
         .unwrap_or_else(|_| "rigid_frame_2 rigid_frame_4 rigid_frame_8 rigid_frame_16".into())
@@ -260,9 +278,23 @@ fn experiment_fast_qr() {
                 cant: 0.0,
             },
         ] {
-            let mut line = format!("{name:<16} {:<8}", if eq == Equilibrium::Tangent { "tangent" } else { "R500" });
+            let mut line = format!(
+                "{name:<16} {:<8}",
+                if eq == Equilibrium::Tangent {
+                    "tangent"
+                } else {
+                    "R500"
+                }
+            );
             for v in [0.2, 0.5, 1.0, 2.0, 3.0, 5.0, 10.0] {
-                let s = match system_at(asm.model.as_ref(), &lc, eq, v, None, &LinearSettings::default()) {
+                let s = match system_at(
+                    asm.model.as_ref(),
+                    &lc,
+                    eq,
+                    v,
+                    None,
+                    &LinearSettings::default(),
+                ) {
                     Ok((sys, _)) => {
                         let a = sys.state_matrix().unwrap();
                         match spectrum(&a, &fast) {
@@ -295,7 +327,10 @@ fn experiment_hqr_debug() {
     let a = state_matrix(&asm, 0.5);
     let n = a.nrows();
     let amax = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let amin = a.iter().filter(|x| **x != 0.0).fold(f64::INFINITY, |m, x| m.min(x.abs()));
+    let amin = a
+        .iter()
+        .filter(|x| **x != 0.0)
+        .fold(f64::INFINITY, |m, x| m.min(x.abs()));
     println!("n {n}, |a| in [{amin:e}, {amax:e}]");
     for v in [0.1, 0.2, 0.5] {
         let a = state_matrix(&asm, v);

@@ -40,7 +40,6 @@ pub use contact::{
 };
 pub use deck::{Deck, DeckError, DeckValue};
 
-use std::sync::Arc;
 use crate::contracts;
 use crate::interp::InterpretedModel;
 use railcurve_runtime::Model;
@@ -48,6 +47,7 @@ use serde::Serialize;
 use std::collections::BTreeSet;
 use std::fmt;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::OnceLock;
 
 /// Where a model comes from.

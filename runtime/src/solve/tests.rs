@@ -515,7 +515,11 @@ fn trust_region_variants_converge() {
             ..Default::default()
         };
         let rep = solve(&mut rosenbrock(), &[-1.2, 1.0], &settings).unwrap();
-        assert_eq!(rep.status, NewtonStatus::Converged, "{norm:?} {adaptive}: {rep:?}");
+        assert_eq!(
+            rep.status,
+            NewtonStatus::Converged,
+            "{norm:?} {adaptive}: {rep:?}"
+        );
         assert!((rep.x[0] - 1.0).abs() < 1e-8 && (rep.x[1] - 1.0).abs() < 1e-8);
         let res = |x: &DVector<f64>, r: &mut DVector<f64>| {
             r[0] = 1e4 * x[0] * x[1] - 1.0;
@@ -537,9 +541,21 @@ fn trust_region_variants_converge() {
             },
         );
         let rep = solve(&mut p, &[0.0, 1.0], &settings).unwrap();
-        assert_eq!(rep.status, NewtonStatus::Converged, "{norm:?} {adaptive}: {rep:?}");
-        assert!(((rep.x[0] - 1.098159e-5) / 1.098159e-5).abs() < 5e-7, "{:?}", rep.x);
-        assert!(((rep.x[1] - 9.106146) / 9.106146).abs() < 5e-7, "{:?}", rep.x);
+        assert_eq!(
+            rep.status,
+            NewtonStatus::Converged,
+            "{norm:?} {adaptive}: {rep:?}"
+        );
+        assert!(
+            ((rep.x[0] - 1.098159e-5) / 1.098159e-5).abs() < 5e-7,
+            "{:?}",
+            rep.x
+        );
+        assert!(
+            ((rep.x[1] - 9.106146) / 9.106146).abs() < 5e-7,
+            "{:?}",
+            rep.x
+        );
     }
     let one_step = NewtonSettings {
         trust_norm: TrustNorm::Max,
