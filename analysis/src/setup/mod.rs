@@ -50,6 +50,7 @@ use serde::Serialize;
 use std::collections::BTreeSet;
 use std::fmt;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::OnceLock;
 
 /// Where a model comes from.
@@ -141,16 +142,23 @@ pub struct LoadedModel {
     pub builtin: Option<&'static railcurve_models::BuiltIn>,
     /// The rails a file or text was compiled for (a built-in's are its variant's).
     pub rails: railcurve_models::Rails,
+    /// The program a file or text was compiled to (the interpreter's own; `None` for a
+    /// built-in, whose generated code carries no program).
+    pub compiled: Option<Arc<railcurve_codegen::Program>>,
 }
 
 impl LoadedModel {
-    /// Compile the model's source again (to inspect or emit the program): a built-in as its
-    /// macro did, a file or text with its includes.
-    pub fn program(&self) -> Result<railcurve_codegen::Program, SetupError> {
+    /// The model's compiled program (to inspect or emit it): for a file or text the one it was
+    /// loaded from (not compiled again); a built-in's source compiled as its macro did.
+    pub fn program(&self) -> Result<Arc<railcurve_codegen::Program>, SetupError> {
+        if let Some(p) = &self.compiled {
+            return Ok(Arc::clone(p));
+        }
         match self.builtin {
             Some(b) => b.program(),
             None => railcurve_models::compile(&self.source, &self.file, self.rails),
         }
+        .map(Arc::new)
         .map_err(|e| SetupError::Compile(e.to_string()))
     }
 }
@@ -182,6 +190,7 @@ impl ModelSource {
                     default_deck: b.default_deck.to_string(),
                     builtin: Some(b),
                     rails: b.rails,
+                    compiled: None,
                 }),
                 None => {
                     let names: Vec<&str> =
@@ -215,6 +224,7 @@ impl ModelSource {
         let program = railcurve_models::compile(text, file, rails)
             .map_err(|e| SetupError::Compile(e.to_string()))?;
         let m = InterpretedModel::from_program(program);
+        let compiled = Some(m.shared_program());
         Ok(LoadedModel {
             model: Box::new(m),
             label: file.to_string(),
@@ -223,6 +233,7 @@ impl ModelSource {
             default_deck: "none".into(),
             builtin: None,
             rails,
+            compiled,
         })
     }
 }
