@@ -92,6 +92,59 @@ fn median_ns(reps: usize, mut f: impl FnMut()) -> f64 {
     v[v.len() / 2]
 }
 
+/// Arithmetic operations of one evaluation of a schedule (an `Add`/`Mul` of `k` terms counts
+/// `k - 1`, every other non-leaf node one), each shared node once.
+fn ops(prog: &Program, outs: &[ExprId]) -> usize {
+    let sched = Schedule::new(&prog.arena, &prog.externals, outs);
+    sched
+        .order
+        .iter()
+        .map(|&id| match prog.arena.node(id) {
+            Node::Add(t) | Node::Mul(t) => t.len() - 1,
+            Node::Pow(..) | Node::Func(..) | Node::Select(..) => 1,
+            Node::Table { .. } | Node::TableSlope { .. } => 1,
+            _ => 0,
+        })
+        .sum()
+}
+
+/// The operation count of `outs` as one schedule, and as the emitter evaluates it: the
+/// external calls' arguments once, then each chunk of `chunk` outputs with its own schedule.
+fn ops_chunked(prog: &Program, outs: &[ExprId], chunk: usize) -> (usize, usize) {
+    let full = Schedule::new(&prog.arena, &prog.externals, outs);
+    let args: Vec<ExprId> = full
+        .calls
+        .iter()
+        .flat_map(|&c| prog.externals[c].args.iter().copied())
+        .collect();
+    // A chunk's own schedule does not re-evaluate the calls' arguments (it reads `ey`, `ej`).
+    let no_ext: Vec<_> = prog
+        .externals
+        .iter()
+        .map(|e| railcurve::codegen::program::ExtCall {
+            args: Vec::new(),
+            ..e.clone()
+        })
+        .collect();
+    let in_chunks: usize = outs
+        .chunks(chunk)
+        .map(|c| {
+            let sched = Schedule::new(&prog.arena, &no_ext, c);
+            sched
+                .order
+                .iter()
+                .map(|&id| match prog.arena.node(id) {
+                    Node::Add(t) | Node::Mul(t) => t.len() - 1,
+                    Node::Pow(..) | Node::Func(..) | Node::Select(..) => 1,
+                    Node::Table { .. } | Node::TableSlope { .. } => 1,
+                    _ => 0,
+                })
+                .sum::<usize>()
+        })
+        .sum();
+    (ops(prog, outs), ops(prog, &args) + in_chunks)
+}
+
 fn func_name(f: Func) -> &'static str {
     f.name()
 }
@@ -141,7 +194,18 @@ fn ir(prog: &Program) -> Value {
         .iter()
         .map(|t| json!({"x": t.x, "y": t.y}))
         .collect();
+    let jac_outs = [&prog.forces[..], &prog.dfdq[..], &prog.dfdqd[..]].concat();
+    let chunk = railcurve::codegen::EmitOptions::default().chunk;
+    let (jac_once, jac_chunked) = ops_chunked(prog, &jac_outs, chunk);
+    let (f_once, f_chunked) = ops_chunked(prog, &prog.forces, chunk);
     json!({
+        "ops": {
+            "forces_one_schedule": f_once,
+            "forces_as_emitted": f_chunked,
+            "jacobians_one_schedule": jac_once,
+            "jacobians_as_emitted": jac_chunked,
+            "chunk": chunk,
+        },
         "nodes": nodes,
         "calls": calls,
         "tables": tables,
