@@ -33,8 +33,11 @@ static void *sym(void *lib, const char *f, const char *suffix) {
     return p;
 }
 
+/* CasADi's compact sparsity format: [nrow, ncol, 1] for a dense pattern, otherwise
+ * [nrow, ncol, colind[0..=ncol], row[..]] (colind[0] = 0). */
 static casadi_int nnz(const casadi_int *sp) {
     casadi_int ncol = sp[1];
+    if (sp[2] == 1) return sp[0] * ncol;
     return sp[2 + ncol];
 }
 
