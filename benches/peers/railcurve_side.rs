@@ -49,14 +49,15 @@ impl ExternalBlock for Affine {
         self.y0.len()
     }
     fn eval(&self, x: &[f64], y: &mut [f64], jac: Option<&mut [f64]>) -> Result<(), BlockError> {
+        // As the CasADi side writes it: dx = x - x0 once, then y0 + J0 dx row by row.
         let ni = self.x0.len();
-        for (k, yk) in y.iter_mut().enumerate() {
-            let row = &self.j0[k * ni..(k + 1) * ni];
-            let mut s = self.y0[k];
-            for j in 0..ni {
-                s += row[j] * (x[j] - self.x0[j]);
-            }
-            *yk = s;
+        let mut dx = [0.0f64; 32];
+        for ((d, xi), x0) in dx.iter_mut().zip(x).zip(&self.x0) {
+            *d = xi - x0;
+        }
+        let dx = &dx[..ni];
+        for ((yk, row), y0) in y.iter_mut().zip(self.j0.chunks_exact(ni)).zip(&self.y0) {
+            *yk = row.iter().zip(dx).fold(*y0, |s, (a, d)| s + a * d);
         }
         if let Some(jac) = jac {
             jac.copy_from_slice(&self.j0);
@@ -396,6 +397,12 @@ fn run(model: &str, dir: &str, reps: usize) -> Value {
             },
         },
     });
+    // The generated code itself, for reading (what `railcurve expand MODEL` prints).
+    let emitted = railcurve::codegen::pretty(&railcurve::codegen::emit(
+        &prog,
+        railcurve::codegen::EmitOptions::default(),
+    ));
+    std::fs::write(format!("{dir}/{model}.rs"), emitted).expect("write");
     let path = format!("{dir}/{model}.json");
     std::fs::write(&path, serde_json::to_string(&out).unwrap()).expect("write");
     eprintln!(
