@@ -56,6 +56,10 @@ struct Writer<'p> {
     opts: EmitOptions,
     names: HashMap<ExprId, Ident>,
     sched: Schedule,
+    /// Row of each external call's outputs in `ey` (only the calls the function makes).
+    ey_row: &'p HashMap<usize, usize>,
+    /// Row of each external call's Jacobian in `ej` (only the calls whose Jacobian it needs).
+    ej_row: &'p HashMap<usize, usize>,
 }
 
 impl<'p> Writer<'p> {
@@ -79,13 +83,14 @@ impl<'p> Writer<'p> {
                 quote!(qd[#i])
             }
             Node::Ext { call, out } => {
-                let c = *call as usize;
+                let c = self.ey_row[&(*call as usize)];
                 let o = *out as usize;
                 quote!(ey[#c][#o])
             }
             Node::ExtJac { call, out, arg } => {
                 let c = *call as usize;
                 let k = *out as usize * self.prog.externals[c].args.len() + *arg as usize;
+                let c = self.ej_row[&c];
                 quote!(ej[#c][#k])
             }
             _ => unreachable!("not a leaf"),
@@ -193,13 +198,22 @@ impl<'p> Writer<'p> {
     }
 }
 
-/// The body of a function evaluating `outputs` into `out[..]`, with external calls made first.
+/// The body of a function evaluating `outputs` into the output slices `segs` (name and length,
+/// in order; the lengths sum to `outputs.len()`), with external calls made first.
+///
+/// The calls' outputs and Jacobians live in `ey: [[f64; MO]; NC]` and `ej: [[f64; MJ]; NJ]`,
+/// one row per call this function makes (`NC`) or whose Jacobian it needs (`NJ`), each row as
+/// long as the largest block's outputs (`MO`) or Jacobian (`MJ`). The chunk helpers receive them
+/// as fixed-size arrays and turn the slices they read (`q`, `q̇`, `u`) and write into fixed-size
+/// arrays once (the callers have checked the lengths), so that no index is bounds-checked.
 fn function_body(
     prog: &Program,
     outputs: &[ExprId],
     opts: EmitOptions,
     chunk_prefix: &str,
+    segs: &[(&str, usize)],
 ) -> (TokenStream, Vec<TokenStream>) {
+    debug_assert_eq!(segs.iter().map(|s| s.1).sum::<usize>(), outputs.len());
     let full = Schedule::new(&prog.arena, &prog.externals, outputs);
     for e in &prog.externals {
         assert!(
@@ -207,16 +221,42 @@ fn function_body(
             "external block too large for the emitter"
         );
     }
+    let ey_row: HashMap<usize, usize> = full
+        .calls
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| (c, k))
+        .collect();
+    let ej_row: HashMap<usize, usize> = full
+        .jac_calls
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| (c, k))
+        .collect();
+    let mo = full
+        .calls
+        .iter()
+        .map(|&c| prog.externals[c].n_outputs)
+        .max()
+        .unwrap_or(0)
+        .max(1);
+    let mj = full
+        .jac_calls
+        .iter()
+        .map(|&c| prog.externals[c].n_outputs * prog.externals[c].args.len())
+        .max()
+        .unwrap_or(0)
+        .max(1);
+    let (nc, nj) = (full.calls.len(), full.jac_calls.len());
     let mut stmts = Vec::new();
     let mut helpers = Vec::new();
     // External calls: evaluate their arguments, call the blocks.
-    let n_ext = prog.externals.len();
-    if !full.calls.is_empty() {
-        stmts.push(quote!(let mut ey: [[f64; 16]; #n_ext] = [[0.0; 16]; #n_ext];));
-        if !full.jac_calls.is_empty() {
-            stmts.push(quote!(let mut ej: [[f64; 128]; #n_ext] = [[0.0; 128]; #n_ext];));
+    if nc > 0 {
+        stmts.push(quote!(let mut ey = [[0.0f64; #mo]; #nc];));
+        if nj > 0 {
+            stmts.push(quote!(let mut ej = [[0.0f64; #mj]; #nj];));
         } else {
-            stmts.push(quote!(let ej: [[f64; 128]; 0] = []; let _ = &ej;));
+            stmts.push(quote!(let ej: [[f64; #mj]; 0] = [];));
         }
         let args: Vec<ExprId> = full
             .calls
@@ -229,6 +269,8 @@ fn function_body(
             opts,
             names: HashMap::new(),
             sched,
+            ey_row: &ey_row,
+            ej_row: &ej_row,
         };
         stmts.extend(w.lets(false));
         for &c in &full.calls {
@@ -237,59 +279,98 @@ fn function_body(
             let slot = e.slot;
             let n_out = e.n_outputs;
             let n_jac = e.n_outputs * e.args.len();
-            if full.jac_calls.contains(&c) {
+            let row = ey_row[&c];
+            if let Some(&jrow) = ej_row.get(&c) {
                 stmts.push(quote! {
                     {
                         let x = [#(#argv),*];
-                        self.call(#slot, &x, &mut ey[#c][..#n_out], Some(&mut ej[#c][..#n_jac]))?;
+                        self.call(#slot, &x, &mut ey[#row][..#n_out], Some(&mut ej[#jrow][..#n_jac]))?;
                     }
                 });
             } else {
                 stmts.push(quote! {
                     {
                         let x = [#(#argv),*];
-                        self.call(#slot, &x, &mut ey[#c][..#n_out], None)?;
+                        self.call(#slot, &x, &mut ey[#row][..#n_out], None)?;
                     }
                 });
             }
         }
     } else {
-        stmts.push(
-            quote!(let ey: [[f64; 16]; 0] = []; let ej: [[f64; 128]; 0] = []; let _ = (&ey, &ej);),
-        );
+        stmts.push(quote!(let ey: [[f64; 1]; 0] = []; let ej: [[f64; 1]; 0] = [];));
     }
+    let seg_idents: Vec<Ident> = segs.iter().map(|(s, _)| format_ident!("{}", s)).collect();
+    // Which segment (and index in it) each output goes to.
+    let mut place = Vec::with_capacity(outputs.len());
+    for (si, (_, len)) in segs.iter().enumerate() {
+        for k in 0..*len {
+            place.push((si, k));
+        }
+    }
+    let (n_dof, n_in) = (prog.n_dof(), prog.inputs.len());
     // Outputs, in chunks.
     let chunks: Vec<&[ExprId]> = outputs.chunks(opts.chunk.max(1)).collect();
     let mut offset = 0usize;
     for (ci, chunk) in chunks.iter().enumerate() {
         let sched = Schedule::new(&prog.arena, &prog.externals, chunk);
+        let (mut uses_q, mut uses_qd, mut uses_u) = (false, false, false);
+        for &id in &sched.order {
+            match prog.arena.node(id) {
+                Node::Q(_) => uses_q = true,
+                Node::Qd(_) => uses_qd = true,
+                Node::Input(_) => uses_u = true,
+                _ => {}
+            }
+        }
         let mut w = Writer {
             prog,
             opts,
             names: HashMap::new(),
             sched,
+            ey_row: &ey_row,
+            ej_row: &ej_row,
         };
         let lets = w.lets(true);
+        let mut written = vec![false; segs.len()];
         let assigns: Vec<TokenStream> = chunk
             .iter()
             .enumerate()
             .filter(|(_, &id)| !prog.arena.is_zero(id))
             .map(|(k, &id)| {
                 let e = w.r(id);
-                let k = offset + k;
-                quote!(out[#k] = #e;)
+                let (si, k) = place[offset + k];
+                written[si] = true;
+                let o = &seg_idents[si];
+                quote!(#o[#k] = #e;)
             })
             .collect();
+        let mut fixed = Vec::new();
+        if uses_q {
+            fixed.push(quote!(let q: &[f64; #n_dof] = q.try_into().unwrap();));
+        }
+        if uses_qd {
+            fixed.push(quote!(let qd: &[f64; #n_dof] = qd.try_into().unwrap();));
+        }
+        if uses_u {
+            fixed.push(quote!(let u: &[f64; #n_in] = u.try_into().unwrap();));
+        }
+        for (si, (_, len)) in segs.iter().enumerate() {
+            if written[si] {
+                let o = &seg_idents[si];
+                fixed.push(quote!(let #o: &mut [f64; #len] = #o.try_into().unwrap();));
+            }
+        }
         let fname = format_ident!("{}_{}", chunk_prefix, ci);
         helpers.push(quote! {
             #[inline(never)]
             #[allow(unused_variables, unused_parens, clippy::all)]
-            fn #fname(p: &Params, q: &[f64], qd: &[f64], u: &[f64], ey: &[[f64; 16]], ej: &[[f64; 128]], out: &mut [f64]) {
+            fn #fname(p: &Params, q: &[f64], qd: &[f64], u: &[f64], ey: &[[f64; #mo]; #nc], ej: &[[f64; #mj]; #nj], #(#seg_idents: &mut [f64]),*) {
+                #(#fixed)*
                 #(#lets)*
                 #(#assigns)*
             }
         });
-        stmts.push(quote!(#fname(p, q, qd, u, &ey, &ej, out);));
+        stmts.push(quote!(#fname(p, q, qd, u, &ey, &ej, #(&mut #seg_idents[..]),*);));
         offset += chunk.len();
     }
     (quote!(#(#stmts)*), helpers)
@@ -436,29 +517,31 @@ pub fn emit(prog: &Program, opts: EmitOptions) -> TokenStream {
         .collect();
     let cat =
         |xs: &[&[ExprId]]| -> Vec<ExprId> { xs.iter().flat_map(|x| x.iter().copied()).collect() };
-    let (mass_body, mass_h) = function_body(prog, &prog.mass, opts, "mass_chunk");
-    let (f_body, f_h) = function_body(prog, &prog.forces, opts, "forces_chunk");
+    let (mass_body, mass_h) = function_body(prog, &prog.mass, opts, "mass_chunk", &[("out", n * n)]);
+    let (f_body, f_h) = function_body(prog, &prog.forces, opts, "forces_chunk", &[("out", n)]);
     let (j_body, j_h) = function_body(
         prog,
         &cat(&[&prog.forces, &prog.dfdq, &prog.dfdqd]),
         opts,
         "jac_chunk",
+        &[("f", n), ("dfdq", n * n), ("dfdqd", n * n)],
     );
-    let (s_body, s_h) = function_body(prog, &prog.steady, opts, "steady_chunk");
+    let (s_body, s_h) = function_body(prog, &prog.steady, opts, "steady_chunk", &[("out", n)]);
     let (sj_body, sj_h) = function_body(
         prog,
         &cat(&[&prog.steady, &prog.steady_jac]),
         opts,
         "steady_jac_chunk",
+        &[("r", n), ("drdz", n * n)],
     );
     let bx: Vec<ExprId> = prog.bodies.iter().map(|b| b.x).collect();
-    let (bx_body, bx_h) = function_body(prog, &bx, opts, "body_x_chunk");
+    let (bx_body, bx_h) = function_body(prog, &bx, opts, "body_x_chunk", &[("out", bx.len())]);
     let br: Vec<ExprId> = prog
         .breakaways
         .iter()
         .flat_map(|b| [b.demand, b.limit])
         .collect();
-    let (br_body, br_h) = function_body(prog, &br, opts, "breakaway_chunk");
+    let (br_body, br_h) = function_body(prog, &br, opts, "breakaway_chunk", &[("out", br.len())]);
     let n_br = br.len();
     let br_names: Vec<&str> = prog.breakaways.iter().map(|b| b.name.as_str()).collect();
     let n_in = prog.inputs.len();
@@ -476,12 +559,12 @@ pub fn emit(prog: &Program, opts: EmitOptions) -> TokenStream {
         }
     };
     let ch: Vec<ExprId> = prog.checks.iter().map(|c| c.expr).collect();
-    let (ch_body, ch_h) = function_body(prog, &ch, opts, "checks_chunk");
+    let (ch_body, ch_h) = function_body(prog, &ch, opts, "checks_chunk", &[("out", ch.len())]);
     let slot_args: Vec<ExprId> = prog.externals[..prog.n_slots]
         .iter()
         .flat_map(|e| e.args.iter().copied())
         .collect();
-    let (xa_body, xa_h) = function_body(prog, &slot_args, opts, "ext_args_chunk");
+    let (xa_body, xa_h) = function_body(prog, &slot_args, opts, "ext_args_chunk", &[("out", slot_args.len())]);
     let slot_lens: Vec<usize> = prog.externals[..prog.n_slots]
         .iter()
         .map(|e| e.args.len())
@@ -656,11 +739,8 @@ pub fn emit(prog: &Program, opts: EmitOptions) -> TokenStream {
                     Self::check_len("q", q, #n)?; Self::check_len("qd", qd, #n)?; Self::check_len("u", u, #n_inputs)?;
                     Self::check_len("f", f, #n)?; Self::check_len("dfdq", dfdq, #nn)?; Self::check_len("dfdqd", dfdqd, #nn)?;
                     let p = &self.params;
-                    let mut buf = [0.0f64; #n + 2 * #nn];
-                    { let out = &mut buf[..]; #j_body }
-                    f.copy_from_slice(&buf[..#n]);
-                    dfdq.copy_from_slice(&buf[#n..#n + #nn]);
-                    dfdqd.copy_from_slice(&buf[#n + #nn..]);
+                    f.fill(0.0); dfdq.fill(0.0); dfdqd.fill(0.0);
+                    #j_body
                     Ok(())
                 }
                 fn steady_residual(&self, q: &[f64], u: &[f64], out: &mut [f64]) -> Result<(), ::railcurve_runtime::EvalError> {
@@ -675,10 +755,8 @@ pub fn emit(prog: &Program, opts: EmitOptions) -> TokenStream {
                     Self::check_len("z", q, #n)?; Self::check_len("u", u, #n_inputs)?; Self::check_len("r", r, #n)?; Self::check_len("drdz", drdz, #nn)?;
                     let qd: &[f64] = &[];
                     let p = &self.params;
-                    let mut buf = [0.0f64; #n + #nn];
-                    { let out = &mut buf[..]; #sj_body }
-                    r.copy_from_slice(&buf[..#n]);
-                    drdz.copy_from_slice(&buf[#n..]);
+                    r.fill(0.0); drdz.fill(0.0);
+                    #sj_body
                     Ok(())
                 }
             }
