@@ -8,6 +8,7 @@ inputs, checks the values against railcurve's to 1e-9, and prints (and writes `D
 and `DIR/results.json`) the times and the ratios.
 
     python casadi_peer.py DIR [MODEL ...]
+    python casadi_peer.py --summary OUT ROUND_DIR ...   (medians over rounds -> OUT/results.md)
 """
 
 import json
@@ -299,7 +300,90 @@ def table(results, sides):
     return "\n".join(lines)
 
 
+def summary(out, rounds):
+    """Median of every figure over the rounds (each round: railcurve's side, then CasADi's)."""
+    per = [json.load(open(os.path.join(r, "results.json"))) for r in rounds]
+    sides = [
+        {m["model"]: json.load(open(os.path.join(r, f"{m['model']}.json"))) for m in res}
+        for r, res in zip(rounds, per)
+    ]
+    med = lambda xs: float(np.median(xs))
+    lines = [
+        f"Medians over {len(rounds)} rounds (each round: railcurve's side, then CasADi's; "
+        "each figure itself the median of its batches). Ratio = railcurve / CasADi of the "
+        "medians, with the range of the per-round ratios.",
+        "",
+        "| model | DOFs | function | railcurve (ns) | CasADi C -O3 (ns) | ratio | per-round ratios |",
+        "|---|---:|---|---:|---:|---:|---|",
+    ]
+    rows = []
+    for i, res in enumerate(per[0]):
+        m, n = res["model"], res["n_dof"]
+        items = [
+            ("f", lambda s, r: (s["railcurve"]["ns"]["forces"], r["ns"]["forces"])),
+            (
+                "f, ∂f/∂q, ∂f/∂q̇",
+                lambda s, r: (s["railcurve"]["ns"]["jacobians"], r["ns"]["jacobians"]),
+            ),
+            (
+                "steady r, ∂r/∂z",
+                lambda s, r: (s["railcurve"]["ns"]["steady_jacobian"], r["ns"]["steady_jacobian"]),
+            ),
+        ]
+        for label in ("cold", "warm"):
+            rn = sides[0][m]["railcurve"]["newton"][label]
+            cn = res["newton"][label]
+            items.append(
+                (
+                    f"Newton, {label} start ({rn['iterations']} / {cn['iterations']} iterations)",
+                    lambda s, r, label=label: (
+                        s["railcurve"]["newton"][label]["ns"],
+                        r["newton"][label]["ns"],
+                    ),
+                )
+            )
+        for name, get in items:
+            pairs = [get(sides[k][m], per[k][i]) for k in range(len(rounds))]
+            a, b = med([x for x, _ in pairs]), med([y for _, y in pairs])
+            rr = [x / y for x, y in pairs]
+            lines.append(
+                f"| {m} | {n} | {name} | {a:.0f} | {b:.0f} | {a / b:.2f} | "
+                f"{min(rr):.2f}–{max(rr):.2f} |"
+            )
+            rows.append({"model": m, "function": name, "railcurve_ns": a, "casadi_ns": b})
+    lines.append("")
+    for i, res in enumerate(per[0]):
+        m = res["model"]
+        s0 = sides[0][m]
+        ops = s0["ir"]["ops"]
+        real = med([sides[k][m]["railcurve"]["ns"]["jacobians_real_contact"] for k in range(len(rounds))])
+        blocks = med([sides[k][m]["railcurve"]["ns"]["affine_blocks_only"] for k in range(len(rounds))])
+        vm = med([per[k][i]["newton"]["cold_vm_python"]["ns"] for k in range(len(rounds))])
+        call = med([per[k][i]["newton"]["cold_vm_python"]["python_call_ns"] for k in range(len(rounds))])
+        worst = max(max(per[k][i]["errors"].values()) for k in range(len(rounds)))
+        ok = all(per[k][i]["ok"] for k in range(len(rounds)))
+        lines.append(
+            f"- {m}: agreement {'OK' if ok else 'FAILED'} (largest difference {worst:.1e}); "
+            f"operations railcurve f {ops['forces_as_emitted']}, f+J {ops['jacobians_as_emitted']} as emitted "
+            f"({ops['jacobians_one_schedule']} in one schedule), CasADi instructions f "
+            f"{res['casadi_ops']['rc_forces']}, f+J {res['casadi_ops']['rc_jac']} (both including the affine contact); "
+            f"Jacobian non-zeros {res['jac_nnz'][0]} + {res['jac_nnz'][1]} of 2 × {res['n_dof']}²; "
+            f"railcurve's affine blocks alone {blocks:.0f} ns; railcurve's Jacobians with the real contact {real:.0f} ns; "
+            f"CasADi `newton` plugin from Python (SX virtual machine) cold {vm:.0f} ns "
+            f"(a trivial CasADi call from Python {call:.0f} ns)"
+        )
+    text = "\n".join(lines) + "\n"
+    print(text)
+    with open(os.path.join(out, "results.md"), "w") as fh:
+        fh.write(text)
+    with open(os.path.join(out, "summary.json"), "w") as fh:
+        json.dump(rows, fh, indent=1)
+
+
 def main():
+    if len(sys.argv) > 2 and sys.argv[1] == "--summary":
+        summary(sys.argv[2], sys.argv[3:])
+        return
     if len(sys.argv) < 2:
         print(__doc__)
         sys.exit(2)
