@@ -15,6 +15,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 import timeit
 from functools import reduce
 
@@ -260,9 +261,9 @@ def peer(d, work):
     errs["newton_vm_cold_z"] = float(np.max(np.abs(zn - np.asarray(rc["newton"]["cold"]["z"]))))
     reps = max(5, REPS // 5)
     num = 20
-    tv = min(timeit.repeat(lambda: RFN(z0, parv), number=num, repeat=reps)) / num * 1e9
+    tv = min(timeit.repeat(lambda: RFN(z0, parv), number=num, repeat=reps, timer=time.thread_time)) / num * 1e9
     triv = ca.Function("triv", [q, par], [q])
-    tt = min(timeit.repeat(lambda: triv(z0, parv), number=200, repeat=reps)) / 200 * 1e9
+    tt = min(timeit.repeat(lambda: triv(z0, parv), number=200, repeat=reps, timer=time.thread_time)) / 200 * 1e9
     newton["cold_vm_python"] = {"ns": tv, "python_call_ns": tt}
     res["ns"] = t
     res["newton"] = newton
@@ -310,8 +311,9 @@ def summary(out, rounds):
     med = lambda xs: float(np.median(xs))
     lines = [
         f"Medians over {len(rounds)} rounds (each round: railcurve's side, then CasADi's; "
-        "each figure itself the median of its batches). Ratio = railcurve / CasADi of the "
-        "medians, with the range of the per-round ratios.",
+        "each figure itself the median of its batches) of the times; "
+        "medians; ratio = median of the per-round ratios (railcurve / CasADi, each pair measured "
+        "a few seconds apart), with their range.",
         "",
         "| model | DOFs | function | railcurve (ns) | CasADi C -O3 (ns) | ratio | per-round ratios |",
         "|---|---:|---|---:|---:|---:|---|",
@@ -347,10 +349,12 @@ def summary(out, rounds):
             a, b = med([x for x, _ in pairs]), med([y for _, y in pairs])
             rr = [x / y for x, y in pairs]
             lines.append(
-                f"| {m} | {n} | {name} | {a:.0f} | {b:.0f} | {a / b:.2f} | "
+                f"| {m} | {n} | {name} | {a:.0f} | {b:.0f} | {med(rr):.2f} | "
                 f"{min(rr):.2f}–{max(rr):.2f} |"
             )
-            rows.append({"model": m, "function": name, "railcurve_ns": a, "casadi_ns": b})
+            rows.append(
+                {"model": m, "function": name, "railcurve_ns": a, "casadi_ns": b, "ratio": med(rr)}
+            )
     lines.append("")
     for i, res in enumerate(per[0]):
         m = res["model"]
@@ -360,6 +364,22 @@ def summary(out, rounds):
         blocks = med([sides[k][m]["railcurve"]["ns"]["affine_blocks_only"] for k in range(len(rounds))])
         vm = med([per[k][i]["newton"]["cold_vm_python"]["ns"] for k in range(len(rounds))])
         call = med([per[k][i]["newton"]["cold_vm_python"]["python_call_ns"] for k in range(len(rounds))])
+        nw = []
+        for label in ("cold", "warm"):
+            ev = []
+            for k in range(len(rounds)):
+                rc = sides[k][m]["railcurve"]
+                st = rc["newton"][label]
+                model_ns = (
+                    st["residual_evals"] * rc["ns"]["steady_residual"]
+                    + st["jacobian_evals"] * rc["ns"]["steady_jacobian"]
+                )
+                ev.append((model_ns, st["ns"]))
+            st = s0["railcurve"]["newton"][label]
+            nw.append(
+                f"{label}: {st['residual_evals']} residuals + {st['jacobian_evals']} Jacobians = "
+                f"{med([x for x, _ in ev]):.0f} ns of {med([y for _, y in ev]):.0f} ns"
+            )
         worst = max(max(per[k][i]["errors"].values()) for k in range(len(rounds)))
         ok = all(per[k][i]["ok"] for k in range(len(rounds)))
         lines.append(
@@ -370,7 +390,8 @@ def summary(out, rounds):
             f"Jacobian non-zeros {res['jac_nnz'][0]} + {res['jac_nnz'][1]} of 2 × {res['n_dof']}²; "
             f"railcurve's affine blocks alone {blocks:.0f} ns; railcurve's Jacobians with the real contact {real:.0f} ns; "
             f"CasADi `newton` plugin from Python (SX virtual machine) cold {vm:.0f} ns "
-            f"(a trivial CasADi call from Python {call:.0f} ns)"
+            f"(a trivial CasADi call from Python {call:.0f} ns); railcurve's Newton: model "
+            f"evaluations {'; '.join(nw)}"
         )
     text = "\n".join(lines) + "\n"
     print(text)

@@ -5,7 +5,8 @@
  * Loads FUNCTION from the shared library (CasADi's codegen calling convention), reads the
  * nonzeros of every input from INPUTS.txt (whitespace-separated, inputs in order), evaluates once
  * and writes the nonzeros of every output to OUTPUTS.txt (one per line, %.17g), then times the
- * call: batches of about 2 ms, REPS batches, and prints the median time per call in ns.
+ * call: batches of about 2 ms, REPS batches, and prints the median time per call in ns (this
+ * thread's CPU time, CLOCK_THREAD_CPUTIME_ID, as railcurve's side: the machine is shared).
  */
 #define _POSIX_C_SOURCE 199309L
 #include <dlfcn.h>
@@ -43,7 +44,7 @@ static casadi_int nnz(const casadi_int *sp) {
 
 static double now(void) {
     struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
     return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 

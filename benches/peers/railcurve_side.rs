@@ -28,14 +28,30 @@ use railcurve::steady::{inputs, solve, SteadySettings};
 use railcurve::studies::balanced_case;
 use serde_json::{json, Value};
 use std::hint::black_box;
-use std::time::Instant;
 
 /// The contact block frozen at its linearisation: `y = y0 + J0 (x − x0)`.
 struct Affine {
     name: String,
     x0: Vec<f64>,
     y0: Vec<f64>,
+    /// `J0`, row-major (what `eval` returns).
     j0: Vec<f64>,
+    /// `J0` column by column (for `y`).
+    j0t: Vec<f64>,
+}
+
+impl Affine {
+    fn new(name: String, x0: Vec<f64>, y0: Vec<f64>, j0: Vec<f64>) -> Affine {
+        let (ni, no) = (x0.len(), y0.len());
+        let j0t = (0..ni * no).map(|i| j0[(i % no) * ni + i / no]).collect();
+        Affine {
+            name,
+            x0,
+            y0,
+            j0,
+            j0t,
+        }
+    }
 }
 
 impl ExternalBlock for Affine {
@@ -49,16 +65,22 @@ impl ExternalBlock for Affine {
         self.y0.len()
     }
     fn eval(&self, x: &[f64], y: &mut [f64], jac: Option<&mut [f64]>) -> Result<(), BlockError> {
-        // As the CasADi side writes it: dx = x - x0 once, then y0 + J0 dx row by row.
-        let ni = self.x0.len();
+        // As the CasADi side writes it: dx = x - x0 once, then y0 + J0 dx, each row summed in
+        // order (the rows accumulated side by side, as a C compiler schedules CasADi's
+        // straight-line code).
+        let (ni, no) = (self.x0.len(), self.y0.len());
         let mut dx = [0.0f64; 32];
         for ((d, xi), x0) in dx.iter_mut().zip(x).zip(&self.x0) {
             *d = xi - x0;
         }
-        let dx = &dx[..ni];
-        for ((yk, row), y0) in y.iter_mut().zip(self.j0.chunks_exact(ni)).zip(&self.y0) {
-            *yk = row.iter().zip(dx).fold(*y0, |s, (a, d)| s + a * d);
+        let mut acc = [0.0f64; 16];
+        acc[..no].copy_from_slice(&self.y0);
+        for (d, col) in dx[..ni].iter().zip(self.j0t.chunks_exact(no)) {
+            for (a, c) in acc[..no].iter_mut().zip(col) {
+                *a += c * d;
+            }
         }
+        y.copy_from_slice(&acc[..no]);
         if let Some(jac) = jac {
             jac.copy_from_slice(&self.j0);
         }
@@ -66,27 +88,46 @@ impl ExternalBlock for Affine {
     }
 }
 
-/// Median time per call, ns: batches of about 2 ms, `reps` of them.
+/// This thread's CPU time, s (`CLOCK_THREAD_CPUTIME_ID`): the machine is shared, and CPU time
+/// leaves out the time other processes hold the core. The C harness uses the same clock.
+fn cpu_time() -> f64 {
+    #[repr(C)]
+    struct Timespec {
+        sec: i64,
+        nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, t: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut t = Timespec { sec: 0, nsec: 0 };
+    // SAFETY: `t` is a valid, writable `struct timespec` (two 64-bit fields on x86-64 Linux).
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    assert_eq!(rc, 0, "clock_gettime");
+    t.sec as f64 + 1e-9 * t.nsec as f64
+}
+
+/// Median CPU time per call, ns: batches of about 2 ms, `reps` of them.
 fn median_ns(reps: usize, mut f: impl FnMut()) -> f64 {
     // Calibrate the batch length.
     let mut batch = 1usize;
     loop {
-        let t = Instant::now();
+        let t = cpu_time();
         for _ in 0..batch {
             f();
         }
-        if t.elapsed().as_secs_f64() > 2e-3 || batch >= 1 << 24 {
+        if cpu_time() - t > 2e-3 || batch >= 1 << 24 {
             break;
         }
         batch *= 2;
     }
     let mut v: Vec<f64> = (0..reps)
         .map(|_| {
-            let t = Instant::now();
+            let t = cpu_time();
             for _ in 0..batch {
                 f();
             }
-            t.elapsed().as_secs_f64() * 1e9 / batch as f64
+            (cpu_time() - t) * 1e9 / batch as f64
         })
         .collect();
     v.sort_by(f64::total_cmp);
@@ -256,12 +297,7 @@ fn run(model: &str, dir: &str, reps: usize) -> Value {
         let mut j0 = vec![0.0; slot.n_outputs * slot.n_inputs];
         block.eval(&x0, &mut y0, Some(&mut j0)).expect("block eval");
         slots.push(json!({"name": slot.name, "x0": x0, "y0": y0, "j0": j0}));
-        affine.push(Affine {
-            name: format!("affine[{}]", slot.name),
-            x0,
-            y0,
-            j0,
-        });
+        affine.push(Affine::new(format!("affine[{}]", slot.name), x0, y0, j0));
     }
     let builtin = railcurve::models::find(model).expect("built-in");
     let mut m: Box<dyn Model> = (builtin.build)();
@@ -330,17 +366,23 @@ fn run(model: &str, dir: &str, reps: usize) -> Value {
             .unwrap();
         black_box((&r, &drdz));
     });
+    let t_sres = median_ns(reps, || {
+        m.steady_residual(black_box(&zstar), &u, &mut r).unwrap();
+        black_box(&r);
+    });
     // The affine blocks alone (what the contact costs inside the timings above).
     let t_blocks = {
         let mut y = [0.0; 16];
         let mut jb = [0.0; 256];
         let aff: Vec<Affine> = slots
             .iter()
-            .map(|s| Affine {
-                name: String::new(),
-                x0: serde_json::from_value(s["x0"].clone()).unwrap(),
-                y0: serde_json::from_value(s["y0"].clone()).unwrap(),
-                j0: serde_json::from_value(s["j0"].clone()).unwrap(),
+            .map(|s| {
+                Affine::new(
+                    String::new(),
+                    serde_json::from_value(s["x0"].clone()).unwrap(),
+                    serde_json::from_value(s["y0"].clone()).unwrap(),
+                    serde_json::from_value(s["j0"].clone()).unwrap(),
+                )
             })
             .collect();
         median_ns(reps, || {
@@ -392,6 +434,7 @@ fn run(model: &str, dir: &str, reps: usize) -> Value {
                 "forces": t_forces,
                 "jacobians": t_jac,
                 "steady_jacobian": t_sjac,
+                "steady_residual": t_sres,
                 "affine_blocks_only": t_blocks,
                 "jacobians_real_contact": t_jac_real,
             },
