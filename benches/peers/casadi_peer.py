@@ -391,7 +391,9 @@ def summary(out, rounds):
             f"railcurve's affine blocks alone {blocks:.0f} ns; railcurve's Jacobians with the real contact {real:.0f} ns; "
             f"CasADi `newton` plugin from Python (SX virtual machine) cold {vm:.0f} ns "
             f"(a trivial CasADi call from Python {call:.0f} ns); railcurve's Newton: model "
-            f"evaluations {'; '.join(nw)}"
+            f"evaluations {'; '.join(nw)}; one full-pivoting LU of the {res['n_dof']} × {res['n_dof']} "
+            f"Jacobian {med([sides[k][m]['railcurve']['ns']['full_piv_lu'] for k in range(len(rounds))]):.0f} ns "
+            f"(partial pivoting {med([sides[k][m]['railcurve']['ns']['partial_piv_lu'] for k in range(len(rounds))]):.0f} ns)"
         )
     text = "\n".join(lines) + "\n"
     print(text)

@@ -29,25 +29,36 @@ use railcurve::studies::balanced_case;
 use serde_json::{json, Value};
 use std::hint::black_box;
 
-/// The contact block frozen at its linearisation: `y = y0 + J0 (x − x0)`.
+/// Inputs and outputs of the wheel/rail block (`runtime::contact::block`'s fixed layout).
+const NI: usize = 13;
+const NO: usize = 7;
+
+/// The contact block frozen at its linearisation: `y = y0 + J0 (x − x0)`, written for the
+/// wheel/rail block's fixed 13 inputs and 7 outputs so that the compiler unrolls it as a C
+/// compiler does CasADi's straight-line code.
 struct Affine {
     name: String,
-    x0: Vec<f64>,
-    y0: Vec<f64>,
+    x0: [f64; NI],
+    y0: [f64; NO],
     /// `J0`, row-major (what `eval` returns).
     j0: Vec<f64>,
     /// `J0` column by column (for `y`).
-    j0t: Vec<f64>,
+    j0t: [[f64; NO]; NI],
 }
 
 impl Affine {
     fn new(name: String, x0: Vec<f64>, y0: Vec<f64>, j0: Vec<f64>) -> Affine {
-        let (ni, no) = (x0.len(), y0.len());
-        let j0t = (0..ni * no).map(|i| j0[(i % no) * ni + i / no]).collect();
+        assert_eq!((x0.len(), y0.len()), (NI, NO), "not a wheel/rail block");
+        let mut j0t = [[0.0; NO]; NI];
+        for (j, col) in j0t.iter_mut().enumerate() {
+            for (k, c) in col.iter_mut().enumerate() {
+                *c = j0[k * NI + j];
+            }
+        }
         Affine {
             name,
-            x0,
-            y0,
+            x0: x0.try_into().unwrap(),
+            y0: y0.try_into().unwrap(),
             j0,
             j0t,
         }
@@ -59,28 +70,24 @@ impl ExternalBlock for Affine {
         &self.name
     }
     fn n_inputs(&self) -> usize {
-        self.x0.len()
+        NI
     }
     fn n_outputs(&self) -> usize {
-        self.y0.len()
+        NO
     }
     fn eval(&self, x: &[f64], y: &mut [f64], jac: Option<&mut [f64]>) -> Result<(), BlockError> {
         // As the CasADi side writes it: dx = x - x0 once, then y0 + J0 dx, each row summed in
         // order (the rows accumulated side by side, as a C compiler schedules CasADi's
         // straight-line code).
-        let (ni, no) = (self.x0.len(), self.y0.len());
-        let mut dx = [0.0f64; 32];
-        for ((d, xi), x0) in dx.iter_mut().zip(x).zip(&self.x0) {
-            *d = xi - x0;
-        }
-        let mut acc = [0.0f64; 16];
-        acc[..no].copy_from_slice(&self.y0);
-        for (d, col) in dx[..ni].iter().zip(self.j0t.chunks_exact(no)) {
-            for (a, c) in acc[..no].iter_mut().zip(col) {
+        let x: &[f64; NI] = x.try_into().unwrap();
+        let mut acc = self.y0;
+        for ((xj, x0j), col) in x.iter().zip(&self.x0).zip(&self.j0t) {
+            let d = xj - x0j;
+            for (a, c) in acc.iter_mut().zip(col) {
                 *a += c * d;
             }
         }
-        y.copy_from_slice(&acc[..no]);
+        y.copy_from_slice(&acc);
         if let Some(jac) = jac {
             jac.copy_from_slice(&self.j0);
         }
@@ -370,6 +377,15 @@ fn run(model: &str, dir: &str, reps: usize) -> Value {
         m.steady_residual(black_box(&zstar), &u, &mut r).unwrap();
         black_box(&r);
     });
+    // The dense factorisations on the steady Jacobian at the equilibrium: the Newton's
+    // full-pivoting LU, and partial pivoting for comparison.
+    let jm = nalgebra::DMatrix::from_row_slice(n, n, &drdz);
+    let t_full_lu = median_ns(reps, || {
+        black_box(black_box(&jm).clone().full_piv_lu());
+    });
+    let t_lu = median_ns(reps, || {
+        black_box(black_box(&jm).clone().lu());
+    });
     // The affine blocks alone (what the contact costs inside the timings above).
     let t_blocks = {
         let mut y = [0.0; 16];
@@ -387,8 +403,7 @@ fn run(model: &str, dir: &str, reps: usize) -> Value {
             .collect();
         median_ns(reps, || {
             for b in &aff {
-                let (no, ni) = (b.y0.len(), b.x0.len());
-                b.eval(black_box(&b.x0), &mut y[..no], Some(&mut jb[..no * ni]))
+                b.eval(black_box(&b.x0), &mut y[..NO], Some(&mut jb[..NO * NI]))
                     .unwrap();
             }
             black_box((&y, &jb));
@@ -435,6 +450,8 @@ fn run(model: &str, dir: &str, reps: usize) -> Value {
                 "jacobians": t_jac,
                 "steady_jacobian": t_sjac,
                 "steady_residual": t_sres,
+                "full_piv_lu": t_full_lu,
+                "partial_piv_lu": t_lu,
                 "affine_blocks_only": t_blocks,
                 "jacobians_real_contact": t_jac_real,
             },
