@@ -286,7 +286,10 @@ fn run(model: &str, dir: &str, reps: usize) -> Value {
         &SteadySettings::default(),
     )
     .expect("steady");
-    assert!(real.converged, "{model}: the real steady solve did not converge");
+    assert!(
+        real.converged,
+        "{model}: the real steady solve did not converge"
+    );
     let zstar = real.z();
     let info = a.model.info().clone();
     let n = info.n_dof();
@@ -294,7 +297,10 @@ fn run(model: &str, dir: &str, reps: usize) -> Value {
     let (qs, qds) = a.model.split_steady(&zstar);
 
     // The contact blocks' linearisation at the equilibrium.
-    let xs = a.model.external_inputs(&qs, &qds, &u).expect("external inputs");
+    let xs = a
+        .model
+        .external_inputs(&qs, &qds, &u)
+        .expect("external inputs");
     let mut slots = Vec::new();
     let mut affine = Vec::new();
     for (k, slot) in info.externals.iter().enumerate() {

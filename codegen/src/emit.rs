@@ -517,7 +517,8 @@ pub fn emit(prog: &Program, opts: EmitOptions) -> TokenStream {
         .collect();
     let cat =
         |xs: &[&[ExprId]]| -> Vec<ExprId> { xs.iter().flat_map(|x| x.iter().copied()).collect() };
-    let (mass_body, mass_h) = function_body(prog, &prog.mass, opts, "mass_chunk", &[("out", n * n)]);
+    let (mass_body, mass_h) =
+        function_body(prog, &prog.mass, opts, "mass_chunk", &[("out", n * n)]);
     let (f_body, f_h) = function_body(prog, &prog.forces, opts, "forces_chunk", &[("out", n)]);
     let (j_body, j_h) = function_body(
         prog,
@@ -564,7 +565,13 @@ pub fn emit(prog: &Program, opts: EmitOptions) -> TokenStream {
         .iter()
         .flat_map(|e| e.args.iter().copied())
         .collect();
-    let (xa_body, xa_h) = function_body(prog, &slot_args, opts, "ext_args_chunk", &[("out", slot_args.len())]);
+    let (xa_body, xa_h) = function_body(
+        prog,
+        &slot_args,
+        opts,
+        "ext_args_chunk",
+        &[("out", slot_args.len())],
+    );
     let slot_lens: Vec<usize> = prog.externals[..prog.n_slots]
         .iter()
         .map(|e| e.args.len())
