@@ -312,7 +312,7 @@ def summary(out, rounds):
     lines = [
         f"Medians over {len(rounds)} rounds (each round: railcurve's side, then CasADi's; "
         "each figure itself the median of its batches) of the times; "
-        "medians; ratio = median of the per-round ratios (railcurve / CasADi, each pair measured "
+        "ratio = median of the per-round ratios (railcurve / CasADi, each pair measured "
         "a few seconds apart), with their range.",
         "",
         "| model | DOFs | function | railcurve (ns) | CasADi C -O3 (ns) | ratio | per-round ratios |",
@@ -386,7 +386,7 @@ def summary(out, rounds):
             f"- {m}: agreement {'OK' if ok else 'FAILED'} (largest difference {worst:.1e}); "
             f"operations railcurve f {ops['forces_as_emitted']}, f+J {ops['jacobians_as_emitted']} as emitted "
             f"({ops['jacobians_one_schedule']} in one schedule), CasADi instructions f "
-            f"{res['casadi_ops']['rc_forces']}, f+J {res['casadi_ops']['rc_jac']} (both including the affine contact); "
+            f"{res['casadi_ops']['rc_forces']}, f+J {res['casadi_ops']['rc_jac']} (railcurve's count is the IR's mechanics without the blocks, CasADi's includes the affine contact and input/output copies); "
             f"Jacobian non-zeros {res['jac_nnz'][0]} + {res['jac_nnz'][1]} of 2 × {res['n_dof']}²; "
             f"railcurve's affine blocks alone {blocks:.0f} ns; railcurve's Jacobians with the real contact {real:.0f} ns; "
             f"CasADi `newton` plugin from Python (SX virtual machine) cold {vm:.0f} ns "
