@@ -13,7 +13,12 @@
 //! (an LU of 2m ≈ 630 unknowns per Newton iteration) does not reach it (see
 //! `docs/exact-contact.md`).
 //!
-//! Run `cargo bench -p railcurve --bench contact -- --warm-up-time 1 --measurement-time 3`.
+//! Run `cargo bench -p railcurve --bench contact -- --warm-up-time 1 --measurement-time 3`;
+//! with `RAILCURVE_BENCH_QUICK=1` (the quick mode of `benches/support`) the 40 × 40 point (about
+//! 10 s a call) is left out.
+
+#[path = "support/mod.rs"]
+mod support;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use railcurve::runtime::contact::creep::{CreepLaw, Creepages, Exact, Fastsim, PatchInput};
@@ -33,7 +38,12 @@ fn bench(c: &mut Criterion) {
     };
     let mut g = c.benchmark_group("exact_point");
     g.sample_size(10);
-    for nx in [10usize, 20, 40] {
+    let grids: &[usize] = if support::quick() {
+        &[10, 20]
+    } else {
+        &[10, 20, 40]
+    };
+    for &nx in grids {
         let grid = Grid::around(a, b, nx, nx, 1.0).unwrap();
         let p = hertz_pressure(&grid, a, b, n);
         g.bench_function(format!("{nx}x{nx}"), |bch| {
@@ -93,5 +103,9 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group! {
+    name = benches;
+    config = support::config();
+    targets = bench
+}
 criterion_main!(benches);

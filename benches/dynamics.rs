@@ -22,10 +22,16 @@
 //! printed. The configurations are a list of `(name, settings)`: when the driver gains an
 //! integrator choice, add its variants there.
 //!
-//! Run `cargo bench --bench dynamics -- --warm-up-time 1 --measurement-time 3`.
+//! Issue 14's targets, printed with the library's Rodas3 line: at least 2000× real time for
+//! the truck and 300× for the full vehicle.
+//!
+//! Run `cargo bench --bench dynamics -- --warm-up-time 1 --measurement-time 3`
+//! (`RAILCURVE_BENCH_QUICK=1` for the quick mode of `benches/support`).
 
 #[path = "../tests/support/curve_entry.rs"]
 mod curve_entry;
+#[path = "support/mod.rs"]
+mod support;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use curve_entry::{case, driver, recommended, run, Case};
@@ -117,9 +123,20 @@ fn bench(cr: &mut Criterion) {
             let err = ((r.peak_lead_outer_force_n().unwrap() - f0) / f0)
                 .abs()
                 .max(((r.peak_flanging_work_n().unwrap() - w0) / w0).abs());
+            let rtf = r.stats().real_time_factor;
+            let target = match (method, model) {
+                (Integrator::Rodas3, "conventional") => Some(2000.0),
+                (Integrator::Rodas3, "vehicle-conventional") => Some(300.0),
+                _ => None,
+            };
+            let verdict = target
+                .map(|t| {
+                    let met = if rtf >= t { "met" } else { "not met" };
+                    format!(" (target >= {t:.0}x: {met})")
+                })
+                .unwrap_or_default();
             println!(
-                "{model} library {method}: {:.0}x real time ({:.2} ms integration), peak error {err:.1e} vs the library at rtol 1e-9; {}",
-                r.stats().real_time_factor,
+                "{model} library {method}: {rtf:.0}x real time{verdict} ({:.2} ms integration), peak error {err:.1e} vs the library at rtol 1e-9; {}",
                 r.elapsed_s * 1e3,
                 r.statistics
             );
@@ -134,5 +151,9 @@ fn bench(cr: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+criterion_group! {
+    name = benches;
+    config = support::config();
+    targets = bench
+}
 criterion_main!(benches);

@@ -434,20 +434,13 @@ pub fn emit(prog: &Program, opts: EmitOptions) -> TokenStream {
             quote!(static #name: ([f64; #nx], [f64; #nx]) = ([#(#xs),*], [#(#ys),*]);)
         })
         .collect();
-    let cat =
-        |xs: &[&[ExprId]]| -> Vec<ExprId> { xs.iter().flat_map(|x| x.iter().copied()).collect() };
     let (mass_body, mass_h) = function_body(prog, &prog.mass, opts, "mass_chunk");
     let (f_body, f_h) = function_body(prog, &prog.forces, opts, "forces_chunk");
-    let (j_body, j_h) = function_body(
-        prog,
-        &cat(&[&prog.forces, &prog.dfdq, &prog.dfdqd]),
-        opts,
-        "jac_chunk",
-    );
+    let (j_body, j_h) = function_body(prog, &jacobian_outputs(prog), opts, "jac_chunk");
     let (s_body, s_h) = function_body(prog, &prog.steady, opts, "steady_chunk");
     let (sj_body, sj_h) = function_body(
         prog,
-        &cat(&[&prog.steady, &prog.steady_jac]),
+        &steady_jacobian_outputs(prog),
         opts,
         "steady_jac_chunk",
     );
@@ -699,4 +692,204 @@ pub fn pretty(tokens: &TokenStream) -> String {
 /// A span-free identifier helper for callers.
 pub fn ident(s: &str) -> Ident {
     Ident::new(s, Span::call_site())
+}
+
+/// The outputs of the generated `jacobians`: `f`, `∂f/∂q`, `∂f/∂q̇`, in that order.
+fn jacobian_outputs(prog: &Program) -> Vec<ExprId> {
+    [&prog.forces, &prog.dfdq, &prog.dfdqd]
+        .iter()
+        .flat_map(|x| x.iter().copied())
+        .collect()
+}
+
+/// The outputs of the generated `steady_jacobian`: the residual and its Jacobian.
+fn steady_jacobian_outputs(prog: &Program) -> Vec<ExprId> {
+    [&prog.steady, &prog.steady_jac]
+        .iter()
+        .flat_map(|x| x.iter().copied())
+        .collect()
+}
+
+/// The floating-point operations one generated function performs, counted on exactly the
+/// schedules and temporaries [`emit`] writes (so after CSE when [`EmitOptions::cse`] is on), not
+/// counting the external blocks' own work (the wheel/rail contact) or loads and stores.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Operations {
+    /// Additions and subtractions.
+    pub add: usize,
+    /// Multiplications (squares included).
+    pub mul: usize,
+    /// Divisions.
+    pub div: usize,
+    /// Everything else, one each: elementary functions (`sin`, `sqrt`, …, `sign`, `step`),
+    /// `powi`, comparisons of `if` selections and table lookups — each costs several to tens
+    /// of cycles.
+    pub other: usize,
+}
+
+impl Operations {
+    /// All operations.
+    pub fn total(&self) -> usize {
+        self.add + self.mul + self.div + self.other
+    }
+}
+
+impl std::ops::AddAssign for Operations {
+    fn add_assign(&mut self, o: Operations) {
+        self.add += o.add;
+        self.mul += o.mul;
+        self.div += o.div;
+        self.other += o.other;
+    }
+}
+
+/// [`Operations`] of each function of the generated `Model`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ModelOperations {
+    /// `mass_matrix`.
+    pub mass: Operations,
+    /// `forces`.
+    pub forces: Operations,
+    /// `jacobians` (`f`, `∂f/∂q`, `∂f/∂q̇`).
+    pub jacobians: Operations,
+    /// `steady_residual`.
+    pub steady: Operations,
+    /// `steady_jacobian` (residual and Jacobian).
+    pub steady_jacobian: Operations,
+}
+
+/// The operation count of every generated function of `prog` under `opts` (what `emit` writes).
+pub fn operation_counts(prog: &Program, opts: EmitOptions) -> ModelOperations {
+    ModelOperations {
+        mass: operations(prog, &prog.mass, opts),
+        forces: operations(prog, &prog.forces, opts),
+        jacobians: operations(prog, &jacobian_outputs(prog), opts),
+        steady: operations(prog, &prog.steady, opts),
+        steady_jacobian: operations(prog, &steady_jacobian_outputs(prog), opts),
+    }
+}
+
+/// The operations of the function [`emit`] writes for `outputs`: the external blocks'
+/// arguments, then every chunk's temporaries and outputs (a node shared between chunks is
+/// computed in each, as the emitted code does). Mirrors `function_body` and `Writer::r`.
+pub fn operations(prog: &Program, outputs: &[ExprId], opts: EmitOptions) -> Operations {
+    let mut total = Operations::default();
+    let full = Schedule::new(&prog.arena, &prog.externals, outputs);
+    if !full.calls.is_empty() {
+        let args: Vec<ExprId> = full
+            .calls
+            .iter()
+            .flat_map(|&c| prog.externals[c].args.iter().copied())
+            .collect();
+        let mut c = Counter::new(prog, opts, &args);
+        total += c.lets();
+        for &a in &args {
+            total += c.r(a);
+        }
+    }
+    for chunk in outputs.chunks(opts.chunk.max(1)) {
+        let mut c = Counter::new(prog, opts, chunk);
+        total += c.lets();
+        for &id in chunk.iter().filter(|&&id| !prog.arena.is_zero(id)) {
+            total += c.r(id);
+        }
+    }
+    total
+}
+
+/// [`Writer`]'s arithmetic without the tokens.
+struct Counter<'p> {
+    prog: &'p Program,
+    opts: EmitOptions,
+    named: std::collections::HashSet<ExprId>,
+    sched: Schedule,
+}
+
+impl<'p> Counter<'p> {
+    fn new(prog: &'p Program, opts: EmitOptions, outputs: &[ExprId]) -> Self {
+        Self {
+            prog,
+            opts,
+            named: Default::default(),
+            sched: Schedule::new(&prog.arena, &prog.externals, outputs),
+        }
+    }
+
+    fn lets(&mut self) -> Operations {
+        let mut ops = Operations::default();
+        if !self.opts.cse {
+            return ops;
+        }
+        for id in self.sched.order.clone() {
+            if self.sched.is_shared(&self.prog.arena, id) {
+                ops += self.r(id);
+                self.named.insert(id);
+            }
+        }
+        ops
+    }
+
+    fn r(&self, id: ExprId) -> Operations {
+        let mut ops = Operations::default();
+        if self.named.contains(&id) {
+            return ops;
+        }
+        let a = &self.prog.arena;
+        match a.node(id) {
+            n if is_leaf(n) => {}
+            Node::Add(ts) => {
+                ops.add += ts.len().saturating_sub(1);
+                for &t in ts.iter() {
+                    ops += self.r(t);
+                }
+            }
+            Node::Mul(fs) => {
+                let (mut num, mut den) = (0usize, 0usize);
+                for &f in fs.iter() {
+                    match a.node(f) {
+                        Node::Pow(b, n) if *n < 0 && !self.named.contains(&f) => {
+                            den += 1;
+                            if *n != -1 {
+                                ops.other += 1;
+                            }
+                            ops += self.r(*b);
+                        }
+                        _ => {
+                            num += 1;
+                            ops += self.r(f);
+                        }
+                    }
+                }
+                ops.mul += num.max(1) - 1;
+                if den > 0 {
+                    ops.mul += den - 1;
+                    ops.div += 1;
+                }
+            }
+            Node::Pow(b, n) => {
+                match *n {
+                    2 => ops.mul += 1,
+                    -1 => ops.div += 1,
+                    _ => ops.other += 1,
+                }
+                ops += self.r(*b);
+            }
+            Node::Func(_, x) => {
+                ops.other += 1;
+                ops += self.r(*x);
+            }
+            Node::Select(c, x, y) => {
+                ops.other += 1;
+                ops += self.r(*c);
+                ops += self.r(*x);
+                ops += self.r(*y);
+            }
+            Node::Table { arg, .. } | Node::TableSlope { arg, .. } => {
+                ops.other += 1;
+                ops += self.r(*arg);
+            }
+            _ => unreachable!(),
+        }
+        ops
+    }
 }
