@@ -83,7 +83,14 @@ fn bench(c: &mut Criterion) {
         let real = support::build(name, "aar-1in20", &cache);
         let m_real = real.model.as_ref();
         let u = inputs(m_real, &case).unwrap();
-        let r = solve(m_real, &real.contact, &case, None, &SteadySettings::default()).unwrap();
+        let r = solve(
+            m_real,
+            &real.contact,
+            &case,
+            None,
+            &SteadySettings::default(),
+        )
+        .unwrap();
         let z = if r.converged {
             r.z()
         } else {
@@ -109,21 +116,17 @@ fn bench(c: &mut Criterion) {
         // Side by side, for the printed ratios.
         let tf_gen = time_ns(|| gen.forces(black_box(&q), &qd, &u, &mut f).unwrap());
         let tf_int = time_ns(|| int.forces(black_box(&q), &qd, &u, &mut f).unwrap());
-        let tj_gen =
-            time_ns(|| gen.jacobians(black_box(&q), &qd, &u, &mut f, &mut a, &mut bm).unwrap());
-        let tj_int =
-            time_ns(|| int.jacobians(black_box(&q), &qd, &u, &mut f, &mut a, &mut bm).unwrap());
+        let tj_gen = time_ns(|| {
+            gen.jacobians(black_box(&q), &qd, &u, &mut f, &mut a, &mut bm)
+                .unwrap()
+        });
+        let tj_int = time_ns(|| {
+            int.jacobians(black_box(&q), &qd, &u, &mut f, &mut a, &mut bm)
+                .unwrap()
+        });
         let tj_fd = time_ns(|| {
             fd_jacobians(
-                gen,
-                &mut qv,
-                &mut qdv,
-                &u,
-                &mut f,
-                &mut a,
-                &mut bm,
-                &mut fp,
-                &mut fm,
+                gen, &mut qv, &mut qdv, &u, &mut f, &mut a, &mut bm, &mut fp, &mut fm,
             )
         });
         println!(
@@ -156,32 +159,36 @@ fn bench(c: &mut Criterion) {
             bch.iter(|| int.forces(black_box(&q), &qd, &u, &mut f).unwrap())
         });
         g.bench_function("jacobians_generated", |bch| {
-            bch.iter(|| gen.jacobians(black_box(&q), &qd, &u, &mut f, &mut a, &mut bm).unwrap())
+            bch.iter(|| {
+                gen.jacobians(black_box(&q), &qd, &u, &mut f, &mut a, &mut bm)
+                    .unwrap()
+            })
         });
         g.bench_function("jacobians_interpreted", |bch| {
-            bch.iter(|| int.jacobians(black_box(&q), &qd, &u, &mut f, &mut a, &mut bm).unwrap())
+            bch.iter(|| {
+                int.jacobians(black_box(&q), &qd, &u, &mut f, &mut a, &mut bm)
+                    .unwrap()
+            })
         });
         g.bench_function("jacobians_central_differences", |bch| {
             bch.iter(|| {
                 fd_jacobians(
-                    gen,
-                    &mut qv,
-                    &mut qdv,
-                    &u,
-                    &mut f,
-                    &mut a,
-                    &mut bm,
-                    &mut fp,
-                    &mut fm,
+                    gen, &mut qv, &mut qdv, &u, &mut f, &mut a, &mut bm, &mut fp, &mut fm,
                 )
             })
         });
         let mut drdz = vec![0.0; n * n];
         g.bench_function("steady_jacobian_generated", |bch| {
-            bch.iter(|| gen.steady_jacobian(black_box(&z), &u, &mut f, &mut drdz).unwrap())
+            bch.iter(|| {
+                gen.steady_jacobian(black_box(&z), &u, &mut f, &mut drdz)
+                    .unwrap()
+            })
         });
         g.bench_function("steady_jacobian_interpreted", |bch| {
-            bch.iter(|| int.steady_jacobian(black_box(&z), &u, &mut f, &mut drdz).unwrap())
+            bch.iter(|| {
+                int.steady_jacobian(black_box(&z), &u, &mut f, &mut drdz)
+                    .unwrap()
+            })
         });
         g.bench_function("steady_jacobian_generated_real_contact", |bch| {
             bch.iter(|| {

@@ -50,8 +50,15 @@ fn bench(c: &mut Criterion) {
         );
         g.bench_function(*name, |b| {
             b.iter(|| {
-                critical_speed(m, &lc, Equilibrium::Tangent, black_box(1.0), 150.0, &settings)
-                    .unwrap()
+                critical_speed(
+                    m,
+                    &lc,
+                    Equilibrium::Tangent,
+                    black_box(1.0),
+                    150.0,
+                    &settings,
+                )
+                .unwrap()
             })
         });
     }

@@ -48,14 +48,16 @@ fn bench(c: &mut Criterion) {
         let k_px = railcurve::contracts::param(a2.model.as_ref(), "k_px").unwrap();
         a2.set_param("k_px", 1.05 * k_px).unwrap();
         let (m2, setup2) = (a2.model.as_ref(), &a2.contact);
-        g.bench_function(format!("conventional_{contact}_warm_start_sweep_step"), |b| {
-            b.iter(|| solve(m2, setup2, &case, Some(black_box(&z)), &settings).unwrap())
-        });
+        g.bench_function(
+            format!("conventional_{contact}_warm_start_sweep_step"),
+            |b| b.iter(|| solve(m2, setup2, &case, Some(black_box(&z)), &settings).unwrap()),
+        );
         if two_point {
             let near: Vec<f64> = z.iter().map(|v| 1.01 * v).collect();
-            g.bench_function(format!("conventional_{contact}_from_1pc_perturbed_state"), |b| {
-                b.iter(|| solve(m, setup, &case, Some(black_box(&near)), &settings).unwrap())
-            });
+            g.bench_function(
+                format!("conventional_{contact}_from_1pc_perturbed_state"),
+                |b| b.iter(|| solve(m, setup, &case, Some(black_box(&near)), &settings).unwrap()),
+            );
         }
     }
     g.finish();
@@ -79,8 +81,8 @@ fn bench(c: &mut Criterion) {
                         let mut p = m.param_values();
                         p[k] = 1.46e5 * (1000f64).powf(i as f64 / 49.0);
                         m.set_param_values(&p).unwrap();
-                        let r = solve(m.as_ref(), &setup, &case, warm.as_deref(), &settings)
-                            .unwrap();
+                        let r =
+                            solve(m.as_ref(), &setup, &case, warm.as_deref(), &settings).unwrap();
                         if r.converged {
                             warm = Some(r.z());
                             n += 1;
