@@ -27,7 +27,7 @@ use std::hint::black_box;
 /// `models/`, where `include_model!` resolves the models crate's paths.
 const MODELS_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../models");
 
-fn bench(c: &mut Criterion) {
+fn bench(c: &mut Criterion<support::Clock>) {
     println!(
         "{:<24} {:>4} {:>7} {:>7} {:>9} {:>7} {:>15} {:>6}",
         "model", "DOFs", "nodes", "forces", "jacobians", "steady", "steady_jacobian", "temps"

@@ -28,7 +28,7 @@ use railcurve::runtime::contact::hertz::{hertz, Material};
 use railcurve::runtime::contact::kalker::creep_coefficients;
 use std::hint::black_box;
 
-fn bench(c: &mut Criterion) {
+fn bench(c: &mut Criterion<support::Clock>) {
     let mat = Material::default();
     let (a, b, n, mu) = (6e-3, 4e-3, 80e3, 0.3);
     let cr = Creepages {

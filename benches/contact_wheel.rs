@@ -30,7 +30,7 @@ use railcurve::studies::balanced_case;
 use railcurve::TableCache;
 use std::hint::black_box;
 
-fn bench(c: &mut Criterion) {
+fn bench(c: &mut Criterion<support::Clock>) {
     let cache = TableCache::new();
     let a = support::build("conventional", "aar-1in20", &cache);
     let setup = &a.contact;

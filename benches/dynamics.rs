@@ -23,10 +23,13 @@
 //! integrator choice, add its variants there.
 //!
 //! Issue 14's targets, printed with the library's Rodas3 line: at least 2000× real time for
-//! the truck and 300× for the full vehicle.
+//! the truck and 300× for the full vehicle; each library line also gives the whole call's time
+//! on the suites' clock (`support::Clock`: thread CPU time with `RAILCURVE_BENCH_CLOCK=cpu`,
+//! which a busy machine does not inflate) and the real-time factor it means.
 //!
 //! Run `cargo bench --bench dynamics -- --warm-up-time 1 --measurement-time 3`
-//! (`RAILCURVE_BENCH_QUICK=1` for the quick mode of `benches/support`).
+//! (`RAILCURVE_BENCH_QUICK=1` for the quick mode of `benches/support`, which times only
+//! `recommended` and `library_rodas3` with criterion and prints every line).
 
 #[path = "../tests/support/curve_entry.rs"]
 mod curve_entry;
@@ -61,7 +64,7 @@ fn configurations(c: &Case) -> Vec<(&'static str, AdaptiveSettings)> {
     ]
 }
 
-fn bench(cr: &mut Criterion) {
+fn bench(cr: &mut Criterion<support::Clock>) {
     for model in ["conventional", "vehicle-conventional"] {
         let c = case(model);
         let reference = run(
@@ -94,7 +97,11 @@ fn bench(cr: &mut Criterion) {
         }
         let mut g = cr.benchmark_group(format!("curve_entry_{model}"));
         g.sample_size(10);
-        for (name, s) in &configs {
+        // The quick mode times only the library's default settings (`recommended`, `rodas3`);
+        // the slower configurations' lines above still give their real-time factors.
+        let timed =
+            |name: &str| !support::quick() || ["recommended", "library_rodas3"].contains(&name);
+        for (name, s) in configs.iter().filter(|(name, _)| timed(name)) {
             g.bench_function(*name, |b| b.iter(|| run(&c, s)));
         }
         // The library's runs, per integrator, against its own tight reference.
@@ -116,32 +123,55 @@ fn bench(cr: &mut Criterion) {
         let methods = [Integrator::Rodas3, Integrator::Dopri5, Integrator::Rk4];
         for method in methods {
             let d = library_drive(&c, IntegratorSettings::defaults_for(method));
-            let r = (0..3)
-                .map(|_| railcurve::simulate::drive(m, setup, &d).unwrap())
-                .min_by(|a, b| a.elapsed_s.total_cmp(&b.elapsed_s))
-                .unwrap();
+            // The best of three runs: the library's integration time (wall clock) and the
+            // whole call's time on the suites' clock (events and steady reference included).
+            let clock = support::Clock::from_env();
+            let runs: Vec<_> = (0..3)
+                .map(|_| {
+                    let t = clock.now_ns();
+                    let r = railcurve::simulate::drive(m, setup, &d).unwrap();
+                    (r, (clock.now_ns() - t) as f64 * 1e-9)
+                })
+                .collect();
+            let r = &runs
+                .iter()
+                .min_by(|a, b| a.0.elapsed_s.total_cmp(&b.0.elapsed_s))
+                .unwrap()
+                .0;
+            let whole_s = runs.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
             let err = ((r.peak_lead_outer_force_n().unwrap() - f0) / f0)
                 .abs()
                 .max(((r.peak_flanging_work_n().unwrap() - w0) / w0).abs());
             let rtf = r.stats().real_time_factor;
+            let simulated_s = rtf * r.elapsed_s;
+            let rtf_whole = simulated_s / whole_s;
             let target = match (method, model) {
                 (Integrator::Rodas3, "conventional") => Some(2000.0),
                 (Integrator::Rodas3, "vehicle-conventional") => Some(300.0),
                 _ => None,
             };
-            let verdict = target
-                .map(|t| {
-                    let met = if rtf >= t { "met" } else { "not met" };
-                    format!(" (target >= {t:.0}x: {met})")
-                })
-                .unwrap_or_default();
+            let verdict = |x: f64| {
+                target
+                    .map(|t| {
+                        let met = if x >= t { "met" } else { "not met" };
+                        format!(" (target >= {t:.0}x: {met})")
+                    })
+                    .unwrap_or_default()
+            };
             println!(
-                "{model} library {method}: {rtf:.0}x real time{verdict} ({:.2} ms integration), peak error {err:.1e} vs the library at rtol 1e-9; {}",
+                "{model} library {method}: {rtf:.0}x real time{} ({:.2} ms integration, wall clock); whole call {:.2} ms on {}: {rtf_whole:.0}x{}; peak error {err:.1e} vs the library at rtol 1e-9; {}",
+                verdict(rtf),
                 r.elapsed_s * 1e3,
+                whole_s * 1e3,
+                clock.name(),
+                verdict(rtf_whole),
                 r.statistics
             );
         }
-        for method in methods {
+        for method in methods
+            .into_iter()
+            .filter(|m| timed(&format!("library_{m}")))
+        {
             let d = library_drive(&c, IntegratorSettings::defaults_for(method));
             g.bench_function(format!("library_{method}"), |b| {
                 b.iter(|| railcurve::simulate::drive(m, setup, &d).unwrap())

@@ -72,7 +72,7 @@ fn fd_jacobians(
     }
 }
 
-fn bench(c: &mut Criterion) {
+fn bench(c: &mut Criterion<support::Clock>) {
     let cache = TableCache::new();
     let case = balanced_case(10.0).unwrap();
     for &name in support::MODELS {

@@ -23,7 +23,7 @@ use railcurve::runtime::stability::{eigenvalues, EigenSettings};
 use railcurve::TableCache;
 use std::hint::black_box;
 
-fn bench(c: &mut Criterion) {
+fn bench(c: &mut Criterion<support::Clock>) {
     let cache = TableCache::new();
     let settings = LinearSettings::default();
     let speeds: Vec<f64> = (1..=8).map(|k| 12.5 * k as f64).collect();

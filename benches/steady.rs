@@ -25,7 +25,7 @@ use railcurve::TableCache;
 use std::hint::black_box;
 use support::build;
 
-fn bench(c: &mut Criterion) {
+fn bench(c: &mut Criterion<support::Clock>) {
     let cache = TableCache::new();
     let case = balanced_case(10.0).unwrap();
     let settings = SteadySettings::default();

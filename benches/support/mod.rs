@@ -6,11 +6,19 @@
 //! warm-up within about 0.6 s (criterion extends it when one sample is longer), and suites skip
 //! their slowest cases (each says which); the whole set (`benches/quick.sh`) then runs in a few
 //! minutes. Command-line options (`-- --measurement-time 3`) still override it.
+//!
+//! Clock: criterion's wall-clock time by default; with `RAILCURVE_BENCH_CLOCK=cpu` (Linux) the
+//! measuring thread's CPU time (`/proc/thread-self/schedstat`, in ns), which leaves out the time
+//! the benchmark waits while other processes run — on a shared, busy machine the figure that
+//! says what the code costs. Every measured routine runs on the calling thread (none uses
+//! rayon), so its CPU time is all of it. [`time_ns`] (the suites' printed side-by-side ratios)
+//! reads the same clock.
 
 // Each suite uses a part.
 #![allow(dead_code)]
 
-use criterion::Criterion;
+use criterion::measurement::{Measurement, ValueFormatter};
+use criterion::{Criterion, Throughput};
 use railcurve::runtime::external::FnBlock;
 use railcurve::runtime::{ExternalBlock, InputSlot, Model};
 use railcurve::setup::{Assembly, SetupSpec, TableCache};
@@ -35,9 +43,9 @@ pub fn quick() -> bool {
 }
 
 /// The criterion configuration of every suite: criterion's defaults, or the short measurement of
-/// the quick mode.
-pub fn config() -> Criterion {
-    let c = Criterion::default();
+/// the quick mode, on [`Clock::from_env`].
+pub fn config() -> Criterion<Clock> {
+    let c = Criterion::default().with_measurement(Clock::from_env());
     if quick() {
         c.sample_size(10)
             .warm_up_time(Duration::from_millis(300))
@@ -111,9 +119,115 @@ pub fn state(m: &dyn Model) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     (vec![1e-3; n], vec![1e-2; n], u)
 }
 
-/// The median time (ns) of one call of `f`, over 15 batches of calls of about 2 ms each: for
-/// the ratios a suite prints, measured side by side in one run.
+/// The clock of the measurements: wall-clock time, or the thread's CPU time
+/// (`RAILCURVE_BENCH_CLOCK=cpu`, see the module docs), in ns.
+#[derive(Debug, Clone, Copy)]
+pub struct Clock {
+    cpu: bool,
+}
+
+impl Clock {
+    /// The clock `RAILCURVE_BENCH_CLOCK` asks for: `cpu`, or wall-clock time.
+    pub fn from_env() -> Self {
+        let cpu = std::env::var("RAILCURVE_BENCH_CLOCK").is_ok_and(|v| v == "cpu");
+        if cpu {
+            assert!(
+                thread_cpu_ns().is_some(),
+                "RAILCURVE_BENCH_CLOCK=cpu needs /proc/thread-self/schedstat (Linux)"
+            );
+        }
+        Self { cpu }
+    }
+
+    /// Which clock, for the suites' printed lines.
+    pub fn name(&self) -> &'static str {
+        if self.cpu {
+            "thread CPU time"
+        } else {
+            "wall-clock time"
+        }
+    }
+
+    /// Now, in ns from an arbitrary origin.
+    pub fn now_ns(&self) -> u64 {
+        if self.cpu {
+            thread_cpu_ns().unwrap_or(0)
+        } else {
+            static ORIGIN: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+            ORIGIN.get_or_init(Instant::now).elapsed().as_nanos() as u64
+        }
+    }
+}
+
+/// The calling thread's CPU time so far (ns), from `/proc/thread-self/schedstat`.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+impl Measurement for Clock {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        self.now_ns()
+    }
+    fn end(&self, start: u64) -> u64 {
+        self.now_ns().saturating_sub(start)
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &Nanoseconds
+    }
+}
+
+/// Times in ns shown as ns, µs, ms or s.
+struct Nanoseconds;
+
+impl ValueFormatter for Nanoseconds {
+    fn scale_values(&self, typical: f64, values: &mut [f64]) -> &'static str {
+        let (factor, unit) = if typical < 1e3 {
+            (1.0, "ns")
+        } else if typical < 1e6 {
+            (1e-3, "µs")
+        } else if typical < 1e9 {
+            (1e-6, "ms")
+        } else {
+            (1e-9, "s")
+        };
+        for v in values {
+            *v *= factor;
+        }
+        unit
+    }
+    fn scale_throughputs(
+        &self,
+        _typical: f64,
+        _t: &Throughput,
+        values: &mut [f64],
+    ) -> &'static str {
+        // No suite states a throughput; shown per call.
+        for v in values {
+            *v = 1e9 / *v;
+        }
+        "calls/s"
+    }
+    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+/// The median time (ns, on [`Clock::from_env`]) of one call of `f`, over 15 batches of calls
+/// of about 2 ms each: for the ratios a suite prints, measured side by side in one run.
 pub fn time_ns<R>(mut f: impl FnMut() -> R) -> f64 {
+    let clock = Clock::from_env();
     let t0 = Instant::now();
     let mut calls = 0u64;
     while t0.elapsed() < Duration::from_millis(2) {
@@ -122,11 +236,11 @@ pub fn time_ns<R>(mut f: impl FnMut() -> R) -> f64 {
     }
     let mut batches: Vec<f64> = (0..15)
         .map(|_| {
-            let t = Instant::now();
+            let t = clock.start();
             for _ in 0..calls {
                 std::hint::black_box(f());
             }
-            t.elapsed().as_secs_f64() * 1e9 / calls as f64
+            clock.end(t) as f64 / calls as f64
         })
         .collect();
     batches.sort_by(f64::total_cmp);
