@@ -868,7 +868,11 @@ impl<'p> Counter<'p> {
             }
             Node::Pow(b, n) => {
                 match *n {
-                    2 => ops.mul += 1,
+                    // `(b * b)`: the base is written (and, unless bound, computed) twice.
+                    2 => {
+                        ops.mul += 1;
+                        ops += self.r(*b);
+                    }
                     -1 => ops.div += 1,
                     _ => ops.other += 1,
                 }
