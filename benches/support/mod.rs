@@ -7,8 +7,8 @@
 //! their slowest cases (each says which); the whole set (`benches/quick.sh`) then runs in a few
 //! minutes. Command-line options (`-- --measurement-time 3`) still override it.
 //!
-//! Clock: criterion's wall-clock time by default; with `RAILCURVE_BENCH_CLOCK=cpu` (Linux) the
-//! measuring thread's CPU time (`/proc/thread-self/schedstat`, in ns), which leaves out the time
+//! Clock: criterion's wall-clock time by default; with `RAILCURVE_BENCH_CLOCK=cpu` (64-bit
+//! Linux) the measuring thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`), which leaves out the time
 //! the benchmark waits while other processes run — on a shared, busy machine the figure that
 //! says what the code costs. Every measured routine runs on the calling thread (none uses
 //! rayon), so its CPU time is all of it. [`time_ns`] (the suites' printed side-by-side ratios)
@@ -133,7 +133,7 @@ impl Clock {
         if cpu {
             assert!(
                 thread_cpu_ns().is_some(),
-                "RAILCURVE_BENCH_CLOCK=cpu needs /proc/thread-self/schedstat (Linux)"
+                "RAILCURVE_BENCH_CLOCK=cpu needs CLOCK_THREAD_CPUTIME_ID (64-bit Linux)"
             );
         }
         Self { cpu }
@@ -159,10 +159,33 @@ impl Clock {
     }
 }
 
-/// The calling thread's CPU time so far (ns), from `/proc/thread-self/schedstat`.
+/// The calling thread's CPU time so far (ns): `clock_gettime(CLOCK_THREAD_CPUTIME_ID)`, exact
+/// to the nanosecond (the scheduler's statistics in `/proc` advance only at ticks).
+#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
 fn thread_cpu_ns() -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    s.split_whitespace().next()?.parse().ok()
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut t = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `clock_gettime` (the C library std links on Linux) writes one `timespec` (two
+    // 64-bit integers on 64-bit Linux) to a valid pointer.
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    (rc == 0).then(|| t.tv_sec as u64 * 1_000_000_000 + t.tv_nsec as u64)
+}
+
+/// No thread CPU clock here.
+#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
+fn thread_cpu_ns() -> Option<u64> {
+    None
 }
 
 impl Measurement for Clock {
