@@ -15,7 +15,12 @@
 //! (an LU of 2m ≈ 630 unknowns per Newton iteration) does not reach it (see
 //! `docs/exact-contact.md`).
 //!
-//! Run `cargo bench -p railcurve --bench contact -- --warm-up-time 1 --measurement-time 3`.
+//! Run `cargo bench -p railcurve --bench contact -- --warm-up-time 1 --measurement-time 3`;
+//! with `RAILCURVE_BENCH_QUICK=1` (the quick mode of `benches/support`) the 40 × 40 point (about
+//! 10 s a call) is left out.
+
+#[path = "support/mod.rs"]
+mod support;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use railcurve::runtime::contact::creep::{CreepLaw, Creepages, Exact, Fastsim, PatchInput};
@@ -25,7 +30,7 @@ use railcurve::runtime::contact::hertz::{hertz, Material};
 use railcurve::runtime::contact::kalker::creep_coefficients;
 use std::hint::black_box;
 
-fn bench(c: &mut Criterion) {
+fn bench(c: &mut Criterion<support::Clock>) {
     let mat = Material::default();
     let (a, b, n, mu) = (6e-3, 4e-3, 80e3, 0.3);
     let cr = Creepages {
@@ -35,7 +40,12 @@ fn bench(c: &mut Criterion) {
     };
     let mut g = c.benchmark_group("exact_point");
     g.sample_size(10);
-    for nx in [10usize, 20, 40] {
+    let grids: &[usize] = if support::quick() {
+        &[10, 20]
+    } else {
+        &[10, 20, 40]
+    };
+    for &nx in grids {
         let grid = Grid::around(a, b, nx, nx, 1.0).unwrap();
         let p = hertz_pressure(&grid, a, b, n);
         g.bench_function(format!("{nx}x{nx}"), |bch| {
@@ -121,5 +131,9 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group! {
+    name = benches;
+    config = support::config();
+    targets = bench
+}
 criterion_main!(benches);
