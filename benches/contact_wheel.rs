@@ -53,7 +53,7 @@ fn bench(c: &mut Criterion<support::Clock>) {
         eta: -1e-3,
         phi: 0.1,
     };
-    let table = setup.table().clone();
+    let table = setup.table().expect("the main contact table");
     let mut g = c.benchmark_group("contact_per_wheel");
     for (name, y) in [("tread", 1e-3), ("two_point", 5.3e-3)] {
         g.bench_function(format!("geometry_lookup_{name}"), |b| {
