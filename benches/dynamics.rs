@@ -27,7 +27,7 @@
 //! on the suites' clock (`support::Clock`: thread CPU time with `RAILCURVE_BENCH_CLOCK=cpu`,
 //! which a busy machine does not inflate) and the real-time factor it means.
 //!
-//! Run `cargo bench --bench dynamics -- --warm-up-time 1 --measurement-time 3`
+//! Run `cargo bench -p railcurve --bench dynamics -- --warm-up-time 1 --measurement-time 3`
 //! (`RAILCURVE_BENCH_QUICK=1` for the quick mode of `benches/support`, which times only
 //! `recommended` and `library_rodas3` with criterion and prints every line).
 
