@@ -106,6 +106,15 @@ impl CaseSpec {
             tg::CurveDirection::Right
         };
         let spacing = self.rail_spacing_m.unwrap_or(tg::STANDARD_RAIL_SPACING);
+        if !(spacing.is_finite() && (0.5..=3.0).contains(&spacing)) {
+            return Err(err(
+                &["rail_spacing_m"],
+                format!(
+                    "--rail-spacing-m {spacing}: the rail-centre spacing must lie in [0.5, 3] m \
+                     (standard gauge: 1.5 m)"
+                ),
+            ));
+        }
         let curvature = match one(
             "curve",
             &[("curve_deg", self.curve_deg), ("radius_m", self.radius_m)],

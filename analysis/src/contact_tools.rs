@@ -674,6 +674,31 @@ pub struct CreepReport {
     pub adhesion_utilisation: Option<f64>,
     /// `∂(Fx, Fy, Mz)/∂(ξ, η, φ)`, rows by force.
     pub jacobian: [[f64; 3]; 3],
+    /// What the figures rest on beyond the theory's range (an axis ratio outside Kalker's
+    /// table); empty when nothing is extrapolated.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
+}
+
+/// Axis ratios `a/b` farther than this factor from 1 are refused (`1/100 … 100`): Kalker's
+/// slender-ellipse asymptote, which continues his table beyond `0.1 … 10`, is not meant that far.
+pub const MAX_AXIS_RATIO: f64 = 100.0;
+
+/// The warning (or the refusal, past [`MAX_AXIS_RATIO`]) of an axis ratio outside Kalker's
+/// table (`0.1 ≤ a/b ≤ 10`).
+pub fn axis_ratio_warnings(a_over_b: f64) -> Result<Vec<String>, String> {
+    let g = a_over_b.min(1.0 / a_over_b);
+    if !(g.is_finite() && g >= 1.0 / MAX_AXIS_RATIO) {
+        return Err(format!(
+            "the axis ratio a/b = {a_over_b:.4e} is beyond 1/{MAX_AXIS_RATIO}…{MAX_AXIS_RATIO}: no creep theory railcurve has covers so slender a patch; check --a-mm and --b-mm"
+        ));
+    }
+    if g < railcurve_runtime::contact::kalker::G_MIN {
+        return Ok(vec![format!(
+            "a/b = {a_over_b:.4} is outside Kalker's table (0.1 ≤ a/b ≤ 10): the coefficients come from Kalker's slender-ellipse asymptote blended into the table's last node (an extrapolation, not tabulated theory)"
+        )]);
+    }
+    Ok(Vec::new())
 }
 
 /// Creep forces of one patch under a creep law (module docs).
@@ -745,6 +770,7 @@ pub fn creep(req: &CreepRequest) -> Result<CreepReport, ContactToolError> {
         value: am / bm,
         reason: e,
     };
+    let warnings = axis_ratio_warnings(am / bm).map_err(invalid)?;
     let k = kalker_coefficients(am / bm, req.poisson).map_err(|e| invalid(e.to_string()))?;
     let f = creep_coefficients(am, bm, g, req.poisson).map_err(|e| invalid(e.to_string()))?;
     let c = Creepages { xi, eta, phi };
@@ -828,6 +854,7 @@ pub fn creep(req: &CreepRequest) -> Result<CreepReport, ContactToolError> {
         work_n: work + 0.0,
         adhesion_utilisation: (mu_n > 0.0).then(|| out.fx.hypot(out.fy) / mu_n),
         jacobian: out.jacobian,
+        warnings,
     })
 }
 

@@ -175,7 +175,7 @@ impl RoughnessStudy {
         let (a, b) = self.mu;
         if !(a.is_finite() && b.is_finite() && a > 0.0 && a <= b && b <= 2.0) {
             return bad(format!(
-                "--mu {a}:{b}: give MIN:MAX with 0 < MIN ≤ MAX ≤ 2 (or one value)"
+                "--mu-range {a}:{b}: give MIN:MAX with 0 < MIN ≤ MAX ≤ 2 (or one value)"
             ));
         }
         let (l0, l1) = self.band_m;
@@ -500,7 +500,7 @@ mod tests {
             .validate()
             .unwrap_err()
             .to_string()
-            .contains("--mu 0.5:0.3"));
+            .contains("--mu-range 0.5:0.3"));
     }
 
     /// A summary needs every realisation once.

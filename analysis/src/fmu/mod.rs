@@ -281,16 +281,19 @@ fn identifier(name: &str) -> String {
 /// Export `spec` (module docs). The set-up is built here exactly as the FMU will build it from
 /// its resources, so a model, deck or contact error is reported now, not at instantiation.
 pub fn export(spec: &ExportSpec) -> Result<FmuPackage, FmuError> {
-    if !(spec.start_speed_mps.is_finite() && spec.start_speed_mps > 0.0) {
+    if !(spec.start_speed_mps.is_finite()
+        && spec.start_speed_mps > 0.0
+        && spec.start_speed_mps <= crate::simulate::MAX_SPEED_MPS)
+    {
         return Err(FmuError::Setting {
-            name: "start speed (m/s)".into(),
+            name: "start speed (m/s) `start_speed_mps` (`--start-speed-mps`)".into(),
             value: spec.start_speed_mps,
-            reason: "must be positive and finite",
+            reason: "must be positive, finite and at most 200 m/s",
         });
     }
     if !(spec.tolerance.is_finite() && spec.tolerance > 0.0 && spec.tolerance < 1.0) {
         return Err(FmuError::Setting {
-            name: "tolerance".into(),
+            name: "tolerance (`--tolerance`)".into(),
             value: spec.tolerance,
             reason: "must lie in (0, 1)",
         });

@@ -106,6 +106,23 @@ pub(crate) fn check_contact_key(key: &str) -> Result<(), (String, String)> {
     ))
 }
 
+/// Largest coefficient of friction accepted (`mu`, `flange_mu`).
+pub const MAX_FRICTION: f64 = 2.0;
+
+/// The command-line flag of a contact key that has one, as a parenthesis for messages: the
+/// same setting comes from `--mu` or from `mu` under `[contact]` in a deck.
+fn flag_of(key: &str) -> String {
+    match key {
+        "wheel" | "rail" | "law" | "exact_grid" | "mu" | "table_y_max_mm" => {
+            format!(
+                " (`--{}`, or `[contact] {key}` in a deck)",
+                key.replace('_', "-")
+            )
+        }
+        _ => String::new(),
+    }
+}
+
 /// Why contact settings could not become blocks. Names the setting and the fix.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ContactError {
@@ -120,7 +137,7 @@ pub enum ContactError {
         known: String,
     },
     /// A setting has a bad value.
-    #[error("contact setting `{key}` = `{value}`: {reason}")]
+    #[error("contact setting `{key}`{} = `{value}`: {reason}", flag_of(key))]
     Setting {
         /// Key.
         key: String,
@@ -422,6 +439,13 @@ impl ContactConfig {
             }
         }
         if let Some(m) = get_f64("mu")? {
+            if m.is_finite() && m > MAX_FRICTION {
+                return Err(setting_error(
+                    "mu",
+                    &m.to_string(),
+                    format!("wheel/rail friction coefficients lie in 0–1 (dry steel about 0.5–0.6); at most {MAX_FRICTION} is accepted"),
+                ));
+            }
             options.friction = m;
         }
         if let Some(m) = get_f64("flange_mu")? {

@@ -167,16 +167,48 @@ impl EntrySpec {
                 })
             }
         };
+        let spacing = self.rail_spacing_m.unwrap_or(tg::STANDARD_RAIL_SPACING);
+        if !(spacing.is_finite() && (0.5..=3.0).contains(&spacing)) {
+            return Err(SimulateError::InvalidSetting {
+                name: "rail_spacing_m",
+                value: spacing,
+                reason: "the rail-centre spacing must lie in [0.5, 3] m (standard gauge: 1.5 m)",
+            });
+        }
         let k = tg::curvature_from_degree(
             positive("curve_deg", self.curve_deg, baseline::CURVE_DEG)?,
             tg::DegreeDefinition::Chord,
             tg::CurveDirection::Right,
-        )?;
-        let cant = tg::superelevation_from_inches(
-            self.superelevation_in
-                .unwrap_or(baseline::SUPERELEVATION_IN),
-            self.rail_spacing_m.unwrap_or(tg::STANDARD_RAIL_SPACING),
-        )?;
+        )
+        .map_err(|_| SimulateError::InvalidSetting {
+            name: "curve_deg",
+            value: self.curve_deg.unwrap_or(baseline::CURVE_DEG),
+            reason: "is not a degree of curve (chord definition: give 0 < D < 180)",
+        })?;
+        if k.abs() > 1.0 / crate::case::MIN_RADIUS_M {
+            return Err(SimulateError::InvalidSetting {
+                name: "curve_deg",
+                value: self.curve_deg.unwrap_or(baseline::CURVE_DEG),
+                reason: "gives a radius below 10 m, sharper than any rail curve",
+            });
+        }
+        let se_in = self
+            .superelevation_in
+            .unwrap_or(baseline::SUPERELEVATION_IN);
+        let cant = tg::superelevation_from_inches(se_in, spacing).map_err(|_| {
+            SimulateError::InvalidSetting {
+                name: "superelevation_in",
+                value: se_in,
+                reason: "must be finite and smaller in magnitude than the rail spacing",
+            }
+        })?;
+        if cant.abs() > crate::case::MAX_CANT_RAD {
+            return Err(SimulateError::InvalidSetting {
+                name: "superelevation_in",
+                value: se_in,
+                reason: "is above 0.2 rad (about 12 in over 1.5 m); lines use at most 7–8 in",
+            });
+        }
         let speed = match self.given_speed()? {
             Some(v) => v,
             None => tg::balance_speed(k, cant)?,
@@ -464,7 +496,7 @@ pub enum SimulateError {
     #[error(transparent)]
     Track(#[from] TrackSpecError),
     /// A perturbation names a DOF the model does not have.
-    #[error("perturbation: the model has no DOF `{name}`; its DOFs are {known}")]
+    #[error("--perturb: the model has no DOF `{name}`; its DOFs are {known}")]
     UnknownDof {
         /// The name given.
         name: String,
@@ -569,7 +601,7 @@ impl std::str::FromStr for Integrator {
             "dopri5" | "dormand-prince" => Ok(Integrator::Dopri5),
             "rk4" => Ok(Integrator::Rk4),
             other => Err(format!(
-                "unknown integrator `{other}`: use `rodas3`, `dopri5` or `rk4`"
+                "--integrator: unknown integrator `{other}`: use `rodas3`, `dopri5` or `rk4`"
             )),
         }
     }
@@ -683,7 +715,7 @@ impl std::str::FromStr for Initial {
             "centred" | "centered" => Ok(Initial::Centred),
             "steady" => Ok(Initial::Steady),
             other => Err(format!(
-                "unknown initial state `{other}`: use `centred` or `steady`"
+                "--initial: unknown initial state `{other}`: use `centred` or `steady`"
             )),
         }
     }
@@ -706,7 +738,7 @@ impl Perturbation {
     /// `ws[lead].y'=0.1m/s` (a rate).
     pub fn parse(text: &str) -> Result<Self, String> {
         let (name, value) = text.split_once('=').ok_or_else(|| {
-            format!("perturbation `{text}`: write `DOF=VALUE`, e.g. `ws[lead].y=5mm`")
+            format!("--perturb `{text}`: write `DOF=VALUE`, e.g. `ws[lead].y=5mm`")
         })?;
         let name = name.trim();
         let (dof, rate) = match name.strip_suffix('\'') {
@@ -714,12 +746,12 @@ impl Perturbation {
             None => (name, false),
         };
         if dof.is_empty() {
-            return Err(format!("perturbation `{text}`: the DOF name is missing"));
+            return Err(format!("--perturb `{text}`: the DOF name is missing"));
         }
         let v = crate::units::parse_quantity(value.trim(), None)
-            .map_err(|e| format!("perturbation `{text}`: {e}"))?;
+            .map_err(|e| format!("--perturb `{text}`: {e}"))?;
         if !v.is_finite() {
-            return Err(format!("perturbation `{text}`: the value must be finite"));
+            return Err(format!("--perturb `{text}`: the value must be finite"));
         }
         Ok(Self {
             dof: dof.to_string(),

@@ -370,6 +370,9 @@ fn creep_request(a: &CreepArgs) -> Result<CreepRequest, CliError> {
 /// `railcurve creep`: creep forces of one contact patch.
 pub fn creep(a: &CreepArgs, out: &mut Out) -> Result<i32, CliError> {
     let r = ct::creep(&creep_request(a)?).map_err(tool_error)?;
+    for w in &r.warnings {
+        eprintln!("warning: {w}");
+    }
     if a.json {
         out.push(&format!("{}\n", to_json(&r)?));
     } else {

@@ -24,8 +24,14 @@ pub struct ExportArgs {
 pub enum ExportCommand {
     /// A Functional Mock-up Unit (FMI 3.0, co-simulation and/or model exchange) for other
     /// simulation tools (docs/export.md).
+    #[command(
+        after_help = "Example:\n  railcurve export fmu conventional --deck transit-baseline --kind both --out conventional.fmu"
+    )]
     Fmu(Box<FmuArgs>),
     /// The derived equations of motion (M and f, before CSE) as a LaTeX or Markdown document.
+    #[command(
+        after_help = "Example:\n  railcurve export equations conventional --format latex --out conventional.tex"
+    )]
     Equations(EquationsArgs),
 }
 

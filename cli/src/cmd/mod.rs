@@ -54,10 +54,17 @@ pub fn table_cache() -> railcurve::setup::TableCache {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// List the built-in models with their bodies and DOF counts.
+    #[command(after_help = "Example:\n  railcurve models")]
     Models,
     /// Print a model's parameters and contact settings with units, values and provenance.
+    #[command(
+        after_help = "Examples:\n  railcurve params conventional\n  railcurve params conventional --deck manchester-vehicle-1 --set 'k_px=3e5 lbf/ft' --json"
+    )]
     Params(inspect::ParamsArgs),
     /// Print the generated Rust of a model, pretty-printed.
+    #[command(
+        after_help = "Examples:\n  railcurve expand conventional\n  railcurve expand --model-file models/examples/three_axle.rcm --no-cse"
+    )]
     Expand {
         #[command(flatten)]
         model: ModelSel,
@@ -66,49 +73,97 @@ pub enum Command {
         no_cse: bool,
     },
     /// Compile a model (built-in or `--model-file`) and report its structure or its diagnostics.
+    #[command(
+        after_help = "Examples:\n  railcurve check conventional\n  railcurve check --model-file models/examples/three_axle.rcm"
+    )]
     Check {
         #[command(flatten)]
         model: ModelSel,
     },
     /// Steady-state curving: equilibrium on a constant curve, contact forces and work.
+    #[command(
+        after_help = "Examples:\n  railcurve steady conventional --curve-deg 10 --superelevation-in 6 --cant-deficiency-in 0\n  railcurve steady conventional --radius-m 300 --superelevation-mm 100 --speed-mps 20 --wheel heumann --json"
+    )]
     Steady(steady::SteadyArgs),
     /// Studies: `baseline` (the default job), `parametric`, `tradeoff`, `curve-entry`; writes a report folder.
+    #[command(
+        after_help = "Examples:\n  railcurve study baseline --out report/\n  railcurve study parametric --out ch3/"
+    )]
     Study(study::StudyArgs),
     /// Dynamic runs along a route (curve entry, any tangent/spiral/curve sequence, hunting from a perturbation): time integration with events.
+    #[command(
+        after_help = "Examples:\n  railcurve simulate vehicle-conventional --curve-deg 10 --spiral-ft 150 --out entry/\n  railcurve simulate conventional --track tangent:400m --speed-fps 373 --perturb 'ws[lead].y=3mm' --out hunt/"
+    )]
     Simulate(Box<simulate::SimulateArgs>),
     /// Sweep one parameter over a grid on several curves (CSV, SVG, resumable; `--shard I/N`
     /// for job arrays).
+    #[command(
+        after_help = "Example:\n  railcurve sweep conventional --vary 'k_px=1e4 lbf/ft:1e7 lbf/ft:50' --log --curve-deg 2.5,5,10,20 --out kpx/"
+    )]
     Sweep(sweep::SweepArgs),
     /// Merge the shard files of a sharded `sweep` or `roughness` run in DIR into its report.
+    #[command(after_help = "Example:\n  railcurve sweep-merge kpx/")]
     SweepMerge {
         /// The `--out` folder of the shards.
         dir: PathBuf,
     },
     /// Monte Carlo curve entry over random FRA alignment and friction: percentiles of peak
     /// force, L/V and work with a convergence check (`--shard I/N` for job arrays).
+    #[command(
+        after_help = "Example:\n  railcurve roughness conventional --realisations 200 --fra-class 4 --mu-range 0.3:0.5 --out mc/"
+    )]
     Roughness(roughness::RoughnessArgs),
     /// Wheel/rail contact geometry table and equivalent conicity of a profile pair.
+    #[command(
+        after_help = "Example:\n  railcurve geometry --wheel s1002 --rail uic60 --rail-inclination 0 --out geo/"
+    )]
     Geometry(contact_cmds::GeometryArgs),
     /// Creep forces of one contact patch under a creep law.
+    #[command(
+        after_help = "Example:\n  railcurve creep --a-mm 6 --b-mm 5 --normal-n 60000 --xi 0.001 --eta 0.002 --spin-per-m 0.1 --mu 0.4 --law she"
+    )]
     Creep(contact_cmds::CreepArgs),
     /// Hertz contact ellipse from curvatures and normal force.
+    #[command(
+        after_help = "Example:\n  railcurve hertz --normal-n 60000 --curvatures 2.17,0,0,3.33"
+    )]
     Hertz(contact_cmds::HertzArgs),
     /// Exact (non-Hertzian) contact patches of a real profile pair at one lateral position.
+    #[command(
+        after_help = "Example:\n  railcurve patch --wheel aar-1in20 --rail uic60 --y-mm 6.4 --wheels left --xi 1e-3 --out patch/"
+    )]
     Patch(patch::PatchArgs),
     /// Creep-force curves of several creep laws on one patch (CSV, SVG, largest differences).
+    #[command(
+        after_help = "Example:\n  railcurve creep-curve --law she,polach,fastsim --vary xi=0:0.005:41 --a-mm 3 --b-mm 6 --normal-n 80000 --mu 0.3 --out curves/"
+    )]
     CreepCurve(creep_cmds::CreepCurveArgs),
     /// Kalker's creep coefficients recomputed by the exact solver next to the table values.
+    #[command(after_help = "Example:\n  railcurve kalker --a-over-b 0.5 --poisson 0.25 --grid 24")]
     Kalker(creep_cmds::KalkerArgs),
     /// Linear critical speed (lowest speed at which a mode's damping reaches zero).
+    #[command(
+        after_help = "Examples:\n  railcurve critical-speed conventional --v-max-mps 150 --nonlinear\n  railcurve critical-speed conventional --radius-m 300 --superelevation-mm 100"
+    )]
     CriticalSpeed(stability::CriticalSpeedArgs),
     /// Curving/stability tradeoff: critical speed against flanging-wheel work as a parameter varies.
+    #[command(
+        after_help = "Example:\n  railcurve tradeoff conventional --vary 'k_px=2e4 lbf/ft:2e6 lbf/ft:8' --log --out tradeoff/"
+    )]
     Tradeoff(tradeoff::TradeoffArgs),
     /// Eigenvalues, frequencies, damping ratios and mode shapes at one speed.
+    #[command(after_help = "Example:\n  railcurve eigen conventional --speed-mps 30")]
     Eigen(stability::EigenArgs),
     /// Root locus: damping and frequency of every oscillatory mode against speed (CSV, SVG).
+    #[command(
+        after_help = "Example:\n  railcurve root-locus conventional --v-max-mps 120 --out locus/"
+    )]
     RootLocus(stability::RootLocusArgs),
     /// Export a model for other tools: `fmu` (FMI 3.0 co-simulation / model exchange) or
     /// `equations` (the derived equations of motion as LaTeX or Markdown).
+    #[command(
+        after_help = "Examples:\n  railcurve export fmu conventional --deck transit-baseline --out conventional.fmu\n  railcurve export equations conventional --format latex --out conventional.tex"
+    )]
     Export(export::ExportArgs),
 }
 
@@ -343,13 +398,24 @@ pub fn run(cli: Cli, out: &mut Out) -> Result<i32, CliError> {
     }
 }
 
+/// A number as a message shows it: plain when moderate, in exponent form when huge or tiny
+/// (`1e308`, not three hundred digits).
+pub fn show(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// `v` if finite and > 0, else an error naming `--flag`.
 pub fn positive(flag: &str, v: f64) -> Result<f64, CliError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
         Err(CliError::input(format!(
-            "--{flag} must be a positive finite number, got {v}"
+            "--{flag} must be a positive finite number, got {}",
+            show(v)
         )))
     }
 }
@@ -410,7 +476,11 @@ pub fn entry(
             name,
             value,
             reason,
-        } => CliError::input(format!("--{} {value}: {reason}", name.replace('_', "-"))),
+        } => CliError::input(format!(
+            "--{} {}: {reason}",
+            name.replace('_', "-"),
+            show(value)
+        )),
         other => CliError::input(other.to_string()),
     })
 }

@@ -1,6 +1,6 @@
 //! `railcurve simulate`: dynamic curve entry (tangent → spiral → curve) at constant speed.
 
-use super::{CliError, ContactArgs, EntryArgs, ModelArgs, Out};
+use super::{show, CliError, ContactArgs, EntryArgs, ModelArgs, Out};
 use crate::outln;
 use clap::Args;
 use railcurve::contracts::has_flexible_rails;
@@ -139,7 +139,11 @@ fn flag_error(e: SimulateError) -> CliError {
             name,
             value,
             reason,
-        } => CliError::input(format!("--{} {value}: {reason}", name.replace('_', "-"))),
+        } => CliError::input(format!(
+            "--{} {}: {reason}",
+            name.replace('_', "-"),
+            show(value)
+        )),
         SimulateError::Track(e) => CliError::input(format!("--track: {e}")),
         other => CliError::input(other.to_string()),
     }
@@ -154,10 +158,9 @@ fn irregularity(a: &SimulateArgs) -> Result<Option<Box<dyn RailIrregularity>>, C
         (Some(_), Some(_)) => Err(CliError::input(
             "give either --irregularity-file or --fra-class, not both",
         )),
-        (Some(f), None) => Ok(Some(Box::new(
-            IrregularityTable::from_file(f)
-                .map_err(|e| CliError::input(format!("--irregularity-file: {e}")))?,
-        ))),
+        (Some(f), None) => Ok(Some(Box::new(IrregularityTable::from_file(f).map_err(
+            |e| CliError::input(format!("--irregularity-file {}: {e}", f.display())),
+        )?))),
         (None, Some(c)) => {
             let class = match c {
                 1 => FraClass::Class1,

@@ -19,14 +19,20 @@ use std::path::PathBuf;
 pub struct EquilibriumArgs {
     /// Linearise about steady curving on a curve of this radius, m (default or 0: tangent
     /// track).
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", conflicts_with = "curve_deg")]
     pub radius_m: Option<f64>,
-    /// Curve to the left instead of the right (with `--radius-m`).
+    /// The curve as a US degree of curve (chord definition), instead of `--radius-m`.
+    #[arg(long, value_name = "DEG")]
+    pub curve_deg: Option<f64>,
+    /// Curve to the left instead of the right (with a curve).
     #[arg(long)]
     pub left_hand: bool,
-    /// Superelevation as a rail height difference, mm (with `--radius-m`).
-    #[arg(long, value_name = "MM")]
+    /// Superelevation as a rail height difference, mm (with a curve; default 0).
+    #[arg(long, value_name = "MM", conflicts_with = "superelevation_in")]
     pub superelevation_mm: Option<f64>,
+    /// Superelevation as a rail height difference, in (with a curve; default 0).
+    #[arg(long, value_name = "IN")]
+    pub superelevation_in: Option<f64>,
     /// Use the equivalent conicity of the profile pair at this amplitude (mm) instead of the
     /// local contact gradients (cone on knife-edge rails, other contact settings kept).
     #[arg(long, value_name = "MM")]
@@ -47,8 +53,8 @@ pub struct SpeedRangeArgs {
 impl SpeedRangeArgs {
     /// `(v_min, v_max)`: positive, finite, increasing.
     fn resolve(&self) -> Result<(f64, f64), CliError> {
-        let v_min = positive("v-min-mps", self.v_min_mps)?;
-        let v_max = positive("v-max-mps", self.v_max_mps)?;
+        let v_min = speed("v-min-mps", self.v_min_mps)?;
+        let v_max = speed("v-max-mps", self.v_max_mps)?;
         if v_max <= v_min {
             return Err(CliError::input(format!(
                 "--v-max-mps ({v_max}) must exceed --v-min-mps ({v_min})"
@@ -184,17 +190,43 @@ pub fn root_locus(a: &RootLocusArgs, out: &mut Out) -> Result<i32, CliError> {
 
 impl EquilibriumArgs {
     fn resolve(&self) -> Result<(Equilibrium, ContactLinearisation), CliError> {
-        let eq = match self.radius_m.filter(|&r| r != 0.0) {
+        let radius = match self.curve_deg {
+            None => self.radius_m,
+            Some(d) if d == 0.0 => None,
+            Some(d) => {
+                let k = tg::curvature_from_degree(
+                    positive("curve-deg", d)?,
+                    tg::DegreeDefinition::Chord,
+                    tg::CurveDirection::Right,
+                )
+                .map_err(|e| CliError::input(format!("--curve-deg: {e}")))?;
+                Some(1.0 / k.abs())
+            }
+        };
+        let superelevation_mm = match self.superelevation_in {
+            Some(h) => Some(h * railcurve::units::M_PER_IN / M_PER_MM),
+            None => self.superelevation_mm,
+        };
+        let eq = match radius.filter(|&r| r != 0.0) {
             None => {
-                if self.superelevation_mm.is_some() || self.left_hand {
+                if superelevation_mm.is_some() || self.left_hand {
                     return Err(CliError::input(
-                        "--superelevation-mm and --left-hand need --radius-m (a curve)",
+                        "--superelevation-mm/--superelevation-in and --left-hand need a curve \
+                         (--radius-m or --curve-deg)",
                     ));
                 }
                 Equilibrium::Tangent
             }
             Some(r) => {
                 let r = positive("radius-m", r)?;
+                if r < railcurve::case::MIN_RADIUS_M {
+                    return Err(CliError::input(format!(
+                        "--radius-m {}: the radius is below {} m, the smallest railcurve's \
+                         small-angle wheelset kinematics allow (tram curves go down to about 15 m)",
+                        super::show(r),
+                        railcurve::case::MIN_RADIUS_M
+                    )));
+                }
                 let dir = if self.left_hand {
                     tg::CurveDirection::Left
                 } else {
@@ -202,7 +234,7 @@ impl EquilibriumArgs {
                 };
                 let curvature = tg::curvature_from_radius(r, dir)
                     .map_err(|e| CliError::input(format!("--radius-m: {e}")))?;
-                let cant = match self.superelevation_mm {
+                let cant = match superelevation_mm {
                     None => 0.0,
                     Some(h) if h.is_finite() => {
                         tg::superelevation_from_mm(h, tg::STANDARD_RAIL_SPACING)
@@ -215,6 +247,13 @@ impl EquilibriumArgs {
                     }
                 };
                 // Superelevation raises the outer rail: the left one on a right-hand curve.
+                if cant.abs() > railcurve::case::MAX_CANT_RAD {
+                    return Err(CliError::input(format!(
+                        "--superelevation-mm: the superelevation {cant:.3} rad is above {} rad \
+                         (about 12 in, 300 mm, over 1.5 m)",
+                        railcurve::case::MAX_CANT_RAD
+                    )));
+                }
                 let cant = if self.left_hand { -cant } else { cant };
                 Equilibrium::Curve { curvature, cant }
             }
@@ -317,7 +356,7 @@ pub fn critical_speed(a: &CriticalSpeedArgs, out: &mut Out) -> Result<i32, CliEr
 
 /// `railcurve eigen`.
 pub fn eigen(a: &EigenArgs, out: &mut Out) -> Result<i32, CliError> {
-    let v = positive("speed-mps", a.speed_mps)?;
+    let v = speed("speed-mps", a.speed_mps)?;
     let (eq, lin) = a.equilibrium.resolve()?;
     let (model, lc) = prepare(&a.model, &a.contact, lin)?;
     let res = linear::eigen_at(model.as_ref(), &lc, eq, v, &LinearSettings::default())?;
@@ -331,4 +370,17 @@ pub fn eigen(a: &EigenArgs, out: &mut Out) -> Result<i32, CliError> {
         out.push(&railcurve_report::text::eigen(&model.info().name, &res));
     }
     Ok(if res.status.is_found() { 0 } else { 1 })
+}
+
+/// A speed flag's value: positive, finite and at most the library's largest speed (200 m/s).
+fn speed(flag: &str, v: f64) -> Result<f64, CliError> {
+    let v = positive(flag, v)?;
+    let max = railcurve::simulate::MAX_SPEED_MPS;
+    if v > max {
+        return Err(CliError::input(format!(
+            "--{flag} {}: is above {max} m/s (720 km/h), beyond any rail vehicle",
+            super::show(v)
+        )));
+    }
+    Ok(v)
 }

@@ -19,10 +19,11 @@ pub struct CaseArgs {
     /// Curve to the left instead of the right (mirror image).
     #[arg(long)]
     pub left_hand: bool,
-    /// Superelevation as a rail height difference, in.
+    /// Superelevation as a rail height difference, in (default: none, 0 in; `simulate`, `sweep`
+    /// and `roughness` default to the seed's 6 in).
     #[arg(long, value_name = "IN")]
     pub superelevation_in: Option<f64>,
-    /// Superelevation as a rail height difference, mm.
+    /// Superelevation as a rail height difference, mm (default: none, 0 mm).
     #[arg(long, value_name = "MM")]
     pub superelevation_mm: Option<f64>,
     /// Rail-centre spacing for converting heights to angles, m.

@@ -101,6 +101,11 @@ impl RailIrregularity for FadeIn<'_> {
     }
 }
 
+/// Largest lateral rail offset an irregularity file may hold, m. Measured alignment and gauge
+/// deviations are millimetres (FRA class 1 allows 5 in, 0.127 m, on a 62 ft chord); a larger
+/// value is a unit mistake, not track.
+pub const MAX_OFFSET_M: f64 = 0.2;
+
 /// Why an irregularity file or table could not be read.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IrregularityFileError {
@@ -131,6 +136,21 @@ pub enum IrregularityFileError {
         column: &'static str,
         /// The offending text.
         text: String,
+    },
+    /// A rail offset beyond [`MAX_OFFSET_M`]: not an irregularity (most often millimetres
+    /// written where metres are expected).
+    #[error(
+        "irregularity file line {line}, column `{column}`: {value} m is beyond ±{MAX_OFFSET_M} m; \
+         the offsets are in metres (a measured alignment deviation is a few millimetres: \
+         divide millimetres by 1000)"
+    )]
+    TooLarge {
+        /// 1-based line number.
+        line: usize,
+        /// Column name.
+        column: &'static str,
+        /// The offending value, m.
+        value: f64,
     },
     /// A field is NaN or infinite.
     #[error("irregularity file line {line}, column `{column}`: value {value} is not finite")]
@@ -236,6 +256,13 @@ impl IrregularityTable {
                         value: x,
                     });
                 }
+                if k > 0 && x.abs() > MAX_OFFSET_M {
+                    return Err(IrregularityFileError::TooLarge {
+                        line,
+                        column,
+                        value: x,
+                    });
+                }
                 v[k] = x;
             }
             if let Some(&previous) = s.last() {
@@ -288,6 +315,13 @@ impl IrregularityTable {
             for (column, value) in COLUMNS.into_iter().zip([s[i], left[i], right[i]]) {
                 if !value.is_finite() {
                     return Err(IrregularityFileError::NotFinite {
+                        line: i + 1,
+                        column,
+                        value,
+                    });
+                }
+                if column != COLUMNS[0] && value.abs() > MAX_OFFSET_M {
+                    return Err(IrregularityFileError::TooLarge {
                         line: i + 1,
                         column,
                         value,
