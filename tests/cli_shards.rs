@@ -200,3 +200,82 @@ fn bad_roughness_settings_are_refused() {
     }
     assert!(!d.join("percentiles.csv").exists());
 }
+
+/// A sweep started again in the same `--out` resumes only its own run: the checkpoint of the
+/// same model, decks, overrides, grid and curves is reused (its marker row survives into the
+/// report), one of another run (here another `--set`) is discarded with a note, never mixed in.
+#[test]
+fn sweep_resumes_only_its_own_checkpoint() {
+    use railcurve::setup::{ModelSource, SetupSpec};
+    use railcurve::sweep::{curves_from_degrees, fingerprint, Vary};
+    let dir = std::env::temp_dir().join(format!("railcurve-resume-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    // The fingerprint of `sweep conventional --vary k_px=1e6:2e6:2 --curve-deg 10`, built as the
+    // command builds it.
+    let spec = SetupSpec::new(ModelSource::Builtin("conventional".into()));
+    let model = spec.configure().unwrap().model;
+    let vary = Vary::parse("k_px=1e6:2e6:2", model.as_ref(), false).unwrap();
+    let curves = curves_from_degrees(&[10.0], 6.0, 1.5, 0.0, None).unwrap();
+    let fp = fingerprint(&spec, &vary, &curves);
+    // A checkpoint of that run with its first point done, marked by a work no solve gives.
+    let seed = |dir: &Path| {
+        std::fs::create_dir_all(dir).unwrap();
+        std::fs::write(
+            dir.join("sweep.partial.csv"),
+            format!(
+                "# railcurve sweep checkpoint {fp}\n{}\n10°,0,1.000000e6,true,converged,9.876543e3,1.0e3,1.0e-3,1.0e4,5.0e-1\n",
+                railcurve_report::sweep::HEADER.join(",")
+            ),
+        )
+        .unwrap();
+    };
+    let args = |d: &Path, extra: &[&str]| {
+        let mut v: Vec<String> = [
+            "sweep",
+            "conventional",
+            "--vary",
+            "k_px=1e6:2e6:2",
+            "--curve-deg",
+            "10",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        v.push(d.display().to_string());
+        v.extend(extra.iter().map(|s| s.to_string()));
+        v
+    };
+    // The same run resumes: the marker is kept (so the check below can tell).
+    let same = dir.join("same");
+    seed(&same);
+    let a = args(&same, &[]);
+    let o = rc(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("resuming"));
+    let csv = std::fs::read_to_string(same.join("sweep.csv")).unwrap();
+    assert!(
+        csv.contains("9.876543e3"),
+        "the run's own checkpoint is reused:\n{csv}"
+    );
+    // Another run (one more override) in a folder holding that checkpoint starts afresh.
+    let other = dir.join("other");
+    seed(&other);
+    let b = args(&other, &["--set", "k_py=1e6"]);
+    let o = rc(&b.iter().map(String::as_str).collect::<Vec<_>>());
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("is not this run's"), "{err}");
+    let csv = std::fs::read_to_string(other.join("sweep.csv")).unwrap();
+    assert!(
+        !csv.contains("9.876543e3"),
+        "another run's rows were mixed in:\n{csv}"
+    );
+    assert_eq!(csv.lines().count(), 3, "{csv}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -5,8 +5,8 @@
 //! they are laid over (parameters and contact settings validated). Every case must end in
 //! `Ok` or a typed error with a message — never a panic — within a bounded time.
 //!
-//! `PROPTEST_CASES` sets the number of cases per property (default 64: about 10 s in a debug
-//! build on the 2-core development machine).
+//! `PROPTEST_CASES` sets the number of cases per property (default 1000: about 0.6 s in a
+//! debug build on the 2-core development machine; 3000 took 1.6 s).
 
 use proptest::prelude::*;
 use railcurve::setup::{Deck, DeckSource, SetupSpec};
@@ -36,7 +36,7 @@ fn cases() -> u32 {
     std::env::var("PROPTEST_CASES")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(64)
+        .unwrap_or(1000)
 }
 
 /// Values a deck might hold by mistake.

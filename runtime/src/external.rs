@@ -34,7 +34,7 @@ pub enum BlockError {
     /// lift (the load transfer from cant deficiency, lateral forces or traction exceeds its
     /// static share).
     #[error(
-        "{block}: the {side} wheel is unloaded (its vertical load would be {kn:.1} kN): the load transfer from cant deficiency or lateral forces exceeds its share of the axle load; lower the speed (or the cant deficiency) or raise the superelevation",
+        "{block}: the {side} wheel is unloaded (its vertical load would be negative, {kn:.2} kN): the load transfer from cant deficiency or lateral forces exceeds its share of the axle load; lower the speed (or the cant deficiency) or raise the superelevation",
         kn = load / 1e3
     )]
     WheelUnloaded {

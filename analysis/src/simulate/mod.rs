@@ -1469,6 +1469,11 @@ pub fn drive_on(
         sol.status.is_completed().then_some(sol.x_last.as_slice()),
         samples.last().and_then(|s| s.lead_outer_force_n),
     );
+    let simulated_s = if sol.status.is_completed() {
+        t_end
+    } else {
+        sol.t_last
+    };
     Ok(Run {
         status: sol.status,
         names: ws.iter().map(|&b| info.bodies[b].name.clone()).collect(),
@@ -1476,7 +1481,7 @@ pub fn drive_on(
         samples,
         steady,
         statistics: sol.statistics,
-        simulated_s: t_end,
+        simulated_s,
         elapsed_s,
         integrator: it.method,
         events,

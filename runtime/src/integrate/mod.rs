@@ -404,29 +404,29 @@ impl std::fmt::Display for IntegrationStatus {
             IntegrationStatus::StepTooSmall { t } => {
                 write!(
                     f,
-                    "stopped at t = {t} s: the step size fell below the minimum"
+                    "stopped at t = {t:.4} s: the step size fell below the minimum"
                 )
             }
             IntegrationStatus::EvalFailed { t, error } => {
                 write!(
                     f,
-                    "stopped at t = {t} s: the model could not be evaluated ({error})"
+                    "stopped at t = {t:.4} s: the model could not be evaluated ({error})"
                 )
             }
             IntegrationStatus::InputFailed { t, error } => {
                 write!(
                     f,
-                    "stopped at t = {t} s: the track inputs could not be computed ({error})"
+                    "stopped at t = {t:.4} s: the track inputs could not be computed ({error})"
                 )
             }
             IntegrationStatus::SingularMass { t } => {
-                write!(f, "stopped at t = {t} s: the mass matrix is singular")
+                write!(f, "stopped at t = {t:.4} s: the mass matrix is singular")
             }
             IntegrationStatus::NonFinite { t } => {
-                write!(f, "stopped at t = {t} s: a non-finite value appeared")
+                write!(f, "stopped at t = {t:.4} s: a non-finite value appeared")
             }
             IntegrationStatus::MaxSteps { t } => {
-                write!(f, "stopped at t = {t} s: the step limit was reached")
+                write!(f, "stopped at t = {t:.4} s: the step limit was reached")
             }
         }
     }
