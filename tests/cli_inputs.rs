@@ -559,7 +559,7 @@ fn unbounded_work_from_one_flag_is_refused() {
             "--every-m",
             "1e5",
         ],
-        &["--curve-m 1000000000", "100 km"],
+        &["--curve-m 1e9", "100 km"],
     );
     fails_with(
         &["simulate", "conventional", "--every-m", "1e-9"],

@@ -185,7 +185,7 @@ fn bad_roughness_settings_are_refused() {
     for (args, needle) in [
         (vec!["--realisations", "0"], "--realisations 0"),
         (vec!["--fra-class", "9"], "--fra-class 9"),
-        (vec!["--mu-range", "0.5:0.3"], "--mu 0.5:0.3"),
+        (vec!["--mu-range", "0.5:0.3"], "--mu-range 0.5:0.3"),
         (vec!["--mu-range", "lots"], "--mu-range `lots`"),
         (vec!["--every-m", "1e-9"], "--every-m"),
         (vec!["--shard", "2/2"], "--shard `2/2`"),

@@ -332,15 +332,26 @@ pub enum SystemFailure {
     Failed(Box<EquilibriumFailure>),
 }
 
+/// Largest speed of the linear analyses, m/s. Above the 200 m/s of steady curving and dynamics
+/// ([`crate::simulate::MAX_SPEED_MPS`]): a stability scan may look past any service speed to
+/// find a critical speed, but not without limit.
+pub const MAX_SPEED_MPS: f64 = 1000.0;
+
 pub(crate) fn check_speed(name: &'static str, v: f64) -> Result<(), LinearError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
+    if !(v.is_finite() && v > 0.0) {
         Err(LinearError::InvalidSetting {
             name,
             value: v,
             reason: "must be positive and finite (m/s; the creep model divides by V)",
         })
+    } else if v > MAX_SPEED_MPS {
+        Err(LinearError::InvalidSetting {
+            name,
+            value: v,
+            reason: "is above 1000 m/s, the largest speed of a stability scan (five times any rail vehicle's)",
+        })
+    } else {
+        Ok(())
     }
 }
 

@@ -408,6 +408,29 @@ pub fn show(v: f64) -> String {
     }
 }
 
+/// Fail fast on an output folder that cannot be made: when the nearest existing ancestor of
+/// `dir` is not a folder (`--out file.txt/report`), the run would compute for minutes and then
+/// fail to write; this says so first (exit 3, naming the path). Creates nothing.
+pub fn check_out_dir(dir: &std::path::Path) -> Result<(), CliError> {
+    let mut p = dir;
+    loop {
+        match std::fs::metadata(p) {
+            Ok(m) if m.is_dir() => return Ok(()),
+            Ok(_) => {
+                return Err(CliError::Write(format!(
+                    "--out: cannot write `{}`: `{}` is a file, not a folder",
+                    dir.display(),
+                    p.display()
+                )))
+            }
+            Err(_) => match p.parent() {
+                Some(q) if !q.as_os_str().is_empty() => p = q,
+                _ => return Ok(()),
+            },
+        }
+    }
+}
+
 /// `v` if finite and > 0, else an error naming `--flag`.
 pub fn positive(flag: &str, v: f64) -> Result<f64, CliError> {
     if v.is_finite() && v > 0.0 {

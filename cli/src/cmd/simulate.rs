@@ -198,6 +198,7 @@ fn irregularity(a: &SimulateArgs) -> Result<Option<Box<dyn RailIrregularity>>, C
 }
 
 pub fn run(a: &SimulateArgs, out: &mut Out) -> Result<i32, CliError> {
+    super::check_out_dir(&a.out)?;
     let drive = a.spec().resolve().map_err(flag_error)?;
     let speed = drive.speed;
     let irregularity = irregularity(a)?;

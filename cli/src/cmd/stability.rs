@@ -135,6 +135,7 @@ const MAX_LOCUS_POINTS: usize = 10_000;
 
 /// `railcurve root-locus`.
 pub fn root_locus(a: &RootLocusArgs, out: &mut Out) -> Result<i32, CliError> {
+    super::check_out_dir(&a.out)?;
     let (v_min, v_max) = a.speeds.resolve()?;
     if !(2..=MAX_LOCUS_POINTS).contains(&a.points) {
         return Err(CliError::input(format!(
@@ -372,13 +373,15 @@ pub fn eigen(a: &EigenArgs, out: &mut Out) -> Result<i32, CliError> {
     Ok(if res.status.is_found() { 0 } else { 1 })
 }
 
-/// A speed flag's value: positive, finite and at most the library's largest speed (200 m/s).
+/// A speed flag's value: positive, finite and at most the linear analyses' largest speed
+/// (1000 m/s, [`railcurve::linear::MAX_SPEED_MPS`]).
 fn speed(flag: &str, v: f64) -> Result<f64, CliError> {
     let v = positive(flag, v)?;
-    let max = railcurve::simulate::MAX_SPEED_MPS;
+    let max = railcurve::linear::MAX_SPEED_MPS;
     if v > max {
         return Err(CliError::input(format!(
-            "--{flag} {}: is above {max} m/s (720 km/h), beyond any rail vehicle",
+            "--{flag} {}: is above {max} m/s, the largest speed of a stability scan (five times \
+             any rail vehicle's)",
             super::show(v)
         )));
     }

@@ -49,6 +49,7 @@ impl Default for StudyArgs {
 }
 
 pub fn run(a: &StudyArgs, out: &mut Out) -> Result<i32, CliError> {
+    super::check_out_dir(&a.out)?;
     let t = Instant::now();
     let cache = super::table_cache();
     let failed = match a.kind {

@@ -47,6 +47,7 @@ pub struct TradeoffArgs {
 }
 
 pub fn run(a: &TradeoffArgs, out: &mut Out) -> Result<i32, CliError> {
+    super::check_out_dir(&a.out)?;
     let spec = a.contact.apply(a.model.spec()?);
     let probe = spec.configure()?;
     let vary = Vary::parse(&a.vary, probe.model.as_ref(), a.log)?;
