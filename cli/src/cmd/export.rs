@@ -143,8 +143,9 @@ fn fmu(a: &FmuArgs, out: &mut Out) -> Result<i32, CliError> {
         .parse()
         .map_err(|e: String| CliError::input(format!("--kind: {e}")))?;
     let setup = a.contact.apply(a.model.spec()?);
-    // The library first: a missing build is reported before any work.
-    let (lib_path, library) = find_library(a.library.as_deref())?;
+    if let Some(parent) = a.out.parent() {
+        super::check_out_dir(parent)?;
+    }
     let spec = ExportSpec {
         setup,
         kind,
@@ -155,6 +156,9 @@ fn fmu(a: &FmuArgs, out: &mut Out) -> Result<i32, CliError> {
         FmuError::Setup(s) => CliError::from(s),
         other => CliError::input(other.to_string()),
     })?;
+    // The input is checked first (it names the field); then the shared library, which is a
+    // matter of the installation, not of the input.
+    let (lib_path, library) = find_library(a.library.as_deref())?;
     if let Err(e) = railcurve_report::fmu::write_fmu(&a.out, &package, &library) {
         eprintln!("error: {e}");
         return Ok(3);
