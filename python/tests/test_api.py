@@ -169,6 +169,13 @@ def test_bad_input_raises_with_the_cli_message(cli):
         rc.creep(a_mm=-1, b_mm=5, normal_n=1, xi=0, eta=0, spin_per_m=0, mu=0.3)
     with pytest.raises(rc.InputError, match="model file"):
         rc.Model.from_file("/nonexistent/truck.rcm")
+    # Physically absurd cases are refused by the library itself, with the bound named.
+    with pytest.raises(rc.InputError, match="200 m/s"):
+        m.steady(curve_deg=10, speed_fps=1e5)
+    with pytest.raises(rc.InputError, match="1000 m/s"):
+        m.eigen(speed_mps=1e308)
+    with pytest.raises(rc.InputError, match="radius"):
+        m.steady(radius_m=1e-9, speed_mps=10)
     assert issubclass(rc.InputError, ValueError)
 
 
