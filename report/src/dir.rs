@@ -1,6 +1,6 @@
 //! Atomic writes and report folders.
 
-use crate::{html, Csv, Plot, ReportError};
+use crate::{html, Csv, Plot, ReportError, Summary};
 use std::path::{Path, PathBuf};
 
 /// Write `contents` to `path` atomically: into a temporary file beside it, then rename (the
@@ -23,14 +23,15 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), ReportError> {
     })
 }
 
-/// A report folder: files written atomically into it, the figures and tables collected for
-/// its `index.html`.
+/// A report folder: files written atomically into it, the figures, tables and summary collected
+/// for its `index.html`.
 #[derive(Debug)]
 pub struct ReportDir {
     dir: PathBuf,
     figures: Vec<(PathBuf, String)>,
     tables: Vec<PathBuf>,
-    summary: Option<String>,
+    summary: Option<(PathBuf, Summary)>,
+    links: Vec<(PathBuf, String)>,
 }
 
 impl ReportDir {
@@ -42,6 +43,7 @@ impl ReportDir {
             figures: Vec::new(),
             tables: Vec::new(),
             summary: None,
+            links: Vec::new(),
         })
     }
 
@@ -84,12 +86,19 @@ impl ReportDir {
         Ok(p)
     }
 
-    /// Write the markdown summary (`summary.md`, linked from the index).
-    pub fn summary(&mut self, text: &str) -> Result<PathBuf, ReportError> {
+    /// Write the summary as `summary.md`; the index shows it (its tables as HTML tables, its
+    /// findings as a table of verdicts) and links the file.
+    pub fn summary(&mut self, summary: impl Into<Summary>) -> Result<PathBuf, ReportError> {
+        let summary = summary.into();
         let p = self.dir.join("summary.md");
-        write_atomic(&p, text.as_bytes())?;
-        self.summary = Some("summary.md".into());
+        write_atomic(&p, summary.to_markdown().as_bytes())?;
+        self.summary = Some((p.clone(), summary));
         Ok(p)
+    }
+
+    /// Link a file or sub-report already written under the folder from the index, with a label.
+    pub fn link(&mut self, path: &Path, label: impl Into<String>) {
+        self.links.push((path.to_path_buf(), label.into()));
     }
 
     /// Write any other file (not listed).
@@ -102,13 +111,17 @@ impl ReportDir {
     /// Write `index.html` with the figures and tables written so far.
     pub fn index(&self, title: &str, intro: &str) -> Result<PathBuf, ReportError> {
         let p = self.dir.join("index.html");
-        let text = html::index_html(
+        let text = html::Index {
+            dir: &self.dir,
             title,
             intro,
-            &self.figures,
-            &self.tables,
-            self.summary.as_deref(),
-        );
+            summary: self.summary.as_ref().map(|(_, s)| s),
+            summary_file: self.summary.as_ref().map(|(p, _)| p.as_path()),
+            figures: &self.figures,
+            tables: &self.tables,
+            links: &self.links,
+        }
+        .render();
         write_atomic(&p, text.as_bytes())?;
         Ok(p)
     }

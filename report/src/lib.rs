@@ -12,8 +12,10 @@
 //! [`simulate`], [`geometry`], [`creep_curve`] and [`kalker`] (the exact contact reference's
 //! creep curves and coefficients), [`tradeoff`] (the `tradeoff` command's curves and region maps),
 //! and [`studies`] (the baseline, parametric and tradeoff studies). The building blocks are
-//! [`csv`], [`plot`], [`html`] and [`dir`] (a report folder that collects its figures and
-//! tables for the index).
+//! [`csv`], [`plot`], [`html`] (the index page, polyglot HTML5/XML), [`summary`] (markdown text
+//! plus the checked findings, written as `summary.md` and shown on the index), [`markdown`]
+//! (the summaries' markdown subset as HTML) and [`dir`] (a report folder that collects its
+//! figures, tables and summary for the index).
 
 #![warn(missing_docs)]
 
@@ -25,12 +27,14 @@ pub mod geometry;
 pub mod html;
 pub mod kalker;
 pub mod locus;
+pub mod markdown;
 pub mod patch;
 pub mod plot;
 pub mod roughness;
 pub mod shard;
 pub mod simulate;
 pub mod studies;
+pub mod summary;
 pub mod sweep;
 pub mod text;
 pub mod tradeoff;
@@ -38,6 +42,7 @@ pub mod tradeoff;
 pub use csv::{num, Csv};
 pub use dir::{write_atomic, ReportDir};
 pub use plot::{Plot, Series};
+pub use summary::Summary;
 
 /// Why a report could not be written.
 #[derive(Debug, thiserror::Error)]

@@ -123,12 +123,16 @@ pub fn write(out: &Path, run: &Run, what: &str) -> Result<PathBuf, ReportError> 
     let mut dir = ReportDir::create(out)?;
     let csv = dir.csv("history.csv", &table(run))?;
     dir.csv("events.csv", &events_table(run))?;
-    dir.file(
+    let json = dir.file(
         "summary.json",
         serde_json::to_string_pretty(&run.summary())
             .map_err(|e| ReportError::io(&out.join("summary.json"), e))?
             .as_bytes(),
     )?;
+    dir.link(
+        &json,
+        "summary.json (the run's peaks, steady values and status)",
+    );
     let per_ws = |k: usize, scale: f64| -> Vec<Series> {
         run.names
             .iter()

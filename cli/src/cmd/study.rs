@@ -102,7 +102,7 @@ pub fn run(a: &StudyArgs, out: &mut Out) -> Result<i32, CliError> {
             );
             let r = tradeoff::tradeoff_study(&cache)?;
             railcurve_report::studies::tradeoff::write(&a.out, &r)?;
-            out.push(&railcurve_report::studies::tradeoff::summary(&r));
+            out.push(&railcurve_report::studies::tradeoff::summary(&r).to_markdown());
             let failures = r.failures();
             outln!(
                 out,

@@ -1,9 +1,8 @@
 //! The baseline comparative study's report: `baseline.csv`, plots of four performance indices
 //! against curvature for each profile family, `summary.md` and `index.html`.
 
-use super::findings;
 use crate::csv::opt;
-use crate::{num, Csv, Plot, ReportDir, ReportError, Series};
+use crate::{num, Csv, Plot, ReportDir, ReportError, Series, Summary};
 use railcurve::runtime::track::geometry::STANDARD_RAIL_SPACING;
 use railcurve::steady::SteadyResult;
 use railcurve::studies::baseline::BaselineReport;
@@ -58,22 +57,53 @@ pub fn table(r: &BaselineReport) -> Csv {
     csv
 }
 
-/// The markdown summary.
-pub fn summary(r: &BaselineReport) -> String {
-    let mut s = String::new();
-    let _ = writeln!(s, "# railcurve baseline comparative study\n");
-    let _ = writeln!(s, "Steady-state curving (Nagurka 1983 §2.7.2) of three truck designs with half carbody on their decks");
-    let _ = writeln!(s, "(`transit-baseline`: axle load 25,000 lbf and kpx = 5e5 lbf/ft from the seed, every other value representative, see");
-    let _ = writeln!(s, "`railcurve params conventional`; the radial designs refine it), two representative profile families, four curves");
-    let _ = writeln!(s, "with {} in superelevation (rail-centre spacing {} m) at balance speed. Work in N (J/m), forces in N.\n", r.superelevation_in, STANDARD_RAIL_SPACING);
-    let _ = writeln!(s, "Designs:\n");
-    for d in &r.designs {
-        let _ = writeln!(s, "- **{}** (`{}`): {}", d.name, d.model, d.note);
+/// One figure of a case for the summary's tables: `None` (shown as "not converged" with the
+/// solver's status) unless the case converged and the value is finite.
+type Figure = fn(&SteadyResult) -> Option<f64>;
+
+/// The per-curve quantities of the summary: heading, unit (for the column headers), decimals and
+/// the figure of a case.
+const QUANTITIES: [(&str, &str, usize, Figure); 4] = [
+    ("Work at the flanging wheel", "N", 0, |s| {
+        s.flanging_wheel_work_n
+    }),
+    ("Leading wheelset angle of attack", "mrad", 2, |s| {
+        s.lead().map(|w| w.angle_of_attack_rad * 1e3)
+    }),
+    (
+        "Lateral force of the leading outer (flanging) wheel on the rail",
+        "kN",
+        2,
+        |s| s.lead().map(|w| w.outer_wheel_lateral_n * 1e-3),
+    ),
+    ("Leading wheelset maximum L/V", "–", 3, |s| {
+        s.lead().map(|w| w.l_over_v_max)
+    }),
+];
+
+/// A case's cell: the figure, "(2-pt)" for two-point contact of the leading outer wheel, or
+/// "not converged (status)". Never a non-finite number.
+fn cell(res: &SteadyResult, f: Figure, decimals: usize) -> String {
+    match f(res).filter(|v| res.converged && v.is_finite()) {
+        Some(v) => format!(
+            "{v:.decimals$}{}",
+            if res.lead().is_some_and(|w| w.two_point) {
+                " (2-pt)"
+            } else {
+                ""
+            }
+        ),
+        None if !res.converged => format!("not converged ({})", res.status),
+        None => "no value".into(),
     }
-    let _ = writeln!(s, "\n## Work at the flanging wheel (N)\n");
-    let _ = write!(s, "| design | profile |");
+}
+
+/// The markdown table of one quantity: design × profile rows, one column per curve, the unit
+/// in every header.
+fn quantity_table(r: &BaselineReport, unit: &str, decimals: usize, f: Figure) -> String {
+    let mut s = String::from("| design | profile |");
     for c in CURVES_DEG {
-        let _ = write!(s, " {c}° |");
+        let _ = write!(s, " {c}° curve ({unit}) |");
     }
     let _ = writeln!(s, "\n|---|---|{}", "---|".repeat(CURVES_DEG.len()));
     for d in &r.designs {
@@ -85,28 +115,60 @@ pub fn summary(r: &BaselineReport) -> String {
                     .iter()
                     .find(|x| x.design == d.name && x.wheel == p.wheel && x.curve_deg == c)
                 {
-                    Some(x) if x.result.converged => {
-                        let _ = write!(
-                            s,
-                            " {:.0}{} |",
-                            x.result.flanging_wheel_work_n.unwrap_or(f64::NAN),
-                            if x.result.lead().is_some_and(|w| w.two_point) {
-                                " (2-pt)"
-                            } else {
-                                ""
-                            }
-                        );
-                    }
                     Some(x) => {
-                        let _ = write!(s, " not converged ({}) |", x.result.status);
+                        let _ = write!(s, " {} |", cell(&x.result, f, decimals));
                     }
                     None => {
-                        let _ = write!(s, " – |");
+                        let _ = write!(s, " not run |");
                     }
                 }
             }
             let _ = writeln!(s);
         }
+    }
+    s
+}
+
+/// The soft-primary cases (the seed's first conclusion) beside the baseline conventional truck
+/// on the same curve, every quantity a column.
+fn soft_table(r: &BaselineReport) -> String {
+    let mut s = String::from("| design | profile | curve (deg) |");
+    for (name, unit, _, _) in QUANTITIES {
+        let _ = write!(s, " {} ({unit}) |", name.to_lowercase());
+    }
+    let _ = writeln!(s, "\n|---|---|---|{}", "---|".repeat(QUANTITIES.len()));
+    for soft in &r.soft_rows {
+        let base = r.rows.iter().find(|x| {
+            x.design == "conventional" && x.wheel == soft.wheel && x.curve_deg == soft.curve_deg
+        });
+        for x in base.into_iter().chain([soft]) {
+            let _ = write!(s, "| {} | {} | {} |", x.design, x.profile, x.curve_deg);
+            for (_, _, d, f) in QUANTITIES {
+                let _ = write!(s, " {} |", cell(&x.result, f, d));
+            }
+            let _ = writeln!(s);
+        }
+    }
+    s
+}
+
+/// The summary: the designs, one table per quantity (flanging-wheel work, angle of attack,
+/// flanging-wheel lateral force, L/V), the soft-primary cases, the findings and the caveats.
+pub fn summary(r: &BaselineReport) -> Summary {
+    let mut s = String::new();
+    let _ = writeln!(s, "# railcurve baseline comparative study\n");
+    let _ = writeln!(s, "Steady-state curving (Nagurka 1983 §2.7.2) of three truck designs with half carbody on their decks");
+    let _ = writeln!(s, "(`transit-baseline`: axle load 25,000 lbf and kpx = 5e5 lbf/ft from the seed, every other value representative, see");
+    let _ = writeln!(s, "`railcurve params conventional`; the radial designs refine it), two representative profile families, four curves");
+    let _ = writeln!(s, "with {} in superelevation (rail-centre spacing {} m) at balance speed. Work in N (J/m), forces in N.\n", r.superelevation_in, STANDARD_RAIL_SPACING);
+    let _ = writeln!(s, "Designs:\n");
+    for d in &r.designs {
+        let _ = writeln!(s, "- **{}** (`{}`): {}", d.name, d.model, d.note);
+    }
+    let _ = writeln!(s, "\n(2-pt) marks cases whose leading outer wheel is in two-point (tread and flange) contact.");
+    for (name, unit, decimals, f) in QUANTITIES {
+        let _ = writeln!(s, "\n## {name} ({unit})\n");
+        s.push_str(&quantity_table(r, unit, decimals, f));
     }
     let nc = r.rows.iter().filter(|x| !x.result.converged).count();
     if nc > 0 {
@@ -117,13 +179,23 @@ pub fn summary(r: &BaselineReport) -> String {
             "not prove it: it reports the solver status and no numbers for those cases."
         );
     }
+    if !r.soft_rows.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n## The conventional truck with its primary longitudinal stiffness halved\n"
+        );
+        s.push_str(&soft_table(r));
+    }
     let _ = writeln!(s, "\n## Agreement with the seed's conclusions\n");
-    s.push_str(&findings(&r.findings));
+    let mut sum = Summary::new();
+    sum.push_markdown(s).push_findings(&r.findings);
+    let mut s = String::new();
     let _ = writeln!(s, "\n## Caveats\n");
     let _ = writeln!(s, "- The seed's own parameter table (its Table 2.3) and profile coordinates are not public: the truck, carbody and profile data are representative, so magnitudes are not the seed's; trends are what is compared.");
     let _ = writeln!(s, "- The half-carbody model uses a quasi-static lateral load transfer and a memoryless breakaway law for the secondary yaw friction (exact for monotonic curve entry).");
     let _ = writeln!(s, "- Two-point contact uses an elastic (Hertzian) flange contact on rigid rails; the tread carries the rest of the wheel load.");
-    s
+    sum.push_markdown(s);
+    sum
 }
 
 /// Write the study's report into `out`. Returns the index.
@@ -203,7 +275,7 @@ pub fn write(out: &Path, r: &BaselineReport) -> Result<PathBuf, ReportError> {
             )?;
         }
     }
-    dir.summary(&summary(r))?;
+    dir.summary(summary(r))?;
     dir.index(
         "railcurve baseline comparative study",
         "Steady-state curving of conventional, self-steered and forced-steered trucks (with half carbody, on their transit decks) with the two profile families on 2.5°, 5°, 10° and 20° curves at balance speed with 6 in superelevation. All values SI; work in N (J per metre run).",

@@ -4,9 +4,8 @@
 //! (fig 5.1), the flanging-wheel force and work of the three vehicles against distance, one
 //! folder per entry with its full history (figs 5.2–5.16), `summary.md` and `index.html`.
 
-use super::findings;
 use crate::csv::opt;
-use crate::{num, Csv, Plot, ReportDir, ReportError, Series};
+use crate::{num, Csv, Plot, ReportDir, ReportError, Series, Summary};
 use railcurve::studies::curve_entry::{CurveEntryReport, EntryRow, CURVE_M, PERTURBATION_M};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -102,7 +101,9 @@ pub fn write(out: &Path, r: &CurveEntryReport) -> Result<PathBuf, ReportError> {
             "{} vehicle, {} wheels, {} ft spiral into a {}° curve at {} ft/s",
             e.vehicle, e.wheel, e.spiral_ft, e.curve_deg, e.speed_fps
         );
-        crate::simulate::write(&out.join("runs").join(slug(e)), &e.run, &what)?;
+        let run_dir = out.join("runs").join(slug(e));
+        crate::simulate::write(&run_dir, &e.run, &what)?;
+        dir.link(&run_dir.join("index.html"), format!("run report: {what}"));
     }
     // The three vehicles' flanging-wheel force and work per wheel and curve (tables 5.5–5.6 as
     // histories).
@@ -234,7 +235,7 @@ pub fn write(out: &Path, r: &CurveEntryReport) -> Result<PathBuf, ReportError> {
             ),
         )?;
     }
-    dir.summary(&summary(r))?;
+    dir.summary(summary(r))?;
     dir.index(
         "railcurve: curve-entry study (seed chapter 5)",
         &format!(
@@ -249,7 +250,7 @@ pub fn write(out: &Path, r: &CurveEntryReport) -> Result<PathBuf, ReportError> {
 }
 
 /// `summary.md`: the findings against the seed, then the tables.
-pub fn summary(r: &CurveEntryReport) -> String {
+pub fn summary(r: &CurveEntryReport) -> Summary {
     let mut s = String::from("# Curve entry (the seed's chapter 5)\n\n");
     let _ = writeln!(
         s,
@@ -257,17 +258,19 @@ pub fn summary(r: &CurveEntryReport) -> String {
         railcurve::studies::curve_entry::TANGENT_M
     );
     s.push_str("## Findings\n\n");
-    s.push_str(&findings(&r.findings));
-    s.push_str("\n## Dynamic against steady (150 ft spiral)\n\n| vehicle | wheel | curve | speed | peak force (kN) | steady (kN) | overshoot | peak work (N) | steady (N) | flange onset, leading axle at (m) | status |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let mut sum = Summary::new();
+    sum.push_markdown(std::mem::take(&mut s))
+        .push_findings(&r.findings);
+    s.push_str("\n## Dynamic against steady (150 ft spiral)\n\n| vehicle | wheel | curve (deg) | speed (ft/s) | peak force (kN) | steady (kN) | overshoot (%) | peak work (N) | steady (N) | flange onset, leading axle at (m) | status |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
     let kn = |v: Option<f64>| v.map_or_else(|| "—".into(), |v| format!("{:.2}", v * 1e-3));
     let n1 = |v: Option<f64>| v.map_or_else(|| "—".into(), |v| format!("{v:.1}"));
-    let pc = |v: Option<f64>| v.map_or_else(|| "—".into(), |v| format!("{:+.1} %", v * 100.0));
+    let pc = |v: Option<f64>| v.map_or_else(|| "—".into(), |v| format!("{:+.1}", v * 100.0));
     for e in &r.entries {
         let m = e.run.summary();
         let done = m.completed;
         let _ = writeln!(
             s,
-            "| {} | {} | {}° | {} ft/s | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             e.vehicle,
             e.wheel,
             e.curve_deg,
@@ -314,5 +317,6 @@ pub fn summary(r: &CurveEntryReport) -> String {
             );
         }
     }
-    s
+    sum.push_markdown(s);
+    sum
 }

@@ -2,9 +2,8 @@
 //! the maximum-L/V curve, `misalignment.csv`, `summary.md` and `index.html`. Each caption names
 //! the seed figure it corresponds to.
 
-use super::findings;
 use crate::csv::opt;
-use crate::{num, Csv, Plot, ReportDir, ReportError, Series};
+use crate::{num, Csv, Plot, ReportDir, ReportError, Series, Summary};
 use railcurve::steady::{SteadyResult, WheelsetResult};
 use railcurve::studies::parametric::{Direction, ParametricReport, MAP_AXLE_LOAD_N};
 use railcurve::units::N_PER_LBF;
@@ -19,7 +18,7 @@ fn series_label(curve: Option<f64>, wheel: &str) -> String {
 }
 
 /// The markdown summary.
-pub fn summary(r: &ParametricReport) -> String {
+pub fn summary(r: &ParametricReport) -> Summary {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -35,7 +34,9 @@ pub fn summary(r: &ParametricReport) -> String {
         s,
         "## Agreement with the seed's conclusions, trend by trend\n"
     );
-    s.push_str(&findings(&r.findings));
+    let mut sum = Summary::new();
+    sum.push_markdown(std::mem::take(&mut s))
+        .push_findings(&r.findings);
     let _ = writeln!(
         s,
         "\n## Other trends (the seed's figures exist but its text on them is not public)\n"
@@ -57,11 +58,12 @@ pub fn summary(r: &ParametricReport) -> String {
     }
     let _ = writeln!(s, "\nNot covered: the seed's {}.", r.not_covered.join("; "));
     s.push_str(&misalignment_markdown(r));
-    s
+    sum.push_markdown(s);
+    sum
 }
 
 fn misalignment_markdown(r: &ParametricReport) -> String {
-    let mut md = String::from("\n## Wheelset misalignments (seed tables 3.7, 3.8)\n\nAAR 1:20 wheel on worn rail; yaw misalignments in the sense of the wheelset's yaw (nose toward +y), lateral offsets toward +y. Work in N, forces in kN, excursions in mm.\n\n| design | misalignment | 5° curve: work | 5° curve: lead outer L | tangent: lead y | tangent: trail y | tangent: lead L |\n|---|---|---|---|---|---|---|\n");
+    let mut md = String::from("\n## Wheelset misalignments (seed tables 3.7, 3.8)\n\nAAR 1:20 wheel on worn rail; yaw misalignments in the sense of the wheelset's yaw (nose toward +y), lateral offsets toward +y. Work in N, forces in kN, excursions in mm.\n\n| design | misalignment | 5° curve: work (N) | 5° curve: lead outer L (kN) | tangent: lead y (mm) | tangent: trail y (mm) | tangent: lead L (kN) |\n|---|---|---|---|---|---|---|\n");
     let fmt = |x: Option<f64>, k: f64, d: usize| {
         x.map(|x| format!("{:.*}", d, x * k))
             .unwrap_or_else(|| "no equilibrium".into())
@@ -252,6 +254,6 @@ pub fn write(out: &Path, r: &ParametricReport) -> Result<PathBuf, ReportError> {
         ]);
     }
     dir.csv("misalignment.csv", &csv)?;
-    dir.summary(&summary(r))?;
+    dir.summary(summary(r))?;
     dir.index("railcurve: steady-curving parameter studies (the seed's chapter 3)", "Each caption names the seed figure it corresponds to. SI units; work in N (J/m). See summary.md for the agreement with the seed's conclusions.")
 }

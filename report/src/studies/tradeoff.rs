@@ -2,12 +2,11 @@
 //! designs against curvature, the designs and the region map in the shear/bending plane,
 //! `design_regions.csv`, `summary.md` and `index.html`.
 
-use super::findings;
 use crate::csv::opt;
 use crate::tradeoff::{
     critical_cell, regions_plot, regions_table, stability_text, tradeoff_series,
 };
-use crate::{num, Csv, Plot, ReportDir, ReportError, Series};
+use crate::{num, Csv, Plot, ReportDir, ReportError, Series, Summary};
 use railcurve::steady::SteadyResult;
 use railcurve::studies::tradeoff::{TradeoffReport, WHEELS};
 use railcurve::studies::CURVES_DEG;
@@ -18,7 +17,7 @@ use std::path::{Path, PathBuf};
 
 fn tuned_table(r: &TradeoffReport) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "| design | wheel | tuned parameter | value (SI) | V_cr (mph) | W 2.5° | W 5° | W 10° | W 20° (N) |");
+    let _ = writeln!(s, "| design | wheel | tuned parameter | value (SI) | V_cr (mph) | W 2.5° (N) | W 5° (N) | W 10° (N) | W 20° (N) |");
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
     for t in &r.tuned {
         let _ = write!(
@@ -102,7 +101,7 @@ fn regions_markdown(r: &TradeoffReport) -> String {
 }
 
 fn work_distribution(r: &TradeoffReport) -> String {
-    let mut s = String::from("\n## Distribution of work over the contact patches, 10° curve (seed figs 4.15, 4.16)\n\n| design | wheel | total (N) | lead outer tread | lead outer flange | lead inner | trail outer | trail inner |\n|---|---|---|---|---|---|---|---|\n");
+    let mut s = String::from("\n## Distribution of work over the contact patches, 10° curve (seed figs 4.15, 4.16)\n\n| design | wheel | total (N) | lead outer tread (N) | lead outer flange (N) | lead inner (N) | trail outer (N) | trail inner (N) |\n|---|---|---|---|---|---|---|---|\n");
     for t in &r.tuned {
         let Some(res) = t.curving.get(2).filter(|x| x.converged) else {
             continue;
@@ -152,7 +151,7 @@ fn front_rear(r: &TradeoffReport) -> String {
 }
 
 /// The markdown summary.
-pub fn summary(r: &TradeoffReport) -> String {
+pub fn summary(r: &TradeoffReport) -> Summary {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -176,7 +175,9 @@ pub fn summary(r: &TradeoffReport) -> String {
         let _ = writeln!(s, "\nNot tuned to 120 mph: {}.", list.join("; "));
     }
     let _ = writeln!(s, "\n## Agreement with the seed's conclusions\n");
-    s.push_str(&findings(&r.findings));
+    let mut sum = Summary::new();
+    sum.push_markdown(std::mem::take(&mut s))
+        .push_findings(&r.findings);
     let notes: Vec<String> = r
         .trends
         .iter()
@@ -207,7 +208,8 @@ pub fn summary(r: &TradeoffReport) -> String {
     s.push_str(&regions_markdown(r));
     s.push_str(&work_distribution(r));
     s.push_str(&front_rear(r));
-    s
+    sum.push_markdown(s);
+    sum
 }
 
 /// Write the study's report into `out`. Returns the index.
@@ -330,6 +332,6 @@ pub fn write(out: &Path, r: &TradeoffReport) -> Result<PathBuf, ReportError> {
         "Design regions in the truck shear/bending stiffness plane: stability (120 mph) and curving (flanging-wheel work) criteria on a grid of generic-truck designs, with the boundaries interpolated between grid designs: seed figs 2.18, 4.1, 4.2.",
     )?;
     dir.csv("design_regions.csv", &regions_table(&r.regions))?;
-    dir.summary(&summary(r))?;
+    dir.summary(summary(r))?;
     dir.index("railcurve: the curving/stability tradeoff (the seed's chapter 4)", "Critical speed on tangent track against steady curving work; designs tuned to 120 mph. SI inside; speeds in the plots in mph as in the seed; work in N (J/m).")
 }
