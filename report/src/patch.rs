@@ -210,10 +210,11 @@ fn heat_svg(
         .fold(0.0f64, |a, v| a.max(*v))
         .max(f64::MIN_POSITIVE);
     let mut s = String::new();
+    // The viewBox lets the index page scale the map to its width.
+    let height = (top + ph + 70.0).max(300.0);
     let _ = write!(
         s,
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"700\" height=\"{}\" font-family=\"sans-serif\" font-size=\"12\">\n<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" markerWidth=\"5\" markerHeight=\"5\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"black\"/></marker></defs>\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"{left}\" y=\"25\" font-size=\"14\">{}</text>\n",
-        (top + ph + 70.0).max(300.0),
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"700\" height=\"{height}\" viewBox=\"0 0 700 {height}\" font-family=\"sans-serif\" font-size=\"12\">\n<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" markerWidth=\"5\" markerHeight=\"5\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"black\"/></marker></defs>\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"{left}\" y=\"25\" font-size=\"14\">{}</text>\n",
         escape(title)
     );
     let (ex, es) = (g.dx_m * 1e3 * scale, g.ds_m * 1e3 * scale);

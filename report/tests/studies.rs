@@ -4,6 +4,7 @@
 mod support;
 
 use railcurve::setup::TableCache;
+use railcurve::steady::SteadyStatus;
 use railcurve::studies::baseline::baseline_study;
 use railcurve_report::csv::parse_record;
 
@@ -40,6 +41,17 @@ fn baseline_report_folder_is_complete() {
         assert!(summary.contains(&line), "{line}");
     }
     check_baseline_page(&out, &r);
+    // A case without equilibrium (its stale figures kept in the result) shows as such in every
+    // table, never as a number.
+    let mut failed = r.clone();
+    failed.rows[0].result.converged = false;
+    failed.rows[0].result.status = SteadyStatus::ContactReportFailed {
+        message: "patch | evaluation failed".into(),
+    };
+    assert!(failed.rows[0].result.flanging_wheel_work_n.is_some());
+    let _ = std::fs::remove_dir_all(&out);
+    railcurve_report::studies::baseline::write(&out, &failed).unwrap();
+    check_baseline_page(&out, &failed);
     assert!(!out.read_dir().unwrap().any(|e| e
         .unwrap()
         .path()
@@ -95,9 +107,21 @@ fn check_baseline_page(out: &std::path::Path, r: &railcurve::studies::baseline::
     let nc_cells: usize = quantity[..4]
         .iter()
         .flat_map(|t| t.rows.iter().flatten())
-        .filter(|c| c.starts_with("not converged ("))
+        .filter(|c| *c == "not converged")
         .count();
     assert_eq!(nc_cells, 4 * nc_main);
+    for x in r.rows.iter().filter(|x| !x.result.converged) {
+        let row = quantity[0]
+            .rows
+            .iter()
+            .find(|row| row[0] == x.design && row[1] == x.profile)
+            .unwrap();
+        assert!(row.iter().any(|c| c == "not converged"), "{row:?}");
+        assert!(
+            page.text.contains(&x.result.status.to_string()),
+            "status listed"
+        );
+    }
     // Every converged case's flanging work is a number in the first table, as summary.md has it.
     let work = quantity[0];
     for x in r.rows.iter().filter(|x| x.result.converged) {

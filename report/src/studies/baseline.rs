@@ -5,7 +5,7 @@ use crate::csv::opt;
 use crate::{num, Csv, Plot, ReportDir, ReportError, Series, Summary};
 use railcurve::runtime::track::geometry::STANDARD_RAIL_SPACING;
 use railcurve::steady::SteadyResult;
-use railcurve::studies::baseline::BaselineReport;
+use railcurve::studies::baseline::{BaselineReport, Row};
 use railcurve::studies::{CURVES_DEG, PROFILES};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -82,7 +82,7 @@ const QUANTITIES: [(&str, &str, usize, Figure); 4] = [
 ];
 
 /// A case's cell: the figure, "(2-pt)" for two-point contact of the leading outer wheel, or
-/// "not converged (status)". Never a non-finite number.
+/// "not converged" (the statuses are listed under the tables). Never a non-finite number.
 fn cell(res: &SteadyResult, f: Figure, decimals: usize) -> String {
     match f(res).filter(|v| res.converged && v.is_finite()) {
         Some(v) => format!(
@@ -93,7 +93,7 @@ fn cell(res: &SteadyResult, f: Figure, decimals: usize) -> String {
                 ""
             }
         ),
-        None if !res.converged => format!("not converged ({})", res.status),
+        None if !res.converged => "not converged".into(),
         None => "no value".into(),
     }
 }
@@ -170,14 +170,26 @@ pub fn summary(r: &BaselineReport) -> Summary {
         let _ = writeln!(s, "\n## {name} ({unit})\n");
         s.push_str(&quantity_table(r, unit, decimals, f));
     }
-    let nc = r.rows.iter().filter(|x| !x.result.converged).count();
-    if nc > 0 {
-        let _ = writeln!(s, "\nNo equilibrium was found for {nc} case(s) (listed above as not converged). On sharp curves with a stiff truck this");
+    let nc: Vec<&Row> = r
+        .rows
+        .iter()
+        .chain(&r.soft_rows)
+        .filter(|x| !x.result.converged)
+        .collect();
+    if !nc.is_empty() {
+        let _ = writeln!(s, "\nNo equilibrium was found for {} case(s) (listed as not converged). On sharp curves with a stiff truck this", nc.len());
         let _ = writeln!(s, "is consistent with flange climbing (the required L/V exceeding what the flange angle supports), but railcurve does");
         let _ = writeln!(
             s,
-            "not prove it: it reports the solver status and no numbers for those cases."
+            "not prove it: it reports the solver status and no numbers for those cases:\n"
         );
+        for x in nc {
+            let _ = writeln!(
+                s,
+                "- {}, {}, {}°: {}",
+                x.design, x.profile, x.curve_deg, x.result.status
+            );
+        }
     }
     if !r.soft_rows.is_empty() {
         let _ = writeln!(

@@ -255,5 +255,5 @@ pub fn write(out: &Path, r: &ParametricReport) -> Result<PathBuf, ReportError> {
     }
     dir.csv("misalignment.csv", &csv)?;
     dir.summary(summary(r))?;
-    dir.index("railcurve: steady-curving parameter studies (the seed's chapter 3)", "Each caption names the seed figure it corresponds to. SI units; work in N (J/m). See summary.md for the agreement with the seed's conclusions.")
+    dir.index("railcurve: steady-curving parameter studies (the seed's chapter 3)", "Each caption names the seed figure it corresponds to. SI units; work in N (J/m). The agreement with the seed's conclusions, trend by trend, is tabulated below (and in summary.md).")
 }
