@@ -189,9 +189,11 @@ fn has_non_finite(text: &str) -> bool {
         })
 }
 
-/// A cell that is a number (with an optional unit-free sign, exponent or percent sign).
+/// A cell that starts with a number (then perhaps a percent sign or a note such as "(2-pt)"):
+/// right-aligned, so that the digits line up.
 fn is_numeric(text: &str) -> bool {
-    let t = text.trim().trim_end_matches('%').trim();
+    let first = text.split_whitespace().next().unwrap_or("");
+    let t = first.trim_end_matches('%');
     !t.is_empty() && t.parse::<f64>().is_ok()
 }
 
@@ -283,14 +285,14 @@ mod tests {
     /// dropped and the others move one level down.
     #[test]
     fn the_summary_subset_becomes_html() {
-        let md = "# Title\n\nA paragraph\non two lines.\n\n## Work (N)\n\n| design | 2.5° (N) |\n|---|---|\n| **a** `x` | 12 |\n| b \\| c | not converged (max iterations) |\n\n- one\n- two\n  continued\n\n1. **first** claim\n2. second\n";
+        let md = "# Title\n\nA paragraph\non two lines.\n\n## Work (N)\n\n| design | 2.5° (N) |\n|---|---|\n| **a** `x` | 12 (2-pt) |\n| b \\| c | not converged (max iterations) |\n\n- one\n- two\n  continued\n\n1. **first** claim\n2. second\n";
         let h = to_html(md);
         assert!(!h.contains("Title"), "{h}");
         assert!(h.contains("<p>A paragraph on two lines.</p>"), "{h}");
         assert!(h.contains("<h2>Work (N)</h2>"), "{h}");
         assert!(h.contains("<th scope=\"col\">2.5° (N)</th>"), "{h}");
         assert!(
-            h.contains("<td><strong>a</strong> <code>x</code></td><td class=\"n\">12</td>"),
+            h.contains("<td><strong>a</strong> <code>x</code></td><td class=\"n\">12 (2-pt)</td>"),
             "{h}"
         );
         assert!(h.contains("<td>b | c</td>"), "{h}");

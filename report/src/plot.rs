@@ -85,6 +85,24 @@ fn text_width(text: &str, px: u32) -> i32 {
     (text.chars().count() as f64 * px as f64 * 0.55).ceil() as i32
 }
 
+/// Words of `text` in lines of at most `width` px at `px` (a word longer than a line stands alone).
+fn wrap(text: &str, px: u32, width: i32) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split_whitespace() {
+        match lines.last_mut() {
+            Some(l) if text_width(&format!("{l} {word}"), px) <= width => {
+                l.push(' ');
+                l.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
+}
+
+/// Height of one title line, px.
+const TITLE_LINE: u32 = TITLE_PX * 13 / 10;
+
 /// Legend entries laid out in rows below the plot: the top-left corner of each entry (relative
 /// to the legend area) and the number of rows.
 fn legend_layout(labels: &[&str]) -> (Vec<(i32, i32)>, u32) {
@@ -143,6 +161,24 @@ impl Plot {
                 .into_drawing_area();
             root.fill(&WHITE).map_err(|e| e.to_string())?;
             let (root, legend) = root.split_vertically(PLOT_HEIGHT);
+            // The title, wrapped onto as many lines as it needs (a long title would otherwise run
+            // off both sides of the figure), centred above the chart.
+            let title_lines = wrap(&self.title, TITLE_PX, WIDTH as i32 - 40);
+            let (title_area, root) =
+                root.split_vertically(title_lines.len() as u32 * TITLE_LINE + 12);
+            let title_font = ("sans-serif", font(TITLE_PX))
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Center, VPos::Top));
+            for (k, line) in title_lines.iter().enumerate() {
+                title_area
+                    .draw(&Text::new(
+                        line.clone(),
+                        (WIDTH as i32 / 2, 10 + (k as u32 * TITLE_LINE) as i32),
+                        title_font.clone(),
+                    ))
+                    .map_err(|e| e.to_string())?;
+            }
             let pts: Vec<(f64, f64)> = self
                 .series
                 .iter()
@@ -180,8 +216,8 @@ impl Plot {
             };
             let mut chart = ChartBuilder::on(&root);
             chart
-                .caption(&self.title, ("sans-serif", font(TITLE_PX)))
                 .margin(14)
+                .margin_top(4)
                 .margin_right(28)
                 .x_label_area_size(64)
                 .y_label_area_size(96);
@@ -347,6 +383,23 @@ mod tests {
         );
         let svg = plot(&[""]).to_svg().unwrap();
         assert!(svg.contains(&format!("viewBox=\"0 0 {WIDTH} {PLOT_HEIGHT}\"")));
+    }
+
+    /// A title too long for one line is wrapped onto several, each within the figure's width,
+    /// and every word of it is drawn.
+    #[test]
+    fn long_titles_wrap_within_the_figure() {
+        let title = "Leading wheelset angle of attack vs curvature (seed figs 3.11, 3.30-3.31 family): new AAR 1:20 (two-point)";
+        let lines = wrap(title, TITLE_PX, WIDTH as i32 - 40);
+        assert!(lines.len() >= 2, "{lines:?}");
+        assert!(lines.iter().all(|l| text_width(l, TITLE_PX) <= WIDTH as i32 - 40));
+        assert_eq!(lines.join(" "), title);
+        let mut p = plot(&["a"]);
+        p.title = title.into();
+        let svg = p.to_svg().unwrap();
+        for l in &lines {
+            assert_eq!(text_ys(&svg, l).len(), 1, "{l}");
+        }
     }
 
     /// No text of the figure is smaller than the tick labels' `TICK_PX` (the size the page's

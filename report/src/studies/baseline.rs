@@ -134,7 +134,7 @@ fn quantity_table(r: &BaselineReport, unit: &str, decimals: usize, f: Figure) ->
 fn soft_table(r: &BaselineReport) -> String {
     let mut s = String::from("| design | profile | curve (deg) |");
     for (name, unit, _, _) in QUANTITIES {
-        let _ = write!(s, " {} ({unit}) |", name.to_lowercase());
+        let _ = write!(s, " {name} ({unit}) |");
     }
     let _ = writeln!(s, "\n|---|---|---|{}", "---|".repeat(QUANTITIES.len()));
     for soft in &r.soft_rows {
