@@ -67,7 +67,8 @@ td.n{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}\
 td.nc{color:#8a1c1c;font-style:italic}\
 td.verdict{font-weight:bold;white-space:nowrap}\
 td.agrees{background:#e3f4e1}td.partly{background:#fdf3d7}td.disagrees{background:#f9dede}td.unknown{background:#eee}\
-code{font-size:.92em;background:#f4f4f4;padding:0 .2em}";
+code{font-size:.92em;background:#f4f4f4;padding:0 .2em}\
+pre{background:#f4f4f4;padding:.6em;overflow-x:auto;font-size:14px}pre code{padding:0}";
 
 /// What an index page shows.
 #[derive(Debug, Clone, Copy)]

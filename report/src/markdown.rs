@@ -9,6 +9,7 @@
 //!   as `<table>` with a `<thead>` of `<th scope="col">`;
 //! * `- ` items (unordered) and `1. ` items (ordered); a non-blank line that follows an item
 //!   continues it;
+//! * fenced blocks (```` ``` ```` … ```` ``` ````) as `<pre><code>`, verbatim;
 //! * paragraphs (consecutive non-blank lines);
 //! * inline `**strong**`, `` `code` `` and backslash escapes of punctuation.
 //!
@@ -43,7 +44,17 @@ fn render(md: &str, drop_title: bool) -> String {
             i += 1;
             continue;
         }
-        if let Some((level, text)) = heading(line) {
+        if line.trim_start().starts_with("```") {
+            // A fenced block: kept verbatim (escaped) up to the closing fence or the end.
+            let mut body: Vec<&str> = Vec::new();
+            i += 1;
+            while i < lines.len() && !lines[i].trim_start().starts_with("```") {
+                body.push(lines[i]);
+                i += 1;
+            }
+            i += 1;
+            let _ = writeln!(out, "<pre><code>{}</code></pre>", escape(&body.join("\n")));
+        } else if let Some((level, text)) = heading(line) {
             if !(first_block && level == 1) {
                 let h = level.max(2);
                 let _ = writeln!(out, "<h{h}>{}</h{h}>", inline(text));
@@ -60,7 +71,11 @@ fn render(md: &str, drop_title: bool) -> String {
             let mut items: Vec<String> = Vec::new();
             while i < lines.len() {
                 let l = lines[i].trim_end();
-                if l.trim().is_empty() || heading(l).is_some() || l.trim_start().starts_with('|') {
+                if l.trim().is_empty()
+                    || heading(l).is_some()
+                    || l.trim_start().starts_with('|')
+                    || l.trim_start().starts_with("```")
+                {
                     break;
                 }
                 match item(l) {
@@ -89,6 +104,7 @@ fn render(md: &str, drop_title: bool) -> String {
                 if l.trim().is_empty()
                     || heading(l).is_some()
                     || l.trim_start().starts_with('|')
+                    || l.trim_start().starts_with("```")
                     || item(l).is_some()
                 {
                     break;
@@ -308,6 +324,15 @@ mod tests {
             h.contains("<ol>\n<li><strong>first</strong> claim</li>"),
             "{h}"
         );
+    }
+
+    /// A fenced block keeps its lines and spacing verbatim (escaped), and what follows it is
+    /// read as markdown again.
+    #[test]
+    fn fenced_blocks_are_preformatted() {
+        let h =
+            to_html("# T\n\ntext\n```text\nleft  wheel: <60 kN>\n  - not a list\n```\n- item\n");
+        assert!(h.contains("<p>text</p>\n<pre><code>left  wheel: &lt;60 kN&gt;\n  - not a list</code></pre>\n<ul>\n<li>item</li>"), "{h}");
     }
 
     /// A formatted NaN or infinity in a table is never shown as a figure.

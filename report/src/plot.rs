@@ -392,7 +392,9 @@ mod tests {
         let title = "Leading wheelset angle of attack vs curvature (seed figs 3.11, 3.30-3.31 family): new AAR 1:20 (two-point)";
         let lines = wrap(title, TITLE_PX, WIDTH as i32 - 40);
         assert!(lines.len() >= 2, "{lines:?}");
-        assert!(lines.iter().all(|l| text_width(l, TITLE_PX) <= WIDTH as i32 - 40));
+        assert!(lines
+            .iter()
+            .all(|l| text_width(l, TITLE_PX) <= WIDTH as i32 - 40));
         assert_eq!(lines.join(" "), title);
         let mut p = plot(&["a"]);
         p.title = title.into();
