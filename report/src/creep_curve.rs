@@ -193,7 +193,7 @@ pub fn write(out: &Path, r: &CreepCurveReport) -> Result<PathBuf, ReportError> {
             r.varied.label()
         ),
     )?;
-    dir.summary(&summary(r))?;
+    dir.summary(summary(r))?;
     dir.index(
         "Creep curves",
         "Creep-force curves of several creep laws on one Hertzian patch.",

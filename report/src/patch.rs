@@ -429,7 +429,7 @@ pub fn write(out: &Path, r: &PatchReport) -> Result<PathBuf, ReportError> {
         }
     }
     dir.csv("elements.csv", &csv)?;
-    dir.summary(&format!(
+    dir.summary(format!(
         "# Exact contact patches\n\n```text\n{}```\n",
         text(r)
     ))?;

@@ -185,7 +185,7 @@ pub fn write(out: &Path, r: &RoughnessReport, model: &str) -> Result<PathBuf, Re
             "95th percentile of each metric over the first n realisations, relative to all N",
         )?;
     }
-    dir.summary(&summary(r, model))?;
+    dir.summary(summary(r, model))?;
     dir.index(
         &format!("railcurve roughness study ({model})"),
         "Monte Carlo curve entry over FRA alignment and friction; SI units; work in N (J/m).",

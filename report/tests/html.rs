@@ -40,6 +40,14 @@ fn the_checker_rejects_malformed_pages() {
     ] {
         assert!(support::parse(&page(bad)).is_err(), "accepted {why}: {bad}");
     }
+    assert!(support::check_xml("<svg><text>a &amp; b</text></svg>").is_ok());
+    for bad in [
+        "<svg><text>a & b</text></svg>",
+        "<svg><g></svg>",
+        "<svg/><svg/>",
+    ] {
+        assert!(support::check_xml(bad).is_err(), "accepted {bad}");
+    }
 }
 
 /// A creep-curve report (the `creep-curve` command's folder, with a summary of markdown tables):

@@ -7,7 +7,7 @@
 //! check enforces what makes the page read the same in an HTML parser: one `<html>` root after
 //! the doctype, self-closing syntax only on HTML's void elements (a `<div/>` would stay open in a
 //! browser) and void elements never written with content. Every local `src`/`href` must name a
-//! file inside the report folder.
+//! file inside the report folder, and every linked SVG must be well-formed XML too.
 
 #![allow(dead_code)] // Each test binary uses part of it.
 
@@ -184,6 +184,46 @@ pub fn parse(html: &str) -> Result<Page, String> {
     Ok(page)
 }
 
+/// Check that `xml` (a linked SVG) is well-formed: elements closed and nested, attributes quoted,
+/// entities known, one root element.
+pub fn check_xml(xml: &str) -> Result<(), String> {
+    let mut reader = Reader::from_str(xml);
+    reader.config_mut().check_end_names = true;
+    let (mut depth, mut roots) = (0usize, 0usize);
+    loop {
+        let pos = reader.buffer_position();
+        let ev = reader
+            .read_event()
+            .map_err(|e| format!("at byte {pos}: {e}"))?;
+        match ev {
+            Event::Start(ref e) | Event::Empty(ref e) => {
+                if depth == 0 {
+                    roots += 1;
+                }
+                for a in e.attributes() {
+                    let a = a.map_err(|e| format!("at byte {pos}: attribute: {e}"))?;
+                    a.unescape_value()
+                        .map_err(|e| format!("at byte {pos}: attribute value: {e}"))?;
+                }
+                if matches!(ev, Event::Start(_)) {
+                    depth += 1;
+                }
+            }
+            Event::End(_) => depth -= 1,
+            Event::Text(t) => {
+                t.unescape()
+                    .map_err(|e| format!("at byte {pos}: text: {e}"))?;
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    match (depth, roots) {
+        (0, 1) => Ok(()),
+        _ => Err(format!("{depth} element(s) left open, {roots} root(s)")),
+    }
+}
+
 /// Percent-decode a relative URL's path.
 fn percent_decode(s: &str) -> Result<String, String> {
     let b = s.as_bytes();
@@ -224,8 +264,14 @@ pub fn check_report(dir: &Path) -> Result<(Page, Vec<PathBuf>), String> {
         {
             return Err(format!("link `{l}` leaves the report folder"));
         }
-        if !dir.join(&path).is_file() {
-            return Err(format!("link `{l}`: no file {}", dir.join(&path).display()));
+        let file = dir.join(&path);
+        if !file.is_file() {
+            return Err(format!("link `{l}`: no file {}", file.display()));
+        }
+        if path.extension().is_some_and(|x| x == "svg") {
+            let svg =
+                std::fs::read_to_string(&file).map_err(|e| format!("{}: {e}", file.display()))?;
+            check_xml(&svg).map_err(|e| format!("{}: {e}", file.display()))?;
         }
         files.push(path);
     }
