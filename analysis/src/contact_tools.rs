@@ -25,6 +25,15 @@
 //! are rotated by 1:40 and `uic60` is used as it is. (The deck key `rail_inclination` is instead
 //! the absolute track inclination.)
 //!
+//! # Profile conventions and the gauge point
+//!
+//! [`GeometryRequest::import`] converts plain-text profile files as they are read (the
+//! switches of `railcurve_runtime::contact::profile::convention`); the report's
+//! [`GeometryReport::warnings`] say when a profile still looks as if it were in another
+//! convention. [`GeometryRequest::gauge_reference`] chooses where the gauge is measured
+//! ([`GaugeReference`]); [`GeometryReport::gauge`] reports where it was: the gauge point on
+//! the rail profile (placed and as read), in the track frame, and the resulting rail positions.
+//!
 //! # Roll kinematics
 //!
 //! On a knife-edge rail the table uses [`RollKinematics::NoLateralShift`] (the textbook
@@ -34,13 +43,16 @@
 use railcurve_runtime::contact::creep::{
     contact_work, CreepForces, CreepLaw, Creepages, Exact, PatchInput,
 };
+use crate::setup::contact::{warnings_of, ProfileWarning};
 use railcurve_runtime::contact::geometry::{
-    equivalent_conicity, ConicityOptions, ContactTable, RollKinematics, Sample, TableOptions,
-    TrackGeometry, WheelSample, WheelsetGeometryParams,
+    equivalent_conicity, ConicityOptions, ContactTable, GaugeReference, RollKinematics, Sample,
+    TableOptions, TrackGeometry, WheelSample, WheelsetGeometryParams,
 };
 use railcurve_runtime::contact::hertz::{hertz as hertz_solve, Material};
 use railcurve_runtime::contact::kalker::{creep_coefficients, kalker_coefficients};
-use railcurve_runtime::contact::profile::{Profile, ProfileKind, ProfileSpec};
+use railcurve_runtime::contact::profile::{
+    ImportOptions, PairImport, Profile, ProfileKind, ProfileSpec,
+};
 use serde::Serialize;
 
 /// Which input of a contact tool was bad.
@@ -226,6 +238,10 @@ pub struct GeometryRequest {
     pub y_max_m: f64,
     /// Grid step, m.
     pub step_m: f64,
+    /// Import switches of plain-text profile files (default: none, railcurve's convention).
+    pub import: PairImport,
+    /// Where the gauge is measured (default: 14 mm below the top of the inclined rail).
+    pub gauge_reference: GaugeReference,
 }
 
 impl Default for GeometryRequest {
@@ -242,8 +258,36 @@ impl Default for GeometryRequest {
             kinematics: Kinematics::Auto,
             y_max_m: t.y_max,
             step_m: t.step,
+            import: PairImport::default(),
+            gauge_reference: GaugeReference::Top,
         }
     }
+}
+
+/// Where [`geometry`] measured the gauge (SI), for a curve rail.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GaugeMeasurement {
+    /// How the gauge point was chosen.
+    pub reference: GaugeReference,
+    /// Depth below the reference level (unused for an explicit point), m.
+    pub depth_m: f64,
+    /// Gauge point on the rail profile as placed (inclined), lateral, m.
+    pub rail_y_m: f64,
+    /// Gauge point on the rail profile as placed, vertical, m.
+    pub rail_z_m: f64,
+    /// Gauge point in the rail profile's own coordinates (as read, before the rotation), m.
+    pub profile_y_m: f64,
+    /// The same, vertical, m.
+    pub profile_z_m: f64,
+    /// Track-frame lateral position of the left gauge point, m (`+gauge/2`; the right one at
+    /// `−gauge/2`).
+    pub left_gauge_point_y_m: f64,
+    /// Track-frame height of both gauge points, m (the rails' reference points at 0).
+    pub gauge_point_z_m: f64,
+    /// Track-frame lateral position of the left rail's reference point (profile origin), m.
+    pub left_rail_reference_y_m: f64,
+    /// The right rail's, m (the mirror image).
+    pub right_rail_reference_y_m: f64,
 }
 
 /// Largest number of grid points of a geometry table.
@@ -353,6 +397,13 @@ pub struct GeometryReport {
     pub table: ContactTable,
     /// Equivalent conicity at the standard amplitudes.
     pub conicity: Vec<ConicityEntry>,
+    /// Import switches applied to plain-text profile files.
+    pub import: PairImport,
+    /// Where the gauge was measured (`None` on a knife edge, which sits under the taping line).
+    pub gauge: Option<GaugeMeasurement>,
+    /// Profiles that look as if they were in another convention, and switches that did not
+    /// apply.
+    pub warnings: Vec<ProfileWarning>,
 }
 
 /// The `geometry` document: the report as data (SI).
@@ -384,6 +435,12 @@ pub struct GeometryDocument {
     pub samples: Vec<GeometrySample>,
     /// Equivalent conicity.
     pub equivalent_conicity: Vec<ConicityEntry>,
+    /// Import switches applied to plain-text profile files (`wheel_mirror_y`, ...).
+    pub profile_import: Vec<&'static str>,
+    /// Where the gauge was measured (absent on a knife edge).
+    pub gauge: Option<GaugeMeasurement>,
+    /// Warnings about the profiles (messages).
+    pub warnings: Vec<String>,
 }
 
 impl GeometryReport {
@@ -417,6 +474,9 @@ impl GeometryReport {
             two_point_ranges_m: self.table.two_point_ranges(TWO_POINT_TOL),
             samples: self.samples(),
             equivalent_conicity: self.conicity.clone(),
+            profile_import: self.import.names(),
+            gauge: self.gauge,
+            warnings: self.warnings.iter().map(ToString::to_string).collect(),
         }
     }
 }
@@ -426,6 +486,16 @@ pub fn profile(
     field: &'static str,
     spec_text: &str,
     kind: ProfileKind,
+) -> Result<(ProfileSpec, Profile), ContactToolError> {
+    profile_with(field, spec_text, kind, ImportOptions::default())
+}
+
+/// Parse and build a profile, a plain-text file converted by `import` as it is read.
+pub fn profile_with(
+    field: &'static str,
+    spec_text: &str,
+    kind: ProfileKind,
+    import: ImportOptions,
 ) -> Result<(ProfileSpec, Profile), ContactToolError> {
     let fix = match kind {
         ProfileKind::Wheel => "use s1002, s1002-benchmark, aar-1in20, heumann, cone:0.05[:flange-clearance-mm=8] or a readable wheel profile file",
@@ -438,7 +508,7 @@ pub fn profile(
         fix,
     };
     let spec: ProfileSpec = spec_text.parse().map_err(|e| err(format!("{e}")))?;
-    let p = spec.build(kind).map_err(|e| err(e.to_string()))?;
+    let p = spec.build_with(kind, import).map_err(|e| err(e.to_string()))?;
     Ok((spec, p))
 }
 
@@ -467,8 +537,23 @@ pub fn geometry(req: &GeometryRequest) -> Result<GeometryReport, ContactToolErro
             ),
         });
     }
-    let (wheel_spec, wheel) = profile("wheel", &req.wheel, ProfileKind::Wheel)?;
-    let (rail_spec, rail) = profile("rail", &req.rail, ProfileKind::Rail)?;
+    let (wheel_spec, wheel) =
+        profile_with("wheel", &req.wheel, ProfileKind::Wheel, req.import.wheel)?;
+    let (rail_spec, rail) = profile_with("rail", &req.rail, ProfileKind::Rail, req.import.rail)?;
+    let mut warnings = warnings_of(
+        "wheel",
+        &wheel_spec,
+        ProfileKind::Wheel,
+        Some(&wheel),
+        &req.import,
+    );
+    warnings.extend(warnings_of(
+        "rail",
+        &rail_spec,
+        ProfileKind::Rail,
+        Some(&rail),
+        &req.import,
+    ));
     let built_in = rail.built_in_inclination();
     let rotation = match req.rail_rotation {
         None => standard_inclination() - built_in,
@@ -484,6 +569,7 @@ pub fn geometry(req: &GeometryRequest) -> Result<GeometryReport, ContactToolErro
     let track = TrackGeometry {
         gauge,
         rail_inclination: rotation + built_in,
+        gauge_reference: req.gauge_reference,
         ..TrackGeometry::default()
     };
     let wheelset = WheelsetGeometryParams {
@@ -544,6 +630,21 @@ pub fn geometry(req: &GeometryRequest) -> Result<GeometryReport, ContactToolErro
             }
         })
         .collect();
+    let gauge = table.gauge_point().map(|g| {
+        let (s, c) = rotation.sin_cos();
+        GaugeMeasurement {
+            reference: track.gauge_reference,
+            depth_m: track.gauge_depth,
+            rail_y_m: g.rail_y,
+            rail_z_m: g.rail_z,
+            profile_y_m: g.rail_y * c - g.rail_z * s,
+            profile_z_m: g.rail_y * s + g.rail_z * c,
+            left_gauge_point_y_m: 0.5 * track.gauge,
+            gauge_point_z_m: g.rail_z,
+            left_rail_reference_y_m: table.left_rail_reference(),
+            right_rail_reference_y_m: -table.left_rail_reference(),
+        }
+    });
     Ok(GeometryReport {
         wheel_spec,
         rail_spec,
@@ -555,6 +656,9 @@ pub fn geometry(req: &GeometryRequest) -> Result<GeometryReport, ContactToolErro
         kinematics,
         table,
         conicity,
+        import: req.import,
+        gauge,
+        warnings,
     })
 }
 

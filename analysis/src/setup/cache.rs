@@ -5,8 +5,10 @@
 //! profiles should build each table once. The cache is keyed by the *content* of what the table
 //! depends on — the profiles' points (not their names or file paths: a profile file edited
 //! between two runs is a different profile), their kind, built-in inclination and knife-edge
-//! crown radius, the track and wheelset geometry and the grid options — compared exactly, bit
-//! for bit. It is an object the caller owns and passes in (`TableCache::new()`, shared by
+//! crown radius, the import switches that converted a plain-text profile file as it was read
+//! (so a mirrored profile never reuses an unmirrored table, even where the points happen to
+//! agree), the track geometry with its gauge reference, the wheelset geometry and the grid
+//! options — compared exactly, bit for bit. It is an object the caller owns and passes in (`TableCache::new()`, shared by
 //! reference between threads, or cloned: clones share their tables), not hidden global state.
 //!
 //! # On disk
@@ -27,10 +29,12 @@
 //! directory can be removed at any time.
 
 use railcurve_runtime::contact::geometry::{
-    ContactTable, RollKinematics, TableOptions, TrackGeometry, WheelsetGeometryParams,
-    TABLE_BUILDER, TABLE_ENCODING,
+    ContactTable, GaugeReference, RollKinematics, TableOptions, TrackGeometry,
+    WheelsetGeometryParams, TABLE_BUILDER, TABLE_ENCODING,
 };
-use railcurve_runtime::contact::profile::{Profile, ProfileKind, ProfileSpec};
+use railcurve_runtime::contact::profile::{
+    ImportOptions, PairImport, Profile, ProfileKind, ProfileSpec,
+};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -110,11 +114,12 @@ struct Request {
     key: Vec<u64>,
 }
 
-fn push_profile(key: &mut Vec<u64>, p: &Profile) {
+fn push_profile(key: &mut Vec<u64>, p: &Profile, import: ImportOptions) {
     key.push(match p.kind() {
         ProfileKind::Wheel => 1,
         ProfileKind::Rail => 2,
     });
+    key.push(u64::from(import.mirror_y) | (u64::from(import.flip_z) << 1));
     key.push(p.built_in_inclination().to_bits());
     key.push(p.knife_edge_crown_radius().map_or(u64::MAX, f64::to_bits));
     let pts = p.points();
@@ -125,17 +130,25 @@ fn push_profile(key: &mut Vec<u64>, p: &Profile) {
     }
 }
 
-/// The content key of a table.
+/// The content key of a table. `import` holds the switches that were applied (none for a
+/// profile that is not a plain-text file).
 fn content_key(
     wheel: &Profile,
     rail: &Profile,
+    import: &PairImport,
     track: &TrackGeometry,
     wheelset: &WheelsetGeometryParams,
     options: &TableOptions,
 ) -> Vec<u64> {
     let mut key = Vec::new();
-    push_profile(&mut key, wheel);
-    push_profile(&mut key, rail);
+    push_profile(&mut key, wheel, import.wheel);
+    push_profile(&mut key, rail, import.rail);
+    let (kind, gy, gz) = match track.gauge_reference {
+        GaugeReference::Top => (0, 0.0, 0.0),
+        GaugeReference::Origin => (1, 0.0, 0.0),
+        GaugeReference::Point { y, z } => (2, y, z),
+    };
+    key.extend([kind, f64::to_bits(gy), f64::to_bits(gz)]);
     for x in [
         track.gauge,
         track.gauge_depth,
@@ -310,20 +323,50 @@ impl TableCache {
         wheelset: &WheelsetGeometryParams,
         options: &TableOptions,
     ) -> Result<Option<PathBuf>, String> {
-        let req = Self::request(wheel, rail, track, wheelset, options)?;
+        self.file_for_with(wheel, rail, &PairImport::default(), track, wheelset, options)
+    }
+
+    /// [`Self::file_for`] with plain-text profile files read through `import`.
+    pub fn file_for_with(
+        &self,
+        wheel: &ProfileSpec,
+        rail: &ProfileSpec,
+        import: &PairImport,
+        track: &TrackGeometry,
+        wheelset: &WheelsetGeometryParams,
+        options: &TableOptions,
+    ) -> Result<Option<PathBuf>, String> {
+        let req = Self::request(wheel, rail, import, track, wheelset, options)?;
         Ok(self.disk_dir().map(|d| file_of(d, &req.key)))
     }
 
     fn request(
         wheel: &ProfileSpec,
         rail: &ProfileSpec,
+        import: &PairImport,
         track: &TrackGeometry,
         wheelset: &WheelsetGeometryParams,
         options: &TableOptions,
     ) -> Result<Request, String> {
-        let w = wheel.build(ProfileKind::Wheel).map_err(|e| e.to_string())?;
-        let r = rail.build(ProfileKind::Rail).map_err(|e| e.to_string())?;
-        let key = content_key(&w, &r, track, wheelset, options);
+        // The switches that take effect: a named profile or a SIMPACK file ignores them.
+        let applied = |spec: &ProfileSpec, o: ImportOptions| {
+            if spec.takes_import_options() {
+                o
+            } else {
+                ImportOptions::default()
+            }
+        };
+        let import = PairImport {
+            wheel: applied(wheel, import.wheel),
+            rail: applied(rail, import.rail),
+        };
+        let w = wheel
+            .build_with(ProfileKind::Wheel, import.wheel)
+            .map_err(|e| e.to_string())?;
+        let r = rail
+            .build_with(ProfileKind::Rail, import.rail)
+            .map_err(|e| e.to_string())?;
+        let key = content_key(&w, &r, &import, track, wheelset, options);
         Ok(Request {
             wheel: w,
             rail: r,
@@ -356,7 +399,21 @@ impl TableCache {
         wheelset: &WheelsetGeometryParams,
         options: &TableOptions,
     ) -> Result<Arc<ContactTable>, String> {
-        let req = Self::request(wheel, rail, track, wheelset, options)?;
+        self.table_with(wheel, rail, &PairImport::default(), track, wheelset, options)
+    }
+
+    /// [`Self::table`] with plain-text profile files converted by `import` as they are read
+    /// (the switches are part of the key).
+    pub fn table_with(
+        &self,
+        wheel: &ProfileSpec,
+        rail: &ProfileSpec,
+        import: &PairImport,
+        track: &TrackGeometry,
+        wheelset: &WheelsetGeometryParams,
+        options: &TableOptions,
+    ) -> Result<Arc<ContactTable>, String> {
+        let req = Self::request(wheel, rail, import, track, wheelset, options)?;
         if let Some(t) = self
             .inner
             .tables
@@ -662,6 +719,23 @@ mod disk_tests {
             seen.push(file(&wheel, &t, &v));
         }
         seen.push(file(&wheel, &TrackGeometry { gauge: 1.4351, ..t }, &o));
+        for gauge_reference in [
+            GaugeReference::Origin,
+            GaugeReference::Point { y: 0.03, z: -0.014 },
+            GaugeReference::Point {
+                y: 0.03,
+                z: -0.0141,
+            },
+        ] {
+            seen.push(file(
+                &wheel,
+                &TrackGeometry {
+                    gauge_reference,
+                    ..t
+                },
+                &o,
+            ));
+        }
         let n = seen.len();
         seen.sort();
         seen.dedup();
@@ -679,6 +753,57 @@ mod disk_tests {
             warnings.iter().any(|w| w.contains("cannot write")),
             "{warnings:?}"
         );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The import switches are part of the key: a symmetric plain-text wheel read mirrored has
+    /// bit-for-bit the same points, yet gets its own file; switches that do not apply (the rail
+    /// switches on a knife edge, which is no file) leave the key alone.
+    #[test]
+    fn import_switches_are_part_of_the_key() {
+        let dir = temp_dir("import-keys");
+        std::fs::create_dir_all(&dir).unwrap();
+        let profile = dir.join("symmetric.txt");
+        let text: String = (0..=100)
+            .map(|k| {
+                let y = -60.0 + 1.2 * k as f64;
+                format!("{y} {}\n", 1e-3 * y * y)
+            })
+            .collect();
+        std::fs::write(&profile, text).unwrap();
+        let wheel = spec(profile.to_str().unwrap());
+        let cache = TableCache::with_disk(dir.join("cache"));
+        let (t, w, o) = (
+            TrackGeometry::default(),
+            WheelsetGeometryParams::default(),
+            options(),
+        );
+        let mirrored = PairImport {
+            wheel: ImportOptions {
+                mirror_y: true,
+                flip_z: false,
+            },
+            ..PairImport::default()
+        };
+        let plain = wheel.build(ProfileKind::Wheel).unwrap();
+        let read = wheel.build_with(ProfileKind::Wheel, mirrored.wheel).unwrap();
+        assert_eq!(plain.points(), read.points(), "a symmetric profile mirrors onto itself");
+        let file = |import: &PairImport| {
+            cache
+                .file_for_with(&wheel, &spec("knife-edge"), import, &t, &w, &o)
+                .unwrap()
+                .unwrap()
+        };
+        let base = file(&PairImport::default());
+        assert_ne!(base, file(&mirrored));
+        let rail_only = PairImport {
+            rail: ImportOptions {
+                mirror_y: true,
+                flip_z: true,
+            },
+            ..PairImport::default()
+        };
+        assert_eq!(base, file(&rail_only), "knife-edge takes no switches");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

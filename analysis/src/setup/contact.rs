@@ -16,10 +16,14 @@ use super::cache::TableCache;
 use railcurve_runtime::contact::block::{WheelRailBlock, WheelRailOptions, KIND};
 use railcurve_runtime::contact::creep::CreepLaw;
 use railcurve_runtime::contact::geometry::{
-    ContactTable, RollKinematics, TableOptions, TrackGeometry, WheelsetGeometryParams,
+    ContactTable, GaugeReference, RollKinematics, TableOptions, TrackGeometry,
+    WheelsetGeometryParams,
 };
 use railcurve_runtime::contact::kalker::CreepCoefficients;
-use railcurve_runtime::contact::profile::{ProfileKind, ProfileSpec};
+use railcurve_runtime::contact::profile::{
+    check_convention, ConventionWarning, PairImport, Profile, ProfileConvention, ProfileKind,
+    ProfileSpec, CONVENTION_NAMES,
+};
 use railcurve_runtime::{ExternalSlot, Model};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -74,7 +78,18 @@ pub const CONTACT_KEYS: &[ContactKey] = &[
     ContactKey { key: "rail_stiffness_n_per_m", unit: "N/m", default: "rigid", meaning: "rail support stiffness along the flange contact normal, in series with the Hertzian flange spring" },
     ContactKey { key: "table_y_max_mm", unit: "mm", default: "15", meaning: "lateral range of the contact-geometry table, +-this (widen it for large excursions, e.g. a cone of small conicity on knife edges on a tight curve)" },
     ContactKey { key: "table_step_mm", unit: "mm", default: "0.05", meaning: "grid step of the contact-geometry table" },
+    ContactKey { key: "profile_convention", unit: "name", default: "railcurve", meaning: "convention of plain-text profile files: railcurve (wheel y toward the flange back, z radius increment; rail y toward the gauge side, z up) or en15302 / uic519 (wheel y toward the field side, z up: mirror y and flip z; rail gauge side at -y, z up: mirror y); gives the defaults of the four switches below" },
+    ContactKey { key: "wheel_mirror_y", unit: "switch", default: "= profile_convention", meaning: "negate y of a plain-text wheel file as it is read (y toward the field side in the file)" },
+    ContactKey { key: "wheel_flip_z", unit: "switch", default: "= profile_convention", meaning: "negate z of a plain-text wheel file as it is read (z up in the file instead of the radius increment)" },
+    ContactKey { key: "rail_mirror_y", unit: "switch", default: "= profile_convention", meaning: "negate y of a plain-text rail file as it is read (gauge side at -y in the file)" },
+    ContactKey { key: "rail_flip_z", unit: "switch", default: "= profile_convention", meaning: "negate z of a plain-text rail file as it is read (z down in the file)" },
+    ContactKey { key: "gauge_reference", unit: "name", default: "top", meaning: "where the gauge point is: top (gauge_depth 14 mm below the highest point of the inclined rail profile) or origin (14 mm below the rail profile's own origin, as reference data on inclined rails fix it)" },
+    ContactKey { key: "gauge_point_mm", unit: "Y,Z mm", default: "none", meaning: "explicit gauge point in the rail profile's own coordinates (as read, before the track's inclination), replacing gauge_reference" },
 ];
+
+/// Largest coordinate magnitude of an explicit gauge point, mm (a rail head is about 75 mm
+/// wide and 40 mm deep).
+pub const MAX_GAUGE_POINT_MM: f64 = 100.0;
 
 /// Keys that were renamed, with their new names.
 const RENAMED: &[(&str, &str)] = &[("f12_n", "f12_nm"), ("f22_n", "f22_nm2")];
@@ -255,6 +270,58 @@ pub fn parse_inclination(v: &str) -> Result<f64, ContactError> {
     Ok(x)
 }
 
+/// Parse a profile convention (`profile_convention`, `--profile-convention`): `railcurve`,
+/// `en15302` or `uic519`; the error lists the names.
+pub fn parse_convention(v: &str) -> Result<ProfileConvention, ContactError> {
+    v.parse::<ProfileConvention>().map_err(|_| {
+        setting_error(
+            "profile_convention",
+            v,
+            format!("unknown convention; the conventions are {CONVENTION_NAMES}"),
+        )
+    })
+}
+
+/// Parse a gauge reference (`gauge_reference`, `--gauge-reference`): `top` or `origin`.
+pub fn parse_gauge_reference(v: &str) -> Result<GaugeReference, ContactError> {
+    match v.trim().to_ascii_lowercase().as_str() {
+        "top" => Ok(GaugeReference::Top),
+        "origin" => Ok(GaugeReference::Origin),
+        _ => Err(setting_error(
+            "gauge_reference",
+            v,
+            "expected `top` (14 mm below the highest point of the inclined rail, the default) or `origin` (14 mm below the rail profile's origin); for an explicit point give gauge_point_mm = \"Y,Z\"",
+        )),
+    }
+}
+
+/// Parse an explicit gauge point (`gauge_point_mm`, `--gauge-point-mm`): `Y,Z` in mm in the rail
+/// profile's own coordinates, each finite and within ±[`MAX_GAUGE_POINT_MM`].
+pub fn parse_gauge_point_mm(v: &str) -> Result<GaugeReference, ContactError> {
+    let bad = |why: String| {
+        setting_error(
+            "gauge_point_mm",
+            v,
+            format!("{why}; give two numbers Y,Z in mm, the gauge point on the rail profile as read (y toward the gauge side, z up), e.g. `32.3,-14`, each within ±{MAX_GAUGE_POINT_MM} mm"),
+        )
+    };
+    let parts: Vec<&str> = v.split(',').map(str::trim).collect();
+    let [y, z] = parts.as_slice() else {
+        return Err(bad(format!("{} value(s) given", parts.len())));
+    };
+    let num = |t: &str| -> Result<f64, ContactError> {
+        let x: f64 = t.parse().map_err(|_| bad(format!("`{t}` is not a number")))?;
+        if !(x.is_finite() && x.abs() <= MAX_GAUGE_POINT_MM) {
+            return Err(bad(format!("{t} mm is out of range")));
+        }
+        Ok(x)
+    };
+    Ok(GaugeReference::Point {
+        y: num(y)? * 1e-3,
+        z: num(z)? * 1e-3,
+    })
+}
+
 /// A wheel/rail profile pair.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ProfilePair {
@@ -277,6 +344,11 @@ pub struct ContactConfig {
     pub table: TableOptions,
     /// Block options (law, friction, coefficients, switches).
     pub options: WheelRailOptions,
+    /// The named convention of plain-text profile files (`profile_convention`).
+    pub convention: ProfileConvention,
+    /// The import switches, the convention's with any switch set explicitly replacing its
+    /// value; applied to every pair's plain-text files as they are read.
+    pub import: PairImport,
 }
 
 fn setting_error(key: &str, value: &str, reason: impl Into<String>) -> ContactError {
@@ -359,9 +431,30 @@ impl ContactConfig {
         }
         pairs.insert(MAIN_PAIR.to_string(), main);
 
+        let convention = match settings.get("profile_convention") {
+            Some(v) => parse_convention(v)?,
+            None => ProfileConvention::default(),
+        };
+        let mut import = convention.import();
+        for (key, switch) in [
+            ("wheel_mirror_y", &mut import.wheel.mirror_y),
+            ("wheel_flip_z", &mut import.wheel.flip_z),
+            ("rail_mirror_y", &mut import.rail.mirror_y),
+            ("rail_flip_z", &mut import.rail.flip_z),
+        ] {
+            if let Some(b) = get_bool(key)? {
+                *switch = b;
+            }
+        }
         let mut track = TrackGeometry::default();
         if let Some(g) = positive("gauge_mm")? {
             track.gauge = g * 1e-3;
+        }
+        if let Some(r) = settings.get("gauge_reference") {
+            track.gauge_reference = parse_gauge_reference(r)?;
+        }
+        if let Some(p) = settings.get("gauge_point_mm") {
+            track.gauge_reference = parse_gauge_point_mm(p)?;
         }
         if let Some(i) = settings.get("rail_inclination") {
             track.rail_inclination = parse_inclination(i)?;
@@ -474,6 +567,8 @@ impl ContactConfig {
             wheelset,
             table,
             options,
+            convention,
+            import,
         })
     }
 
@@ -506,13 +601,23 @@ impl ContactConfig {
     }
 
     /// One-line description for reports: `aar-1in20 wheel on worn-aar rail, she creep law,
-    /// mu = 0.5` (other pairs appended).
+    /// mu = 0.5` (the import switches, a gauge reference other than the top, and other pairs
+    /// appended).
     pub fn describe(&self) -> String {
         let m = self.main();
         let mut s = format!(
             "{} wheel on {} rail, {} creep law, mu = {}",
             m.wheel, m.rail, self.options.creep_law, self.options.friction
         );
+        if !self.import.is_identity() {
+            s.push_str(&format!(
+                ", profile files read with {}",
+                self.import.names().join(", ")
+            ));
+        }
+        if self.track.gauge_reference != GaugeReference::Top {
+            s.push_str(&format!(", gauge at {}", self.track.gauge_reference));
+        }
         for (name, p) in self.pairs.iter().filter(|(n, _)| *n != MAIN_PAIR) {
             s.push_str(&format!("; pair `{name}`: {} on {}", p.wheel, p.rail));
         }
@@ -548,23 +653,145 @@ pub struct ContactSetup {
     pub config: ContactConfig,
     tables: BTreeMap<String, LazyTable>,
     cache: TableCache,
+    warnings: Vec<ProfileWarning>,
+}
+
+/// Something about a pair's profiles the user should check: a profile evidently in another
+/// convention than the one it is read in, or import switches that do not apply to it.
+/// Warnings, not errors: the set-up goes ahead with the profiles as read.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ProfileWarning {
+    /// The deck key of the profile (`wheel`, `rail`, `pairs.NAME.wheel`, ...).
+    pub key: String,
+    /// The profile spec.
+    pub spec: String,
+    /// What is wrong.
+    pub what: ProfileWarningKind,
+}
+
+/// What a [`ProfileWarning`] is about.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ProfileWarningKind {
+    /// The profile looks as if it were in another convention.
+    Convention(ConventionWarning),
+    /// Import switches are set but this profile is not a plain-text file, so they do not
+    /// apply to it.
+    SwitchesIgnored {
+        /// The switches set.
+        switches: Vec<&'static str>,
+    },
+}
+
+impl std::fmt::Display for ProfileWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.what {
+            ProfileWarningKind::Convention(c) => write!(f, "`{}`: {c}", self.key),
+            ProfileWarningKind::SwitchesIgnored { switches } => write!(
+                f,
+                "`{}` = `{}`: {} apply to plain-text profile files only (a named profile is railcurve's own, a SIMPACK file's header gives its frame); they are ignored for it",
+                self.key,
+                self.spec,
+                switches.join(", ")
+            ),
+        }
+    }
+}
+
+/// The warnings of one profile, `profile` being the spec as read through `import` (`None`
+/// when it could not be read): import switches of its kind that do not apply to the spec, and
+/// its convention checks. `key` names it (`wheel`, `pairs.NAME.rail`).
+pub fn warnings_of(
+    key: &str,
+    spec: &ProfileSpec,
+    kind: ProfileKind,
+    profile: Option<&Profile>,
+    import: &PairImport,
+) -> Vec<ProfileWarning> {
+    let mut out = Vec::new();
+    let prefix = kind.to_string();
+    let switches: Vec<&'static str> = import
+        .names()
+        .into_iter()
+        .filter(|n| n.starts_with(&prefix))
+        .collect();
+    if !switches.is_empty() && !spec.takes_import_options() {
+        out.push(ProfileWarning {
+            key: key.to_string(),
+            spec: spec.to_string(),
+            what: ProfileWarningKind::SwitchesIgnored { switches },
+        });
+    }
+    if let Some(p) = profile {
+        out.extend(check_convention(p).into_iter().map(|c| ProfileWarning {
+            key: key.to_string(),
+            spec: spec.to_string(),
+            what: ProfileWarningKind::Convention(c),
+        }));
+    }
+    out
+}
+
+/// The warnings of every profile of `config` (each spec once): convention checks of the
+/// profiles as read, and import switches that do not apply. A profile that cannot be read
+/// gives none here (its error arises where its table is first built).
+pub fn profile_warnings(config: &ContactConfig) -> Vec<ProfileWarning> {
+    let mut out = Vec::new();
+    let mut seen = std::collections::BTreeSet::new();
+    // The main pair first, so that a profile it shares with a named pair is reported as its.
+    let pairs = std::iter::once((MAIN_PAIR, config.main())).chain(
+        config
+            .pairs
+            .iter()
+            .filter(|(n, _)| *n != MAIN_PAIR)
+            .map(|(n, p)| (n.as_str(), p)),
+    );
+    for (name, pair) in pairs {
+        for (kind, spec) in [(ProfileKind::Wheel, &pair.wheel), (ProfileKind::Rail, &pair.rail)] {
+            if !seen.insert((kind == ProfileKind::Wheel, spec.to_string())) {
+                continue;
+            }
+            let key = if name == MAIN_PAIR {
+                kind.to_string()
+            } else {
+                format!("pairs.{name}.{kind}")
+            };
+            let profile = spec.build_with(kind, config.import.of(kind)).ok();
+            out.extend(warnings_of(
+                &key,
+                spec,
+                kind,
+                profile.as_ref(),
+                &config.import,
+            ));
+        }
+    }
+    out
 }
 
 impl ContactSetup {
     /// The set-up of `config`, its tables to come from `cache` when first needed (a handle to
     /// `cache` is kept). Building a table is deferred, so geometry errors (an unreadable
-    /// profile file, profiles that do not touch) arise where a table is first used.
+    /// profile file, profiles that do not touch) arise where a table is first used; the
+    /// profiles are read once here for their warnings ([`Self::warnings`]).
     pub fn new(config: ContactConfig, cache: &TableCache) -> Result<Self, ContactError> {
         let tables = config
             .pairs
             .keys()
             .map(|name| (name.clone(), LazyTable::default()))
             .collect();
+        let warnings = profile_warnings(&config);
         Ok(Self {
             config,
             tables,
             cache: cache.clone(),
+            warnings,
         })
+    }
+
+    /// The warnings about the profiles ([`profile_warnings`], found when the set-up was made).
+    pub fn warnings(&self) -> &[ProfileWarning] {
+        &self.warnings
     }
 
     /// The table of pair `name`, built (or taken from the cache) on first use.
@@ -574,9 +801,10 @@ impl ContactSetup {
         Some(
             cell.get_or_init(|| {
                 self.cache
-                    .table(
+                    .table_with(
                         &pair.wheel,
                         &pair.rail,
+                        &self.config.import,
                         &self.config.track,
                         &self.config.wheelset,
                         &self.config.table_options(pair),

@@ -13,9 +13,10 @@
 //!   wheel at `u = −(b − y_w)`. With wheelset lateral position `y`, roll `φ` (positive = left
 //!   side up) and centre height `zc`: `Y = y + u cos φ − v sin φ`, `Z = zc + u sin φ + v cos φ`.
 //! * Rails are rotated about their reference point by `rail_inclination − built-in inclination`
-//!   (head toward the track centre), then placed so that the **gauge point** — the gauge-side
-//!   point `gauge_depth` (14 mm) below the highest point of the inclined profile — lies at
-//!   `Y = ±gauge/2`. Left rail point `y_r` at `Y = Y_ref − y_r`, right rail at `−(Y_ref − y_r)`.
+//!   (head toward the track centre), then placed so that the **gauge point** — by default the
+//!   gauge-side point `gauge_depth` (14 mm) below the highest point of the inclined profile;
+//!   below the profile's origin, or an explicit point, by [`GaugeReference`] — lies at
+//!   `Y = ±gauge/2` ([`ContactTable::gauge_point`] reports where it was). Left rail point `y_r` at `Y = Y_ref − y_r`, right rail at `−(Y_ref − y_r)`.
 //!   A knife-edge rail is placed under the taping line (`Y_ref = b`, the textbook
 //!   configuration), whatever the gauge.
 //!
@@ -127,10 +128,49 @@ mod table;
 
 pub use conicity::{equivalent_conicity, ConicityOptions, ConicityPoint};
 pub use table::{
-    ContactTable, PatchSample, Sample, TableDecodeError, WheelSample, TABLE_BUILDER, TABLE_ENCODING,
+    ContactTable, GaugePoint, PatchSample, Sample, TableDecodeError, WheelSample, TABLE_BUILDER, TABLE_ENCODING,
 };
 
 use crate::contact::profile::ProfileError;
+
+/// Where the gauge is measured on each rail: the gauge point, the gauge-side point of the
+/// placed (inclined) rail profile that [`ContactTable::build`] puts at `Y = ±gauge/2`.
+///
+/// EN 15302 and UIC 519 measure the gauge 14 mm below the running surface; on an inclined rail
+/// the highest point of the head is not the profile's origin, so "below the top" and "below the
+/// origin" differ by the rise of the top over the origin, `R (1 − cos α)` for a crown of radius
+/// `R` rotated by `α` about a point on the crown (0.094 mm for R300 at 1:40, 0.374 mm at 1:20),
+/// and the gauge point moves along the gauge face by that rise over the face's slope.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum GaugeReference {
+    /// [`TrackGeometry::gauge_depth`] below the highest point of the placed rail profile
+    /// (railcurve's default).
+    #[default]
+    Top,
+    /// [`TrackGeometry::gauge_depth`] below the profile's own origin `(0, 0)` — its reference
+    /// point, about which the inclination rotates it, so it stays at `(0, 0)` when placed —
+    /// as reference data on inclined rails fix it.
+    Origin,
+    /// An explicit gauge point in the rail profile's own coordinates (as read, before the
+    /// track's inclination rotates it), m; used as given (it need not lie on the surface).
+    Point {
+        /// Lateral coordinate, m (toward the gauge side).
+        y: f64,
+        /// Vertical coordinate, m (up).
+        z: f64,
+    },
+}
+
+impl std::fmt::Display for GaugeReference {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GaugeReference::Top => f.write_str("top"),
+            GaugeReference::Origin => f.write_str("origin"),
+            GaugeReference::Point { y, z } => write!(f, "point {},{} mm", y * 1e3, z * 1e3),
+        }
+    }
+}
 
 /// Track parameters for the contact geometry.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -138,8 +178,11 @@ use crate::contact::profile::ProfileError;
 pub struct TrackGeometry {
     /// Track gauge between the gauge points, m (default 1.435).
     pub gauge: f64,
-    /// Depth of the gauge point below the highest point of the rail head, m (default 0.014).
+    /// Depth of the gauge point below the rail's reference level ([`Self::gauge_reference`]:
+    /// the highest point of the rail head by default), m (default 0.014).
     pub gauge_depth: f64,
+    /// Where the gauge point is (default [`GaugeReference::Top`]).
+    pub gauge_reference: GaugeReference,
     /// Rail inclination toward the track centre, rad (default `atan(1/40)`). Profiles that
     /// already include an inclination ([`crate::contact::profile::Profile::built_in_inclination`],
     /// e.g. the benchmark UIC60) are rotated only by the difference.
@@ -151,6 +194,7 @@ impl Default for TrackGeometry {
         Self {
             gauge: 1.435,
             gauge_depth: 0.014,
+            gauge_reference: GaugeReference::Top,
             rail_inclination: (1.0_f64 / 40.0).atan(),
         }
     }
@@ -255,12 +299,26 @@ pub enum GeometryError {
     #[error(transparent)]
     Profile(#[from] ProfileError),
     /// The rail profile does not reach the gauge-point depth on its gauge side.
-    #[error("rail profile `{rail}` has no gauge point {depth} m below its top on the gauge side")]
+    #[error("rail profile `{rail}` has no gauge point {depth} m below its {reference} on the gauge side (+y); if its gauge face is at -y, read it with --rail-mirror-y")]
     NoGaugePoint {
         /// Rail profile label.
         rail: String,
         /// Gauge-point depth, m.
         depth: f64,
+        /// `top` or `origin`.
+        reference: &'static str,
+    },
+    /// An explicit gauge point lies outside the rail profile's lateral range.
+    #[error("gauge point y = {y_mm} mm lies outside the rail profile `{rail}` (y from {min_mm} to {max_mm} mm, after its inclination): give a point on the gauge face")]
+    GaugePointOutside {
+        /// Rail profile label.
+        rail: String,
+        /// Lateral coordinate of the placed gauge point, mm.
+        y_mm: f64,
+        /// Lowest `y` of the placed profile, mm.
+        min_mm: f64,
+        /// Highest `y`, mm.
+        max_mm: f64,
     },
     /// No wheel point lies over the rail, or the tracked contact point was lost.
     #[error(

@@ -1,7 +1,7 @@
 //! Rigid two-dimensional wheel/rail contact of a wheelset at one lateral excursion (yaw
 //! neglected). See the parent module for the model; this file holds the numerics.
 
-use super::{GeometryError, RollKinematics};
+use super::{GaugeReference, GeometryError, RollKinematics};
 use crate::contact::profile::{convex_curvature, CubicSpline, Profile};
 
 /// Which wheel: `+1` left, `−1` right (the sign `s` of the module docs).
@@ -444,14 +444,37 @@ impl Assembly {
     }
 }
 
-/// Track lateral coordinate of the gauge point of a (placed, inclined) rail profile: the
-/// gauge-side point `gauge_depth` below the highest point. Returns the rail abscissa `y_r`.
-pub(super) fn gauge_point(rail: &Profile, gauge_depth: f64) -> Result<f64, GeometryError> {
+/// The gauge point `(y_r, z_r)` of a placed (inclined) rail profile, in its placed
+/// coordinates: by `reference`, the gauge-side point `gauge_depth` below the highest point or
+/// below the origin, or the explicit point (given before the inclination) rotated by
+/// `rotation` as the profile was. `None` for a knife edge.
+pub(super) fn gauge_point(
+    rail: &Profile,
+    gauge_depth: f64,
+    reference: GaugeReference,
+    rotation: f64,
+) -> Result<Option<(f64, f64)>, GeometryError> {
     let Some(spline) = rail.spline() else {
-        return Ok(0.0);
+        return Ok(None);
     };
-    let (_, top) = rail.top();
-    let level = top - gauge_depth;
+    let (level, name) = match reference {
+        GaugeReference::Top => (rail.top().1 - gauge_depth, "top"),
+        GaugeReference::Origin => (-gauge_depth, "origin"),
+        GaugeReference::Point { y, z } => {
+            let (s, c) = rotation.sin_cos();
+            let (py, pz) = (y * c + z * s, -y * s + z * c);
+            let (lo, hi) = spline.range();
+            if !(lo..=hi).contains(&py) {
+                return Err(GeometryError::GaugePointOutside {
+                    rail: rail.label().to_string(),
+                    y_mm: py * 1e3,
+                    min_mm: lo * 1e3,
+                    max_mm: hi * 1e3,
+                });
+            }
+            return Ok(Some((py, pz)));
+        }
+    };
     let ys = spline.knots_y();
     let zs = spline.knots_z();
     // Walk from the gauge-side end toward the top; the first upward crossing of the level is on
@@ -470,7 +493,7 @@ pub(super) fn gauge_point(rail: &Profile, gauge_depth: f64) -> Result<f64, Geome
                     b = m;
                 }
             }
-            return Ok(0.5 * (a + b));
+            return Ok(Some((0.5 * (a + b), level)));
         }
         if zs[k] > level && k == ys.len() - 1 {
             break;
@@ -479,5 +502,6 @@ pub(super) fn gauge_point(rail: &Profile, gauge_depth: f64) -> Result<f64, Geome
     Err(GeometryError::NoGaugePoint {
         rail: rail.label().to_string(),
         depth: gauge_depth,
+        reference: name,
     })
 }

@@ -2,7 +2,7 @@
 
 use super::solve::{gauge_point, Assembly, GapMin, PointInfo};
 use super::{
-    GeometryError, PatchGeometry, TableOptions, TrackGeometry, WheelGeometry, WheelsetContact,
+    GaugeReference, GeometryError, PatchGeometry, TableOptions, TrackGeometry, WheelGeometry, WheelsetContact,
     WheelsetGeometryParams,
 };
 use crate::contact::profile::{Profile, ProfileKind, ProfileSpec};
@@ -74,6 +74,17 @@ impl Sample {
     }
 }
 
+/// Where a table measured the gauge: the gauge point of the left rail in the placed (inclined)
+/// rail profile's coordinates. The right rail's is its mirror image; in the track frame the
+/// gauge points lie at `Y = ±gauge/2`, `Z = rail_z` (the rails' reference points at `Z = 0`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct GaugePoint {
+    /// Lateral coordinate on the placed rail profile, m (toward the gauge side).
+    pub rail_y: f64,
+    /// Vertical coordinate on the placed rail profile, m (up; the track-frame height too).
+    pub rail_z: f64,
+}
+
 const N_Q: usize = 6;
 const N_CH: usize = 2 + 2 * 2 * N_Q;
 
@@ -94,6 +105,7 @@ pub struct ContactTable {
     track: TrackGeometry,
     wheelset: WheelsetGeometryParams,
     left_rail_reference: f64,
+    gauge_point: Option<GaugePoint>,
 }
 
 fn check(
@@ -114,8 +126,8 @@ fn check(
 }
 
 impl TrackGeometry {
-    /// Check the parameters: gauge in (0.3, 3) m, gauge depth in [0, 0.05) m, |inclination| <
-    /// 0.2 rad. Errors name the parameter ([`GeometryError::InvalidParameter`]).
+    /// Check the parameters: gauge in (0.3, 3) m, gauge depth in [0, 0.05) m, an explicit gauge
+    /// point within ±0.1 m, |inclination| < 0.2 rad. Errors name the parameter ([`GeometryError::InvalidParameter`]).
     pub fn validate(&self) -> Result<(), GeometryError> {
         check(
             "gauge",
@@ -129,6 +141,11 @@ impl TrackGeometry {
             (0.0..0.05).contains(&self.gauge_depth),
             "must lie in [0, 0.05) m",
         )?;
+        if let GaugeReference::Point { y, z } = self.gauge_reference {
+            for (name, v) in [("gauge_point.y", y), ("gauge_point.z", z)] {
+                check(name, v, v.abs() < 0.1, "must lie within ±0.1 m of the rail's origin")?;
+            }
+        }
         check(
             "rail_inclination",
             self.rail_inclination,
@@ -238,10 +255,16 @@ impl ContactTable {
         };
         // A knife edge sits under the taping line (the textbook configuration); a curve rail
         // has its gauge point at half the gauge.
-        let y_ref = if rail_placed.is_knife_edge() {
-            wheelset.taping_line_half_spacing()
-        } else {
-            0.5 * track.gauge + gauge_point(&rail_placed, track.gauge_depth)?
+        let gauge_point = gauge_point(
+            &rail_placed,
+            track.gauge_depth,
+            track.gauge_reference,
+            rotation,
+        )?
+        .map(|(rail_y, rail_z)| GaugePoint { rail_y, rail_z });
+        let y_ref = match gauge_point {
+            None => wheelset.taping_line_half_spacing(),
+            Some(g) => 0.5 * track.gauge + g.rail_y,
         };
         let wheel_spline = wheel
             .spline()
@@ -308,6 +331,7 @@ impl ContactTable {
             *track,
             *wheelset,
             y_ref,
+            gauge_point,
         ))
     }
 
@@ -321,6 +345,7 @@ impl ContactTable {
         track: TrackGeometry,
         wheelset: WheelsetGeometryParams,
         left_rail_reference: f64,
+        gauge_point: Option<GaugePoint>,
     ) -> Self {
         let n = samples.len();
         let mut values = vec![[f64::NAN; N_CH]; n];
@@ -361,6 +386,7 @@ impl ContactTable {
             track,
             wheelset,
             left_rail_reference,
+            gauge_point,
         }
     }
 
@@ -377,7 +403,9 @@ impl ContactTable {
     /// a table whose every lookup is bit-identical to this one's). The name is not stored.
     ///
     /// Layout: `u32` encoding version; `f64` `y0`, `h`, gauge, gauge depth, rail inclination,
-    /// flange-back spacing, taping-line offset, nominal radius, left-rail reference; `u64`
+    /// flange-back spacing, taping-line offset, nominal radius, left-rail reference, the gauge
+    /// reference (kind 0 top, 1 origin, 2 point; its `y`, `z`, zero unless a point), the gauge
+    /// point (1 if any, else 0; its `y`, `z` on the placed rail, zero if none); `u64`
     /// sample count; per sample `f64` `y`, roll, rise, a flag byte (bit 0 branch switch, bit 1
     /// left flange patch, bit 2 right flange patch), then the patches (left tread, left flange
     /// if any, right tread, right flange if any), each eight `f64` in the field order of
@@ -396,7 +424,10 @@ impl ContactTable {
             self.wheelset.taping_line_offset,
             self.wheelset.nominal_radius,
             self.left_rail_reference,
-        ] {
+        ]
+        .into_iter()
+        .chain(encode_gauge(&self.track.gauge_reference, self.gauge_point))
+        {
             put(&mut out, x);
         }
         out.extend_from_slice(&(self.samples.len() as u64).to_le_bytes());
@@ -432,11 +463,15 @@ impl ContactTable {
                 expected: TABLE_ENCODING,
             });
         }
-        let head: Vec<f64> = (0..9).map(|_| r.f64()).collect::<Result<_, _>>()?;
+        let head: Vec<f64> = (0..15).map(|_| r.f64()).collect::<Result<_, _>>()?;
         let (y0, h) = (head[0], head[1]);
+        let invalid = TableDecodeError::Invalid;
+        let (gauge_reference, gauge_point) = decode_gauge(&head[9..15])
+            .ok_or_else(|| invalid("gauge reference or gauge point"))?;
         let track = TrackGeometry {
             gauge: head[2],
             gauge_depth: head[3],
+            gauge_reference,
             rail_inclination: head[4],
         };
         let wheelset = WheelsetGeometryParams {
@@ -445,7 +480,6 @@ impl ContactTable {
             nominal_radius: head[7],
         };
         let left_rail_reference = head[8];
-        let invalid = TableDecodeError::Invalid;
         if !(y0.is_finite() && h.is_finite() && h > 0.0 && left_rail_reference.is_finite()) {
             return Err(invalid("grid or rail reference not finite"));
         }
@@ -497,6 +531,7 @@ impl ContactTable {
             track,
             wheelset,
             left_rail_reference,
+            gauge_point,
         ))
     }
 
@@ -567,9 +602,15 @@ impl ContactTable {
         &self.wheelset
     }
 
-    /// Track lateral position of the left rail's reference point, m.
+    /// Track lateral position of the left rail's reference point, m (the right rail's is its
+    /// negative).
     pub fn left_rail_reference(&self) -> f64 {
         self.left_rail_reference
+    }
+
+    /// Where the gauge was measured (`None` on a knife edge, which sits under the taping line).
+    pub fn gauge_point(&self) -> Option<GaugePoint> {
+        self.gauge_point
     }
 
     fn locate(&self, y: f64) -> Result<(usize, f64), BlockError> {
@@ -661,8 +702,42 @@ impl ContactTable {
     }
 }
 
-/// Version of the binary encoding of [`ContactTable::to_bytes`].
-pub const TABLE_ENCODING: u32 = 1;
+/// Version of the binary encoding of [`ContactTable::to_bytes`] (2: the gauge reference and
+/// gauge point added).
+pub const TABLE_ENCODING: u32 = 2;
+
+/// The six words of the gauge reference and gauge point in [`ContactTable::to_bytes`].
+fn encode_gauge(reference: &GaugeReference, point: Option<GaugePoint>) -> [f64; 6] {
+    let (kind, ry, rz) = match *reference {
+        GaugeReference::Top => (0.0, 0.0, 0.0),
+        GaugeReference::Origin => (1.0, 0.0, 0.0),
+        GaugeReference::Point { y, z } => (2.0, y, z),
+    };
+    let (has, py, pz) = point.map_or((0.0, 0.0, 0.0), |g| (1.0, g.rail_y, g.rail_z));
+    [kind, ry, rz, has, py, pz]
+}
+
+/// [`encode_gauge`] read back; `None` for words that are not one.
+fn decode_gauge(w: &[f64]) -> Option<(GaugeReference, Option<GaugePoint>)> {
+    if w.len() != 6 || w.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let reference = match w[0] {
+        0.0 => GaugeReference::Top,
+        1.0 => GaugeReference::Origin,
+        2.0 => GaugeReference::Point { y: w[1], z: w[2] },
+        _ => return None,
+    };
+    let point = match w[3] {
+        0.0 => None,
+        1.0 => Some(GaugePoint {
+            rail_y: w[4],
+            rail_z: w[5],
+        }),
+        _ => return None,
+    };
+    Some((reference, point))
+}
 
 /// Version of the table builder's results: raised whenever a change to [`ContactTable::build`]
 /// changes any sample of any table, so that tables cached by an older builder are not reused

@@ -690,6 +690,7 @@ fn binary_encoding_round_trips_and_rejects_damage() {
         assert_eq!(back.samples(), t.samples());
         assert_eq!(back.y_range(), t.y_range());
         assert_eq!(back.left_rail_reference(), t.left_rail_reference());
+        assert_eq!(back.gauge_point(), t.gauge_point());
         assert_eq!((back.track(), back.wheelset()), (t.track(), t.wheelset()));
         let (lo, hi) = t.y_range();
         for k in 0..=1000 {
@@ -728,4 +729,110 @@ fn binary_encoding_round_trips_and_rejects_damage() {
         step[4 + 8..4 + 16].copy_from_slice(&(-1.0f64).to_le_bytes());
         assert!(ContactTable::from_bytes(&step, "t").is_err());
     }
+}
+
+/// An upright rail head of known geometry: a crown arc of radius [`CROWN_R`] with its top at
+/// the origin, from `y = −20 mm` to `y = +20 mm`, then straight faces falling at
+/// [`FACE_ANGLE`] from the horizontal down to `z = −40 mm` on both sides (the gauge face at
+/// `+y`); knots every 0.25 mm.
+fn crown_and_face_rail() -> Profile {
+    let (r, kink, m) = (CROWN_R, 0.020, FACE_ANGLE.tan());
+    let crown = |y: f64| -(r - (r * r - y * y).sqrt());
+    let zk = crown(kink);
+    // Both faces fall at the same angle from the ends of the crown, to 40 mm below the top.
+    let end = kink + (0.040 + zk) / m;
+    // Knots on multiples of 0.25 mm, so that one lies within 0.02 mm of the inclined crown's
+    // top at 1:20 and 1:40 (at y = −R sin α before the rotation: −14.98 mm, −7.50 mm).
+    let n = (end / 2.5e-4).ceil() as i64;
+    let pts: Vec<(f64, f64)> = (-n..=n)
+        .map(|k| {
+            let y = 2.5e-4 * k as f64;
+            let z = if y.abs() <= kink {
+                crown(y)
+            } else {
+                zk - m * (y.abs() - kink)
+            };
+            (y, z)
+        })
+        .collect();
+    Profile::from_points("crown-and-face", ProfileKind::Rail, &pts, None).expect("valid rail")
+}
+
+/// Crown radius of [`crown_and_face_rail`], m (the UIC60 crown, EN 13674-1).
+const CROWN_R: f64 = 0.300;
+/// Gauge-face angle of [`crown_and_face_rail`] from the horizontal, rad.
+const FACE_ANGLE: f64 = std::f64::consts::FRAC_PI_3;
+
+/// Where the gauge is measured moves the rails by the amount the geometry says.
+///
+/// The crown-and-face rail, upright, is laid at 1:20 (`α = atan(1/20)`): rotated about its
+/// origin, its crown's highest point rises to `R (1 − cos α) = 0.3743 mm` above the origin, and
+/// its gauge face falls at `60° + α` from the horizontal. The gauge point 14 mm below the
+/// origin is therefore `R (1 − cos α)` lower on the face than the one 14 mm below the top, and
+/// `Δy = R (1 − cos α) / tan(60° + α) = 0.1918 mm` farther toward the gauge side; the rail is
+/// placed with its gauge point at half the gauge, so each rail moves outward by `Δy` (to
+/// 1e-6 mm: the face is straight between knots, so the spline is exact there, and a knot lies
+/// within 0.02 mm of the crown's top). At 1:40 the same
+/// head moves by 0.0510 mm. An explicit gauge point equal to the origin one (given in the
+/// profile's own, unrotated coordinates) reproduces the origin placement; a point outside the
+/// profile is a typed error.
+#[test]
+fn gauge_reference_moves_the_rails_by_the_hand_computed_amount() {
+    let (wheel, rail) = (shapes::cone(0.05, None).expect("cone"), crown_and_face_rail());
+    let ws = WheelsetGeometryParams::default();
+    let opts = TableOptions {
+        y_min: -0.002,
+        y_max: 0.002,
+        step: 1e-3,
+        ..TableOptions::default()
+    };
+    for (n, expected_mm) in [(20.0_f64, 0.1918), (40.0, 0.0510)] {
+        let alpha = (1.0 / n).atan();
+        let build = |reference: GaugeReference| {
+            let track = TrackGeometry {
+                rail_inclination: alpha,
+                gauge_reference: reference,
+                ..TrackGeometry::default()
+            };
+            ContactTable::build(&wheel, &rail, &track, &ws, &opts)
+                .unwrap_or_else(|e| panic!("1:{n} {reference:?}: {e}"))
+        };
+        let (top, origin) = (build(GaugeReference::Top), build(GaugeReference::Origin));
+        let rise = CROWN_R * (1.0 - alpha.cos());
+        let shift = rise / (FACE_ANGLE + alpha).tan();
+        assert!((shift * 1e3 - expected_mm).abs() < 1e-4, "1:{n}: {shift}");
+        let moved = origin.left_rail_reference() - top.left_rail_reference();
+        assert!((moved - shift).abs() < 1e-9, "1:{n}: moved {moved} m, expected {shift} m");
+        let (gt, go) = (
+            top.gauge_point().expect("curve rail"),
+            origin.gauge_point().expect("curve rail"),
+        );
+        assert!((go.rail_z + 0.014).abs() < 1e-15);
+        assert!((gt.rail_z - (rise - 0.014)).abs() < 1e-8, "{gt:?}");
+        // The same point given explicitly, in the profile's own (unrotated) coordinates.
+        let (s, c) = alpha.sin_cos();
+        let (y, z) = (go.rail_y * c - go.rail_z * s, go.rail_y * s + go.rail_z * c);
+        let explicit = build(GaugeReference::Point { y, z });
+        assert!((explicit.left_rail_reference() - origin.left_rail_reference()).abs() < 1e-12);
+        assert_eq!(explicit.samples().len(), origin.samples().len());
+    }
+    let track = TrackGeometry {
+        gauge_reference: GaugeReference::Point { y: 0.09, z: 0.0 },
+        ..TrackGeometry::default()
+    };
+    assert!(matches!(
+        ContactTable::build(&wheel, &rail, &track, &ws, &opts),
+        Err(GeometryError::GaugePointOutside { .. })
+    ));
+    let track = TrackGeometry {
+        gauge_reference: GaugeReference::Point { y: 1e300, z: 0.0 },
+        ..TrackGeometry::default()
+    };
+    assert!(matches!(
+        ContactTable::build(&wheel, &rail, &track, &ws, &opts),
+        Err(GeometryError::InvalidParameter {
+            name: "gauge_point.y",
+            ..
+        })
+    ));
 }

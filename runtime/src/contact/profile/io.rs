@@ -3,7 +3,8 @@
 //! # Plain text
 //!
 //! One point per line, `y z` in **millimetres**, separated by whitespace, commas or semicolons.
-//! Everything after `#` or `!` is a comment; blank lines are skipped. The numbers are taken in
+//! Everything after `#` or `!` is a comment; blank lines are skipped; a leading byte-order mark
+//! is skipped and `\r\n` line ends are read as `\n`. The numbers are taken in
 //! this module's conventions (see [`super`]) unless [`ImportOptions`] asks to mirror `y` or flip
 //! `z` first.
 //!
@@ -30,7 +31,9 @@ use super::{Profile, ProfileError, ProfileKind};
 use std::path::Path;
 
 /// Options for reading plain-text profiles whose conventions differ from railcurve's.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
 #[serde(default)]
 pub struct ImportOptions {
     /// Negate `y` of every point before use.
@@ -45,6 +48,11 @@ fn parse_number(file: &str, line: usize, token: &str) -> Result<f64, ProfileErro
         line,
         token: token.to_string(),
     })
+}
+
+/// `text` without a leading UTF-8 byte-order mark (spreadsheet exports write one).
+fn strip_bom(text: &str) -> &str {
+    text.strip_prefix('\u{feff}').unwrap_or(text)
 }
 
 fn strip_comment(line: &str) -> &str {
@@ -67,6 +75,7 @@ pub fn read_text(
     kind: ProfileKind,
     options: ImportOptions,
 ) -> Result<Profile, ProfileError> {
+    let text = strip_bom(text);
     let mut points = Vec::new();
     let mut lines = Vec::new();
     for (i, raw) in text.lines().enumerate() {
@@ -111,6 +120,7 @@ struct SimpackHeader {
 
 /// Read a SIMPACK `.prw` / `.prr` profile from its text. `label` names the source in errors.
 pub fn read_simpack(text: &str, label: &str) -> Result<Profile, ProfileError> {
+    let text = strip_bom(text);
     let mut h = SimpackHeader {
         kind: None,
         mirror_y: false,
@@ -282,8 +292,21 @@ pub fn read_simpack(text: &str, label: &str) -> Result<Profile, ProfileError> {
     Profile::from_points(label, kind, &pts, Some(&lines))
 }
 
-/// Read a profile file: `.prw` / `.prr` as SIMPACK (kind from the header), anything else as
-/// plain text of kind `kind`. Errors name the path.
+/// Whether `path` is read as plain text (not SIMPACK `.prw` / `.prr`): only plain text is
+/// converted by [`ImportOptions`].
+pub fn is_plain_text(path: &Path) -> bool {
+    !matches!(
+        path.extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref(),
+        Some("prw") | Some("prr")
+    )
+}
+
+/// Read a profile file: `.prw` / `.prr` as SIMPACK (kind from the header, frame from the
+/// header: `options` are not applied), anything else as plain text of kind `kind`, converted by
+/// `options`. Errors name the path.
 pub fn read_file(
     path: &Path,
     kind: ProfileKind,

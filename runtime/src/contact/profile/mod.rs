@@ -26,7 +26,10 @@
 //! `−(Y_ref − y_p)`.
 //!
 //! Imported data in other conventions are converted with [`Profile::mirrored_y`] (`y → −y`) and
-//! [`Profile::flipped_z`] (`z → −z`), or with the flags of [`ImportOptions`]. The readers
+//! [`Profile::flipped_z`] (`z → −z`), or, once when a plain-text file is read, with the switches
+//! of [`ImportOptions`] ([`ProfileSpec::build_with`]); [`convention`] names the common sets of
+//! switches ([`ProfileConvention`]: `railcurve`, `en15302`/`uic519`) and warns
+//! ([`check_convention`]) when a profile is evidently in another convention. The readers
 //! ([`io`]: plain two-column text in mm, SIMPACK `.prw`/`.prr`) document how each format maps
 //! onto these conventions.
 //!
@@ -55,12 +58,16 @@
 //! * Conical wheel of conicity λ and knife-edge rail: textbook (e.g. Wickens, *Fundamentals of
 //!   Rail Vehicle Dynamics*, 2003, ch. 2).
 
+pub mod convention;
 pub mod io;
 pub mod shapes;
 mod spec;
 pub mod spline;
 
-pub use io::{read_file, read_simpack, read_text, ImportOptions};
+pub use convention::{
+    check_convention, ConventionWarning, PairImport, ProfileConvention, UnknownConvention,
+};
+pub use io::{is_plain_text, read_file, read_simpack, read_text, ImportOptions};
 pub use spec::ProfileSpec;
 pub use spline::{CubicSpline, SplinePoint};
 
@@ -128,6 +135,22 @@ pub enum ProfileError {
         y: f64,
         /// Ordinate as read.
         z: f64,
+    },
+    /// A coordinate is beyond [`MAX_COORDINATE`] (a wheel or rail profile spans about
+    /// 150 mm): most likely a unit mix-up (metres read as millimetres' thousandfold) or a
+    /// corrupt number.
+    #[error("{file}{}: coordinate ({y_mm} mm, {z_mm} mm) is beyond ±{limit_mm} mm; profile files hold y z in mm (a profile spans about 150 mm)", line_suffix(*line))]
+    OutOfRange {
+        /// File path or source label.
+        file: String,
+        /// Line of the offending point.
+        line: Option<usize>,
+        /// Abscissa, mm.
+        y_mm: f64,
+        /// Ordinate, mm.
+        z_mm: f64,
+        /// The limit, mm.
+        limit_mm: f64,
     },
     /// Two non-adjacent segments of the polyline cross.
     #[error("{file}{}: the profile crosses itself (segment ending here crosses the segment ending at line {})", line_suffix(*line), other_line.map_or_else(|| "?".to_string(), |l| l.to_string()))]
@@ -245,14 +268,19 @@ pub struct Profile {
 /// Minimum number of points of a curve profile.
 pub const MIN_POINTS: usize = 4;
 
+/// Largest coordinate magnitude of a profile point, m: ten times a wheel's or rail's width, so
+/// that only unit mix-ups and corrupt numbers are refused (and spline arithmetic on the
+/// points cannot overflow).
+pub const MAX_COORDINATE: f64 = 1.0;
+
 impl Profile {
     /// Build a profile from points `(y, z)` in **metres** in this module's conventions.
     /// `lines` optionally gives the source line of each point (for error messages). The points
     /// may run in increasing or decreasing `y`; decreasing input is reversed.
     ///
     /// Errors: [`ProfileError::Empty`], [`ProfileError::TooFewPoints`],
-    /// [`ProfileError::NotFinite`], [`ProfileError::SelfIntersection`],
-    /// [`ProfileError::NonMonotonic`].
+    /// [`ProfileError::NotFinite`], [`ProfileError::OutOfRange`],
+    /// [`ProfileError::SelfIntersection`], [`ProfileError::NonMonotonic`].
     pub fn from_points(
         label: impl Into<String>,
         kind: ProfileKind,
@@ -271,6 +299,15 @@ impl Profile {
                     line: line_of(i),
                     y,
                     z,
+                });
+            }
+            if y.abs() > MAX_COORDINATE || z.abs() > MAX_COORDINATE {
+                return Err(ProfileError::OutOfRange {
+                    file: label,
+                    line: line_of(i),
+                    y_mm: y * 1e3,
+                    z_mm: z * 1e3,
+                    limit_mm: MAX_COORDINATE * 1e3,
                 });
             }
         }

@@ -72,6 +72,23 @@ impl ProfileSpec {
     /// Build the profile. `kind` is the body the caller needs; a spec of the other kind is a
     /// [`ProfileError::WrongKind`]. Plain-text files are read in railcurve's conventions.
     pub fn build(&self, kind: ProfileKind) -> Result<Profile, ProfileError> {
+        self.build_with(kind, ImportOptions::default())
+    }
+
+    /// `true` for a plain-text profile file, the one spec [`ImportOptions`] convert (named
+    /// profiles are railcurve's own, SIMPACK files carry their frame in their header).
+    pub fn takes_import_options(&self) -> bool {
+        matches!(self, ProfileSpec::File(p) if super::is_plain_text(p))
+    }
+
+    /// [`Self::build`], a plain-text file converted by `import` as it is read (`y → −y`, then
+    /// `z → −z`, before the spline is made). Other specs ignore `import`
+    /// ([`Self::takes_import_options`]).
+    pub fn build_with(
+        &self,
+        kind: ProfileKind,
+        import: ImportOptions,
+    ) -> Result<Profile, ProfileError> {
         let profile = match self {
             ProfileSpec::S1002 => shapes::s1002(),
             ProfileSpec::S1002Benchmark => shapes::s1002_benchmark(),
@@ -84,7 +101,7 @@ impl ProfileSpec {
             ProfileSpec::Uic60 => shapes::uic60(),
             ProfileSpec::WornAar => shapes::worn_aar_rail(),
             ProfileSpec::KnifeEdge => shapes::knife_edge(),
-            ProfileSpec::File(p) => super::read_file(p, kind, ImportOptions::default())?,
+            ProfileSpec::File(p) => super::read_file(p, kind, import)?,
         };
         profile.expect_kind(kind)?;
         Ok(profile)
