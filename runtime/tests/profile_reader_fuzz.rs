@@ -9,6 +9,9 @@
 //! 30 s in a debug test build: `cargo test -p railcurve-runtime --test profile_reader_fuzz`).
 
 use proptest::prelude::*;
+use railcurve_runtime::contact::geometry::{
+    ContactTable, TableOptions, TrackGeometry, WheelsetGeometryParams,
+};
 use railcurve_runtime::contact::profile::{
     check_convention, read_file, read_simpack, read_text, shapes, ImportOptions, Profile,
     ProfileError, ProfileKind,
@@ -31,6 +34,41 @@ fn config() -> ProptestConfig {
         failure_persistence: None,
         ..ProptestConfig::default()
     }
+}
+
+/// A coarse contact table of a fuzzed profile on the built-in partner: the profile goes on
+/// into the geometry builder, which must give a table or a typed error, never panic or hang.
+fn table_of(p: &Profile) -> Result<(), String> {
+    let (wheel, rail) = match p.kind() {
+        ProfileKind::Wheel => (p.clone(), shapes::uic60()),
+        ProfileKind::Rail => (shapes::s1002(), p.clone()),
+    };
+    let options = TableOptions {
+        y_min: -0.004,
+        y_max: 0.004,
+        step: 0.002,
+        ..TableOptions::default()
+    };
+    let t0 = Instant::now();
+    let r = std::panic::catch_unwind(|| {
+        ContactTable::build(
+            &wheel,
+            &rail,
+            &TrackGeometry::default(),
+            &WheelsetGeometryParams::default(),
+            &options,
+        )
+    })
+    .map_err(|_| format!("table build panicked on {p:?}"))?;
+    if t0.elapsed() > 4 * TIME_LIMIT {
+        return Err(format!("table build took {:?}", t0.elapsed()));
+    }
+    if let Ok(t) = r {
+        if t.samples().iter().any(|s| !(s.roll.is_finite() && s.rise.is_finite())) {
+            return Err("non-finite table sample".into());
+        }
+    }
+    Ok(())
 }
 
 /// Plain-text renderings of the built-in curve profiles (`y z` in mm), and the two SIMPACK
@@ -357,6 +395,25 @@ proptest! {
             text = apply(&text, m);
         }
         prop_assert_eq!(read_all_ways(&text), Ok(()));
+    }
+
+    /// Mutated built-in files that still read go on into a coarse contact table.
+    #[test]
+    fn mutated_profiles_that_read_build_tables_or_typed_errors(
+        seed in 0usize..5,
+        mutations in prop::collection::vec(mutation(), 1..3),
+    ) {
+        let seeds = seeds();
+        let (mut text, _) = seeds[seed % 5].clone();
+        for m in &mutations {
+            text = apply(&text, m);
+        }
+        let kind = if seed < 3 { ProfileKind::Wheel } else { ProfileKind::Rail };
+        for o in [ImportOptions::default(), ImportOptions { mirror_y: true, flip_z: false }] {
+            if let Ok(p) = read_text(&text, "fuzz.txt", kind, o) {
+                prop_assert_eq!(table_of(&p), Ok(()));
+            }
+        }
     }
 }
 
