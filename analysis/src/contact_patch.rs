@@ -401,15 +401,17 @@ pub fn patch(req: &PatchRequest) -> Result<PatchReport, PatchError> {
     })?;
     let g = contact_tools::geometry(&req.geometry)?;
     // `geometry` parsed them already; a second parse cannot fail differently.
-    let (_, wheel) = contact_tools::profile(
+    let (_, wheel) = contact_tools::profile_with(
         "wheel",
         &req.geometry.wheel,
         railcurve_runtime::contact::profile::ProfileKind::Wheel,
+        req.geometry.import.wheel,
     )?;
-    let (_, rail) = contact_tools::profile(
+    let (_, rail) = contact_tools::profile_with(
         "rail",
         &req.geometry.rail,
         railcurve_runtime::contact::profile::ProfileKind::Rail,
+        req.geometry.import.rail,
     )?;
     let pair = ProfilePair::new(&wheel, &rail, &g.table, g.kinematics)
         .map_err(|e| invalid("profiles", e.to_string()))?;

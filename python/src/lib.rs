@@ -312,6 +312,7 @@ fn geometry(
             kinematics,
             y_max_m: mm(y_max_mm, d.y_max_m),
             step_m: mm(step_mm, d.step_m),
+            ..d
         };
         let g = ct::geometry(&req).map_err(|e| e.to_string())?;
         to_json(&g.document())

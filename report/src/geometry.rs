@@ -16,6 +16,55 @@ pub fn kinematics_name(k: RollKinematics) -> &'static str {
     }
 }
 
+/// Where the gauge was measured, as sentences (one per line): the reference, the gauge point
+/// on the rail profile (as placed and as read) and in the track frame, and the rail positions;
+/// the profile import switches. Shared by the text output and `summary.md`.
+pub fn gauge_lines(g: &GeometryReport) -> Vec<String> {
+    let mut out = Vec::new();
+    if !g.import.is_identity() {
+        out.push(format!(
+            "profile files read with {}",
+            g.import.names().join(", ")
+        ));
+    }
+    match &g.gauge {
+        None => out.push(format!(
+            "gauge: not used (knife-edge rails under the taping lines, at y = ±{:.3} mm)",
+            g.table.left_rail_reference() * 1e3
+        )),
+        Some(m) => {
+            use railcurve::runtime::contact::geometry::GaugeReference;
+            let how = match m.reference {
+                GaugeReference::Top => format!(
+                    "{:.1} mm below the highest point of the inclined rail profile (--gauge-reference top)",
+                    m.depth_m * 1e3
+                ),
+                GaugeReference::Origin => format!(
+                    "{:.1} mm below the rail profile's origin (--gauge-reference origin)",
+                    m.depth_m * 1e3
+                ),
+                GaugeReference::Point { .. } => "at the explicit point (--gauge-point-mm)".into(),
+            };
+            out.push(format!("gauge measured {how}"));
+            out.push(format!(
+                "gauge point on the rail profile: ({:.4}, {:.4}) mm as placed, ({:.4}, {:.4}) mm as read; in the track frame at y = ±{:.4} mm, z = {:.4} mm",
+                m.rail_y_m * 1e3,
+                m.rail_z_m * 1e3,
+                m.profile_y_m * 1e3,
+                m.profile_z_m * 1e3,
+                m.left_gauge_point_y_m * 1e3,
+                m.gauge_point_z_m * 1e3
+            ));
+            out.push(format!(
+                "rail positions (profile origins): left y = {:.4} mm, right y = {:.4} mm",
+                m.left_rail_reference_y_m * 1e3,
+                m.right_rail_reference_y_m * 1e3
+            ));
+        }
+    }
+    out
+}
+
 /// Write the report of `g` into `out`. Returns the index.
 pub fn write(out: &Path, g: &GeometryReport) -> Result<PathBuf, ReportError> {
     let mut dir = ReportDir::create(out)?;
@@ -228,6 +277,16 @@ pub fn write(out: &Path, g: &GeometryReport) -> Result<PathBuf, ReportError> {
                 c.amplitude_m * 1e3,
                 c.note.as_deref().unwrap_or("")
             )),
+        }
+    }
+    summary.push_str("\n## Gauge\n\n");
+    for l in gauge_lines(g) {
+        summary.push_str(&format!("- {l}\n"));
+    }
+    if !g.warnings.is_empty() {
+        summary.push_str("\n## Warnings\n\n");
+        for w in &g.warnings {
+            summary.push_str(&format!("- {w}\n"));
         }
     }
     let ranges = g.table.two_point_ranges(TWO_POINT_TOL);

@@ -315,6 +315,9 @@ pub fn geometry(g: &GeometryReport, print_step_mm: f64) -> String {
         g.rotation,
         crate::geometry::kinematics_name(g.kinematics)
     );
+    for l in crate::geometry::gauge_lines(g) {
+        w!(out, "{l}");
+    }
     w!(
         out,
         "table: y from {:.2} to {:.2} mm, step {:.3} mm, {} samples\n",

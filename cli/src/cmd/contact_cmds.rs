@@ -103,7 +103,7 @@ pub(super) fn tool_error(e: ContactToolError) -> CliError {
         ContactToolError::Law { .. } => msg(format!("--law: {e}")),
         ContactToolError::NonFinite { .. } => msg(e.to_string()),
         ContactToolError::Geometry(_) => msg(format!(
-            "{e} (--wheel, --rail, --gauge-mm, --flange-back-mm, --rail-inclination, --y-max-mm)"
+            "{e} (--wheel, --rail, --gauge-mm, --flange-back-mm, --rail-inclination, --y-max-mm, --gauge-reference, --gauge-point-mm, --profile-convention)"
         )),
     }
 }
@@ -156,6 +156,9 @@ pub struct ProfilePairArgs {
     /// `rigid`, or `no-lateral-shift`.
     #[arg(long, value_name = "KIND", default_value = "auto")]
     pub roll_kinematics: String,
+    /// Conventions of plain-text profile files and where the gauge is measured.
+    #[command(flatten)]
+    pub import: super::ImportArgs,
 }
 
 /// `geometry` arguments.
@@ -215,6 +218,7 @@ pub(super) fn pair_request(
         .roll_kinematics
         .parse()
         .map_err(|e| msg(format!("--roll-kinematics {e}")))?;
+    let (import, gauge_reference) = a.import.resolve()?;
     let req = GeometryRequest {
         wheel: a.wheel.clone(),
         rail: a.rail.clone(),
@@ -229,6 +233,8 @@ pub(super) fn pair_request(
         kinematics,
         y_max_m: mm("y-max-mm", y_max_mm, "the table half-range")?,
         step_m: mm("step-mm", step_mm, "the grid step")?,
+        import,
+        gauge_reference,
     };
     if req.step_m > req.y_max_m {
         return Err(msg(format!(
@@ -253,6 +259,7 @@ fn geometry_request(a: &GeometryArgs) -> Result<GeometryRequest, CliError> {
 pub fn geometry(a: &GeometryArgs, out: &mut Out) -> Result<i32, CliError> {
     let req = geometry_request(a)?;
     let g = ct::geometry(&req).map_err(tool_error)?;
+    super::profile_warnings(&g.warnings);
     let built_in = g.built_in_inclination();
     if built_in != 0.0 && g.rotation != 0.0 && a.pair.rail_inclination.is_some() {
         eprintln!(

@@ -136,7 +136,7 @@ fn fmu(a: &FmuArgs, out: &mut Out) -> Result<i32, CliError> {
         .kind
         .parse()
         .map_err(|e: String| CliError::input(format!("--kind: {e}")))?;
-    let setup = a.contact.apply(a.model.spec()?);
+    let setup = a.contact.apply(a.model.spec()?)?;
     // The library first: a missing build is reported before any work.
     let (lib_path, library) = find_library(a.library.as_deref())?;
     let spec = ExportSpec {

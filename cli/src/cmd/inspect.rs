@@ -80,7 +80,7 @@ struct ParamsJson<'a> {
 const CONVENTION: &str = "creep coefficients in the seed's notation: f11 lateral (= G a b C22), f12 lateral/spin (= G (ab)^1.5 C23), f22 spin (= G (ab)^2 C33), f33 longitudinal (= G a b C11); Kalker's C11 is longitudinal, C22 lateral (as `railcurve creep --json` prints them)";
 
 pub fn params(a: &ParamsArgs, out: &mut Out) -> Result<i32, CliError> {
-    let c = a.contact.apply(a.model.spec()?).configure()?;
+    let c = a.contact.apply(a.model.spec()?)?.configure()?;
     // Resolving checks every contact setting (the listing shows what the analyses would use).
     let config = c.contact_config()?;
     let contact: Vec<ContactEntry> = CONTACT_KEYS

@@ -210,11 +210,111 @@ pub struct ContactArgs {
     /// `table_y_max_mm`; default 15).
     #[arg(long, value_name = "MM")]
     pub table_y_max_mm: Option<f64>,
+    /// Conventions of plain-text profile files and where the gauge is measured.
+    #[command(flatten)]
+    pub import: ImportArgs,
+}
+
+/// Conventions of plain-text profile files and the gauge point: the flags of the `[contact]`
+/// keys `profile_convention`, `wheel_mirror_y`, `wheel_flip_z`, `rail_mirror_y`,
+/// `rail_flip_z`, `gauge_reference` and `gauge_point_mm` (see `docs/formulation.md`,
+/// "Profile conventions"). Parsed here; the library applies them when it reads the files.
+#[derive(Debug, Clone, Default, Args)]
+pub struct ImportArgs {
+    /// Convention of plain-text profile files: `railcurve` (default: wheel y toward the flange
+    /// back, z radius increment; rail y toward the gauge side, z up) or `en15302` / `uic519`
+    /// (wheel y toward the field side, z up; rail gauge side at -y, z up).
+    #[arg(long, value_name = "NAME")]
+    pub profile_convention: Option<String>,
+    /// Negate y of a plain-text wheel file as it is read (`=false` to undo the convention's).
+    #[arg(long, value_name = "BOOL", num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub wheel_mirror_y: Option<bool>,
+    /// Negate z of a plain-text wheel file as it is read (z up in the file).
+    #[arg(long, value_name = "BOOL", num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub wheel_flip_z: Option<bool>,
+    /// Negate y of a plain-text rail file as it is read (gauge side at -y in the file).
+    #[arg(long, value_name = "BOOL", num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub rail_mirror_y: Option<bool>,
+    /// Negate z of a plain-text rail file as it is read (z down in the file).
+    #[arg(long, value_name = "BOOL", num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub rail_flip_z: Option<bool>,
+    /// Where the gauge is measured: `top` (14 mm below the highest point of the inclined rail,
+    /// the default) or `origin` (14 mm below the rail profile's origin).
+    #[arg(long, value_name = "top|origin")]
+    pub gauge_reference: Option<String>,
+    /// Explicit gauge point `Y,Z` in mm in the rail profile's own coordinates (as read, before
+    /// the inclination); replaces --gauge-reference.
+    #[arg(long, value_name = "Y,Z", allow_hyphen_values = true)]
+    pub gauge_point_mm: Option<String>,
+}
+
+impl ImportArgs {
+    /// The flags as `[contact]` keys and values, each checked by the library's parser (a bad
+    /// value names its flag and the fix).
+    pub fn settings(&self) -> Result<Vec<(&'static str, String)>, CliError> {
+        use railcurve::setup::contact as c;
+        let mut out = Vec::new();
+        if let Some(v) = &self.profile_convention {
+            c::parse_convention(v).map_err(flag_setting_error)?;
+            out.push(("profile_convention", v.clone()));
+        }
+        for (k, v) in [
+            ("wheel_mirror_y", self.wheel_mirror_y),
+            ("wheel_flip_z", self.wheel_flip_z),
+            ("rail_mirror_y", self.rail_mirror_y),
+            ("rail_flip_z", self.rail_flip_z),
+        ] {
+            if let Some(b) = v {
+                out.push((k, b.to_string()));
+            }
+        }
+        if let Some(v) = &self.gauge_reference {
+            c::parse_gauge_reference(v).map_err(flag_setting_error)?;
+            out.push(("gauge_reference", v.clone()));
+        }
+        if let Some(v) = &self.gauge_point_mm {
+            c::parse_gauge_point_mm(v).map_err(flag_setting_error)?;
+            out.push(("gauge_point_mm", v.clone()));
+        }
+        Ok(out)
+    }
+
+    /// The import switches and gauge reference these flags give (the library's resolution of
+    /// the `[contact]` keys, so flags and decks mean the same).
+    pub fn resolve(
+        &self,
+    ) -> Result<
+        (
+            railcurve::runtime::contact::profile::PairImport,
+            railcurve::runtime::contact::geometry::GaugeReference,
+        ),
+        CliError,
+    > {
+        let mut settings = railcurve::setup::ContactSettings::default();
+        for (k, v) in self.settings()? {
+            settings.set(k, &v, "flag").map_err(flag_setting_error)?;
+        }
+        let config = railcurve::setup::ContactConfig::resolve(&settings, None)
+            .map_err(flag_setting_error)?;
+        Ok((config.import, config.track.gauge_reference))
+    }
+}
+
+/// A contact-setting error with the key written as its flag (`gauge_point_mm` is
+/// `--gauge-point-mm`).
+pub fn flag_setting_error(e: railcurve::setup::ContactError) -> CliError {
+    match e {
+        railcurve::setup::ContactError::Setting { key, value, reason } => CliError::input(
+            format!("--{} `{value}`: {reason}", key.replace('_', "-")),
+        ),
+        other => CliError::input(other.to_string()),
+    }
 }
 
 impl ContactArgs {
-    /// Add the overrides to a set-up.
-    pub fn apply(&self, mut s: SetupSpec) -> SetupSpec {
+    /// Add the overrides to a set-up (the import and gauge flags checked first, each error
+    /// naming its flag).
+    pub fn apply(&self, mut s: SetupSpec) -> Result<SetupSpec, CliError> {
         let pairs = [
             ("wheel", self.wheel.clone()),
             ("rail", self.rail.clone()),
@@ -228,7 +328,10 @@ impl ContactArgs {
                 s = s.contact(k, &v);
             }
         }
-        s
+        for (k, v) in self.import.settings()? {
+            s = s.contact(k, &v);
+        }
+        Ok(s)
     }
 }
 
@@ -419,5 +522,12 @@ pub fn entry(
 pub fn notes(notes: &[String]) {
     for n in notes {
         eprintln!("note: {n}");
+    }
+}
+
+/// Print the warnings about the profiles (to stderr).
+pub fn profile_warnings(warnings: &[railcurve::setup::contact::ProfileWarning]) {
+    for w in warnings {
+        eprintln!("warning: {w}");
     }
 }

@@ -66,7 +66,7 @@ fn parse_mu(s: &str) -> Result<(f64, f64), CliError> {
 }
 
 pub fn run(a: &RoughnessArgs, out: &mut Out) -> Result<i32, CliError> {
-    let spec = a.contact.apply(a.model.spec()?);
+    let spec = a.contact.apply(a.model.spec()?)?;
     let configured = spec.configure()?;
     super::notes(&configured.notes);
     let deck_mu = configured.contact_config()?.options.friction;

@@ -200,9 +200,10 @@ pub fn run(a: &SimulateArgs, out: &mut Out) -> Result<i32, CliError> {
     let irregularity = irregularity(a)?;
     let asm = a
         .contact
-        .apply(a.model.spec()?)
+        .apply(a.model.spec()?)?
         .build(&super::table_cache())?;
     super::notes(&asm.notes);
+    super::profile_warnings(asm.contact.warnings());
     if let Some(path) = &a.fmu_inputs {
         let table = railcurve::fmu::route_inputs(asm.model.as_ref(), &drive).map_err(flag_error)?;
         if let Err(e) = railcurve_report::fmu::write_inputs(path, &table) {

@@ -236,9 +236,10 @@ fn prepare(
     contact: &ContactArgs,
     lin: ContactLinearisation,
 ) -> Result<(Box<dyn Model>, LinearContact), CliError> {
-    let c = contact.apply(model.spec()?).configure()?;
+    let c = contact.apply(model.spec()?)?.configure()?;
     super::notes(&c.notes);
     let config = c.contact_config()?;
+    super::profile_warnings(&railcurve::setup::contact::profile_warnings(&config));
     let lc = LinearContact::new(&config, &super::table_cache(), lin).map_err(|e| match lin {
         ContactLinearisation::EquivalentConicity { .. } => {
             CliError::input(format!("--conicity-amplitude-mm: {e}"))

@@ -79,9 +79,10 @@ pub fn run(a: &SteadyArgs, out: &mut Out) -> Result<i32, CliError> {
     let case = a.case.case()?;
     let asm = a
         .contact
-        .apply(a.model.spec()?)
+        .apply(a.model.spec()?)?
         .build(&super::table_cache())?;
     super::notes(&asm.notes);
+    super::profile_warnings(asm.contact.warnings());
     let res = solve(
         asm.model.as_ref(),
         &asm.contact,

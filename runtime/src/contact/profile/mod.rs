@@ -66,6 +66,7 @@ pub mod spline;
 
 pub use convention::{
     check_convention, ConventionWarning, PairImport, ProfileConvention, UnknownConvention,
+    CONVENTION_NAMES,
 };
 pub use io::{is_plain_text, read_file, read_simpack, read_text, ImportOptions};
 pub use spec::ProfileSpec;
