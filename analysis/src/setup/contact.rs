@@ -689,10 +689,12 @@ impl std::fmt::Display for ProfileWarning {
             ProfileWarningKind::Convention(c) => write!(f, "`{}`: {c}", self.key),
             ProfileWarningKind::SwitchesIgnored { switches } => write!(
                 f,
-                "`{}` = `{}`: {} apply to plain-text profile files only (a named profile is railcurve's own, a SIMPACK file's header gives its frame); they are ignored for it",
+                "`{}` = `{}`: {} {} only to plain-text profile files (a named profile is railcurve's own, a SIMPACK file's header gives its frame) and {} ignored for it",
                 self.key,
                 self.spec,
-                switches.join(", ")
+                switches.join(", "),
+                if switches.len() == 1 { "applies" } else { "apply" },
+                if switches.len() == 1 { "is" } else { "are" },
             ),
         }
     }
