@@ -290,7 +290,7 @@ pub fn parse_gauge_reference(v: &str) -> Result<GaugeReference, ContactError> {
         _ => Err(setting_error(
             "gauge_reference",
             v,
-            "expected `top` (14 mm below the highest point of the inclined rail, the default) or `origin` (14 mm below the rail profile's origin); for an explicit point give gauge_point_mm = \"Y,Z\"",
+            "expected `top` (14 mm below the highest point of the inclined rail, the default) or `origin` (14 mm below the rail profile's origin); for an explicit point give gauge_point_mm = \"Y,Z\" (--gauge-point-mm Y,Z)",
         )),
     }
 }

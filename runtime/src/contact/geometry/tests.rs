@@ -723,11 +723,18 @@ fn binary_encoding_round_trips_and_rejects_damage() {
             Err(TableDecodeError::Version { .. })
         ));
         let mut count = bytes.clone();
-        count[4 + 9 * 8..4 + 10 * 8].copy_from_slice(&u64::MAX.to_le_bytes());
+        count[4 + 15 * 8..4 + 16 * 8].copy_from_slice(&u64::MAX.to_le_bytes());
         assert!(ContactTable::from_bytes(&count, "t").is_err());
         let mut step = bytes.clone();
         step[4 + 8..4 + 16].copy_from_slice(&(-1.0f64).to_le_bytes());
         assert!(ContactTable::from_bytes(&step, "t").is_err());
+        // The gauge reference kind (word 9) must be 0, 1 or 2.
+        let mut reference = bytes.clone();
+        reference[4 + 9 * 8..4 + 10 * 8].copy_from_slice(&7.0f64.to_le_bytes());
+        assert_eq!(
+            ContactTable::from_bytes(&reference, "t").err(),
+            Some(TableDecodeError::Invalid("gauge reference or gauge point"))
+        );
     }
 }
 
