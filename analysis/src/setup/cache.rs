@@ -764,9 +764,11 @@ mod disk_tests {
         let dir = temp_dir("import-keys");
         std::fs::create_dir_all(&dir).unwrap();
         let profile = dir.join("symmetric.txt");
-        let text: String = (0..=100)
-            .map(|k| {
-                let y = -60.0 + 1.2 * k as f64;
+        // y = ±0.6, ±1.8, … ±59.4 mm: the products are exact negatives of each other, and no
+        // knot sits at y = 0 (whose mirror would be −0.0, another bit pattern).
+        let text: String = (-50..50)
+            .map(|j: i32| {
+                let y = 0.6 * f64::from(2 * j + 1);
                 format!("{y} {}\n", 1e-3 * y * y)
             })
             .collect();
@@ -787,7 +789,13 @@ mod disk_tests {
         };
         let plain = wheel.build(ProfileKind::Wheel).unwrap();
         let read = wheel.build_with(ProfileKind::Wheel, mirrored.wheel).unwrap();
-        assert_eq!(plain.points(), read.points(), "a symmetric profile mirrors onto itself");
+        let bits = |p: &Profile| -> Vec<(u64, u64)> {
+            p.points()
+                .iter()
+                .map(|(y, z)| (y.to_bits(), z.to_bits()))
+                .collect()
+        };
+        assert_eq!(bits(&plain), bits(&read), "a symmetric profile mirrors onto itself");
         let file = |import: &PairImport| {
             cache
                 .file_for_with(&wheel, &spec("knife-edge"), import, &t, &w, &o)
