@@ -269,3 +269,35 @@ fn gauge_at_the_origin_moves_the_rails_out_and_lowers_conicity_near_the_flange()
     assert!((ge.left_rail_reference_y_m - go.left_rail_reference_y_m).abs() < 1e-12);
     assert!((conicity(&explicit, 3e-3) - conicity(&origin, 3e-3)).abs() < 1e-9);
 }
+
+/// The keys work from a deck file like any `[contact]` key (TOML booleans for the switches),
+/// and an explicit switch replaces the convention's value.
+#[test]
+fn deck_file_keys_set_the_convention_and_the_gauge_point() {
+    use railcurve::setup::{DeckSource, ModelSource, SetupSpec};
+    let dir = temp_dir("deck-file");
+    let deck = dir.join("deck.toml");
+    std::fs::write(
+        &deck,
+        "[contact]\nprofile_convention = \"uic519\"\nrail_mirror_y = false\ngauge_point_mm = \"32.5,-14\"\n",
+    )
+    .expect("write deck");
+    let c = SetupSpec::new(ModelSource::Builtin("wheelset".into()))
+        .extra_deck(DeckSource::File(deck))
+        .configure()
+        .expect("configures")
+        .contact_config()
+        .expect("resolves");
+    assert_eq!(c.convention, ProfileConvention::En15302);
+    assert!(c.import.wheel.mirror_y && c.import.wheel.flip_z);
+    assert!(!c.import.rail.mirror_y && !c.import.rail.flip_z);
+    assert_eq!(
+        c.track.gauge_reference,
+        GaugeReference::Point {
+            y: 32.5e-3,
+            z: -14e-3
+        }
+    );
+    assert!(c.describe().contains("wheel_mirror_y, wheel_flip_z"), "{}", c.describe());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -63,7 +63,7 @@ pub const CONTACT_KEYS: &[ContactKey] = &[
     ContactKey { key: "mu", unit: "-", default: "0.5", meaning: "tread coefficient of friction" },
     ContactKey { key: "flange_mu", unit: "-", default: "= mu", meaning: "flange coefficient of friction" },
     ContactKey { key: "kalker_factor", unit: "-", default: "1", meaning: "factor on Kalker's creep coefficients (the seed's fraction of Kalker)" },
-    ContactKey { key: "gauge_mm", unit: "mm", default: "1435", meaning: "track gauge between the gauge points (14 mm below the rail top)" },
+    ContactKey { key: "gauge_mm", unit: "mm", default: "1435", meaning: "track gauge between the gauge points (by default 14 mm below the rail top; see gauge_reference)" },
     ContactKey { key: "flange_back_mm", unit: "mm", default: "1360", meaning: "distance between the wheel flange backs" },
     ContactKey { key: "rail_inclination", unit: "1:N or rad", default: "1:40", meaning: "inclination of the rails in the track (absolute; a profile with a built-in inclination is rotated by the difference)" },
     ContactKey { key: "poisson", unit: "-", default: "0.3", meaning: "Poisson's ratio of wheel and rail" },

@@ -123,7 +123,8 @@ pub struct ProfilePairArgs {
     /// two columns in mm).
     #[arg(long, value_name = "SPEC")]
     pub rail: String,
-    /// Track gauge between the gauge points (14 mm below the rail top), mm.
+    /// Track gauge between the gauge points (by default 14 mm below the rail top; see
+    /// --gauge-reference), mm.
     #[arg(
         long,
         value_name = "MM",

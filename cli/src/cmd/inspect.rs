@@ -83,6 +83,7 @@ pub fn params(a: &ParamsArgs, out: &mut Out) -> Result<i32, CliError> {
     let c = a.contact.apply(a.model.spec()?)?.configure()?;
     // Resolving checks every contact setting (the listing shows what the analyses would use).
     let config = c.contact_config()?;
+    super::profile_warnings(&railcurve::setup::contact::profile_warnings(&config));
     let contact: Vec<ContactEntry> = CONTACT_KEYS
         .iter()
         .map(|k: &ContactKey| {
