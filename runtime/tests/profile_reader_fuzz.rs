@@ -397,6 +397,61 @@ proptest! {
         prop_assert_eq!(read_all_ways(&text), Ok(()));
     }
 
+    /// Random profiles that read (monotonic `y`, random `z`) go on into a coarse contact table
+    /// against the built-in partner, as a wheel and as a rail.
+    #[test]
+    fn random_valid_profiles_build_tables_or_typed_errors(
+        steps in prop::collection::vec((1e-3f64..5.0, -40.0f64..40.0), 4..60),
+        start in -80.0f64..0.0,
+        rail in any::<bool>(),
+    ) {
+        let mut y = start;
+        let text: String = steps
+            .iter()
+            .map(|&(dy, z)| {
+                y += dy;
+                format!("{y} {z}\n")
+            })
+            .collect();
+        let kind = if rail { ProfileKind::Rail } else { ProfileKind::Wheel };
+        if let Ok(p) = read_text(&text, "fuzz.txt", kind, ImportOptions::default()) {
+            prop_assert_eq!(table_of(&p), Ok(()));
+        }
+    }
+
+    /// Built-in profiles with random smooth bumps (worn or damaged shapes: up to ±3 mm over
+    /// 0.5–15 mm) go on into a coarse contact table: the builder's deeper paths (several gap
+    /// minima, jumps, flange patches) on shapes no test wrote by hand.
+    #[test]
+    fn bumped_built_in_profiles_build_tables_or_typed_errors(
+        seed in 0usize..5,
+        bumps in prop::collection::vec((-70.0f64..70.0, -3.0f64..3.0, 0.5f64..15.0), 1..4),
+    ) {
+        let base = [
+            shapes::s1002(),
+            shapes::aar_1in20(),
+            shapes::heumann(),
+            shapes::uic60(),
+            shapes::worn_aar_rail(),
+        ][seed].clone();
+        let text: String = base
+            .points()
+            .iter()
+            .map(|&(y, z)| {
+                let (y, z) = (y * 1e3, z * 1e3);
+                let dz: f64 = bumps
+                    .iter()
+                    .map(|&(c, a, w)| a * (-((y - c) / w).powi(2)).exp())
+                    .sum();
+                format!("{y} {}\n", z + dz)
+            })
+            .collect();
+        if let Ok(p) = read_text(&text, "fuzz.txt", base.kind(), ImportOptions::default()) {
+            let p = p.with_built_in_inclination(base.built_in_inclination());
+            prop_assert_eq!(table_of(&p), Ok(()));
+        }
+    }
+
     /// Mutated built-in files that still read go on into a coarse contact table.
     #[test]
     fn mutated_profiles_that_read_build_tables_or_typed_errors(
