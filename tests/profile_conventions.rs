@@ -77,10 +77,15 @@ fn largest_differences(a: &ct::GeometryReport, b: &ct::GeometryReport) -> (f64, 
 #[test]
 fn en15302_files_read_with_the_convention_give_the_built_in_table() {
     let dir = temp_dir("en15302");
-    let wheel = write(&dir, "s1002-en15302.txt", &shapes::s1002(), |(y, z)| (-y, -z));
-    let rail = write(&dir, "worn-aar-en15302.txt", &shapes::worn_aar_rail(), |(y, z)| {
-        (-y, z)
+    let wheel = write(&dir, "s1002-en15302.txt", &shapes::s1002(), |(y, z)| {
+        (-y, -z)
     });
+    let rail = write(
+        &dir,
+        "worn-aar-en15302.txt",
+        &shapes::worn_aar_rail(),
+        |(y, z)| (-y, z),
+    );
     let reference = ct::geometry(&GeometryRequest {
         wheel: "s1002".into(),
         rail: "worn-aar".into(),
@@ -132,7 +137,9 @@ fn en15302_files_read_with_the_convention_give_the_built_in_table() {
 #[test]
 fn deck_switches_convert_files_and_the_setup_warns_without_them() {
     let dir = temp_dir("deck");
-    let wheel = write(&dir, "s1002-mirrored.txt", &shapes::s1002(), |(y, z)| (-y, z));
+    let wheel = write(&dir, "s1002-mirrored.txt", &shapes::s1002(), |(y, z)| {
+        (-y, z)
+    });
     let cache = TableCache::new();
     let setup = |switch: Option<&str>| {
         let mut s = ContactSettings::default();
@@ -175,7 +182,9 @@ fn deck_switches_convert_files_and_the_setup_warns_without_them() {
     assert_eq!(raw.warnings().len(), 1, "{:?}", raw.warnings());
     let w = &raw.warnings()[0];
     assert_eq!(w.key, "wheel");
-    assert!(matches!(&w.what, ProfileWarningKind::Convention(c) if c.fix() == Some("wheel_mirror_y")));
+    assert!(
+        matches!(&w.what, ProfileWarningKind::Convention(c) if c.fix() == Some("wheel_mirror_y"))
+    );
     assert!(w.to_string().contains("--wheel-mirror-y"), "{w}");
     // A switch given for a built-in profile does not apply, and says so.
     let mut s = ContactSettings::default();
@@ -228,9 +237,15 @@ fn gauge_at_the_origin_moves_the_rails_out_and_lowers_conicity_near_the_flange()
     };
     let top = ct::geometry(&req(GaugeReference::Top)).expect("top");
     let origin = ct::geometry(&req(GaugeReference::Origin)).expect("origin");
-    let (gt, go) = (top.gauge.expect("curve rail"), origin.gauge.expect("curve rail"));
+    let (gt, go) = (
+        top.gauge.expect("curve rail"),
+        origin.gauge.expect("curve rail"),
+    );
     assert!((go.rail_z_m + 0.014).abs() < 1e-12, "{go:?}");
-    assert!(gt.rail_z_m > go.rail_z_m, "the top is above the origin on an inclined rail");
+    assert!(
+        gt.rail_z_m > go.rail_z_m,
+        "the top is above the origin on an inclined rail"
+    );
     let moved = go.left_rail_reference_y_m - gt.left_rail_reference_y_m;
     assert!((moved - (go.rail_y_m - gt.rail_y_m)).abs() < 1e-12);
     assert!(
@@ -298,6 +313,10 @@ fn deck_file_keys_set_the_convention_and_the_gauge_point() {
             z: -14e-3
         }
     );
-    assert!(c.describe().contains("wheel_mirror_y, wheel_flip_z"), "{}", c.describe());
+    assert!(
+        c.describe().contains("wheel_mirror_y, wheel_flip_z"),
+        "{}",
+        c.describe()
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -40,10 +40,10 @@
 //! linearisation, which makes a cone of conicity λ give exactly `Δr = 2λy`), as the deck contact
 //! setup does; otherwise rigid roll about the wheelset centre. [`Kinematics`] overrides it.
 
+use crate::setup::contact::{warnings_of, ProfileWarning};
 use railcurve_runtime::contact::creep::{
     contact_work, CreepForces, CreepLaw, Creepages, Exact, PatchInput,
 };
-use crate::setup::contact::{warnings_of, ProfileWarning};
 use railcurve_runtime::contact::geometry::{
     equivalent_conicity, ConicityOptions, ContactTable, GaugeReference, RollKinematics, Sample,
     TableOptions, TrackGeometry, WheelSample, WheelsetGeometryParams,
@@ -508,7 +508,9 @@ pub fn profile_with(
         fix,
     };
     let spec: ProfileSpec = spec_text.parse().map_err(|e| err(format!("{e}")))?;
-    let p = spec.build_with(kind, import).map_err(|e| err(e.to_string()))?;
+    let p = spec
+        .build_with(kind, import)
+        .map_err(|e| err(e.to_string()))?;
     Ok((spec, p))
 }
 

@@ -64,7 +64,10 @@ fn table_of(p: &Profile) -> Result<(), String> {
         return Err(format!("table build took {:?}", t0.elapsed()));
     }
     if let Ok(t) = r {
-        if t.samples().iter().any(|s| !(s.roll.is_finite() && s.rise.is_finite())) {
+        if t.samples()
+            .iter()
+            .any(|s| !(s.roll.is_finite() && s.rise.is_finite()))
+        {
             return Err("non-finite table sample".into());
         }
     }
@@ -302,7 +305,10 @@ fn apply(text: &str, m: &Mutation) -> String {
                 let l = &mut lines[k % n];
                 *l = l
                     .split_whitespace()
-                    .map(|t| t.parse::<f64>().map_or(t.to_string(), |x| format!("{}", x * f)))
+                    .map(|t| {
+                        t.parse::<f64>()
+                            .map_or(t.to_string(), |x| format!("{}", x * f))
+                    })
                     .collect::<Vec<_>>()
                     .join(" ");
             }

@@ -323,7 +323,14 @@ impl TableCache {
         wheelset: &WheelsetGeometryParams,
         options: &TableOptions,
     ) -> Result<Option<PathBuf>, String> {
-        self.file_for_with(wheel, rail, &PairImport::default(), track, wheelset, options)
+        self.file_for_with(
+            wheel,
+            rail,
+            &PairImport::default(),
+            track,
+            wheelset,
+            options,
+        )
     }
 
     /// [`Self::file_for`] with plain-text profile files read through `import`.
@@ -399,7 +406,14 @@ impl TableCache {
         wheelset: &WheelsetGeometryParams,
         options: &TableOptions,
     ) -> Result<Arc<ContactTable>, String> {
-        self.table_with(wheel, rail, &PairImport::default(), track, wheelset, options)
+        self.table_with(
+            wheel,
+            rail,
+            &PairImport::default(),
+            track,
+            wheelset,
+            options,
+        )
     }
 
     /// [`Self::table`] with plain-text profile files converted by `import` as they are read
@@ -788,14 +802,20 @@ mod disk_tests {
             ..PairImport::default()
         };
         let plain = wheel.build(ProfileKind::Wheel).unwrap();
-        let read = wheel.build_with(ProfileKind::Wheel, mirrored.wheel).unwrap();
+        let read = wheel
+            .build_with(ProfileKind::Wheel, mirrored.wheel)
+            .unwrap();
         let bits = |p: &Profile| -> Vec<(u64, u64)> {
             p.points()
                 .iter()
                 .map(|(y, z)| (y.to_bits(), z.to_bits()))
                 .collect()
         };
-        assert_eq!(bits(&plain), bits(&read), "a symmetric profile mirrors onto itself");
+        assert_eq!(
+            bits(&plain),
+            bits(&read),
+            "a symmetric profile mirrors onto itself"
+        );
         let file = |import: &PairImport| {
             cache
                 .file_for_with(&wheel, &spec("knife-edge"), import, &t, &w, &o)

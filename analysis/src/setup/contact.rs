@@ -310,7 +310,9 @@ pub fn parse_gauge_point_mm(v: &str) -> Result<GaugeReference, ContactError> {
         return Err(bad(format!("{} value(s) given", parts.len())));
     };
     let num = |t: &str| -> Result<f64, ContactError> {
-        let x: f64 = t.parse().map_err(|_| bad(format!("`{t}` is not a number")))?;
+        let x: f64 = t
+            .parse()
+            .map_err(|_| bad(format!("`{t}` is not a number")))?;
         if !(x.is_finite() && x.abs() <= MAX_GAUGE_POINT_MM) {
             return Err(bad(format!("{t} mm is out of range")));
         }
@@ -749,7 +751,10 @@ pub fn profile_warnings(config: &ContactConfig) -> Vec<ProfileWarning> {
             .map(|(n, p)| (n.as_str(), p)),
     );
     for (name, pair) in pairs {
-        for (kind, spec) in [(ProfileKind::Wheel, &pair.wheel), (ProfileKind::Rail, &pair.rail)] {
+        for (kind, spec) in [
+            (ProfileKind::Wheel, &pair.wheel),
+            (ProfileKind::Rail, &pair.rail),
+        ] {
             if !seen.insert((kind == ProfileKind::Wheel, spec.to_string())) {
                 continue;
             }

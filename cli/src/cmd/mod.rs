@@ -304,9 +304,9 @@ impl ImportArgs {
 /// `--gauge-point-mm`).
 pub fn flag_setting_error(e: railcurve::setup::ContactError) -> CliError {
     match e {
-        railcurve::setup::ContactError::Setting { key, value, reason } => CliError::input(
-            format!("--{} `{value}`: {reason}", key.replace('_', "-")),
-        ),
+        railcurve::setup::ContactError::Setting { key, value, reason } => {
+            CliError::input(format!("--{} `{value}`: {reason}", key.replace('_', "-")))
+        }
         other => CliError::input(other.to_string()),
     }
 }

@@ -69,7 +69,9 @@ pub fn run(a: &RoughnessArgs, out: &mut Out) -> Result<i32, CliError> {
     let spec = a.contact.apply(a.model.spec()?)?;
     let configured = spec.configure()?;
     super::notes(&configured.notes);
-    super::profile_warnings(&railcurve::setup::contact::profile_warnings(&configured.contact_config()?));
+    super::profile_warnings(&railcurve::setup::contact::profile_warnings(
+        &configured.contact_config()?,
+    ));
     let deck_mu = configured.contact_config()?.options.friction;
     let model = configured.model.info().name.clone();
     let entry = a.entry.entry()?;

@@ -58,7 +58,9 @@ pub struct SweepArgs {
 pub fn run(a: &SweepArgs, out: &mut Out) -> Result<i32, CliError> {
     let spec = a.contact.apply(a.model.spec()?)?;
     let probe = spec.configure()?;
-    super::profile_warnings(&railcurve::setup::contact::profile_warnings(&probe.contact_config()?));
+    super::profile_warnings(&railcurve::setup::contact::profile_warnings(
+        &probe.contact_config()?,
+    ));
     let vary = Vary::parse(&a.vary, probe.model.as_ref(), a.log)?;
     if !STEERING_PARAMS.contains(&vary.key.as_str()) {
         super::notes(&probe.notes);

@@ -49,7 +49,9 @@ pub struct TradeoffArgs {
 pub fn run(a: &TradeoffArgs, out: &mut Out) -> Result<i32, CliError> {
     let spec = a.contact.apply(a.model.spec()?)?;
     let probe = spec.configure()?;
-    super::profile_warnings(&railcurve::setup::contact::profile_warnings(&probe.contact_config()?));
+    super::profile_warnings(&railcurve::setup::contact::profile_warnings(
+        &probe.contact_config()?,
+    ));
     let vary = Vary::parse(&a.vary, probe.model.as_ref(), a.log)?;
     let wheel = probe.contact_config()?.main().wheel.to_string();
     let name = probe.label.clone();

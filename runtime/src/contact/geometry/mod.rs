@@ -128,7 +128,8 @@ mod table;
 
 pub use conicity::{equivalent_conicity, ConicityOptions, ConicityPoint};
 pub use table::{
-    ContactTable, GaugePoint, PatchSample, Sample, TableDecodeError, WheelSample, TABLE_BUILDER, TABLE_ENCODING,
+    ContactTable, GaugePoint, PatchSample, Sample, TableDecodeError, WheelSample, TABLE_BUILDER,
+    TABLE_ENCODING,
 };
 
 use crate::contact::profile::ProfileError;

@@ -2,8 +2,8 @@
 
 use super::solve::{gauge_point, Assembly, GapMin, PointInfo};
 use super::{
-    GaugeReference, GeometryError, PatchGeometry, TableOptions, TrackGeometry, WheelGeometry, WheelsetContact,
-    WheelsetGeometryParams,
+    GaugeReference, GeometryError, PatchGeometry, TableOptions, TrackGeometry, WheelGeometry,
+    WheelsetContact, WheelsetGeometryParams,
 };
 use crate::contact::profile::{Profile, ProfileKind, ProfileSpec};
 use crate::BlockError;
@@ -143,7 +143,12 @@ impl TrackGeometry {
         )?;
         if let GaugeReference::Point { y, z } = self.gauge_reference {
             for (name, v) in [("gauge_point.y", y), ("gauge_point.z", z)] {
-                check(name, v, v.abs() < 0.1, "must lie within ±0.1 m of the rail's origin")?;
+                check(
+                    name,
+                    v,
+                    v.abs() < 0.1,
+                    "must lie within ±0.1 m of the rail's origin",
+                )?;
             }
         }
         check(
@@ -466,8 +471,8 @@ impl ContactTable {
         let head: Vec<f64> = (0..15).map(|_| r.f64()).collect::<Result<_, _>>()?;
         let (y0, h) = (head[0], head[1]);
         let invalid = TableDecodeError::Invalid;
-        let (gauge_reference, gauge_point) = decode_gauge(&head[9..15])
-            .ok_or_else(|| invalid("gauge reference or gauge point"))?;
+        let (gauge_reference, gauge_point) =
+            decode_gauge(&head[9..15]).ok_or_else(|| invalid("gauge reference or gauge point"))?;
         let track = TrackGeometry {
             gauge: head[2],
             gauge_depth: head[3],

@@ -785,7 +785,10 @@ const FACE_ANGLE: f64 = std::f64::consts::FRAC_PI_3;
 /// profile is a typed error.
 #[test]
 fn gauge_reference_moves_the_rails_by_the_hand_computed_amount() {
-    let (wheel, rail) = (shapes::cone(0.05, None).expect("cone"), crown_and_face_rail());
+    let (wheel, rail) = (
+        shapes::cone(0.05, None).expect("cone"),
+        crown_and_face_rail(),
+    );
     let ws = WheelsetGeometryParams::default();
     let opts = TableOptions {
         y_min: -0.002,
@@ -809,7 +812,10 @@ fn gauge_reference_moves_the_rails_by_the_hand_computed_amount() {
         let shift = rise / (FACE_ANGLE + alpha).tan();
         assert!((shift * 1e3 - expected_mm).abs() < 1e-4, "1:{n}: {shift}");
         let moved = origin.left_rail_reference() - top.left_rail_reference();
-        assert!((moved - shift).abs() < 1e-9, "1:{n}: moved {moved} m, expected {shift} m");
+        assert!(
+            (moved - shift).abs() < 1e-9,
+            "1:{n}: moved {moved} m, expected {shift} m"
+        );
         let (gt, go) = (
             top.gauge_point().expect("curve rail"),
             origin.gauge_point().expect("curve rail"),

@@ -70,7 +70,8 @@ pub const CONVENTION_NAMES: &str = "railcurve (the default: wheel y toward the f
 
 impl ProfileConvention {
     /// Every convention.
-    pub const ALL: [ProfileConvention; 2] = [ProfileConvention::Railcurve, ProfileConvention::En15302];
+    pub const ALL: [ProfileConvention; 2] =
+        [ProfileConvention::Railcurve, ProfileConvention::En15302];
 
     /// The switches of this convention.
     pub fn import(self) -> PairImport {
@@ -123,7 +124,9 @@ impl FromStr for ProfileConvention {
 
 /// The import switches of a wheel/rail pair: applied once, when a plain-text profile file is
 /// read ([`super::ProfileSpec::build_with`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Hash, serde::Serialize, serde::Deserialize,
+)]
 #[serde(default)]
 pub struct PairImport {
     /// Switches of the wheel file.
@@ -309,20 +312,20 @@ impl Features {
         if !(y_hi > y_lo) {
             return None;
         }
-        let max = pts.iter().copied().fold((0.0, f64::NEG_INFINITY), |b, q| {
-            if q.1 > b.1 {
-                q
-            } else {
-                b
-            }
-        });
-        let min = pts.iter().copied().fold((0.0, f64::INFINITY), |b, q| {
-            if q.1 < b.1 {
-                q
-            } else {
-                b
-            }
-        });
+        let max = pts.iter().copied().fold(
+            (0.0, f64::NEG_INFINITY),
+            |b, q| {
+                if q.1 > b.1 {
+                    q
+                } else {
+                    b
+                }
+            },
+        );
+        let min =
+            pts.iter()
+                .copied()
+                .fold((0.0, f64::INFINITY), |b, q| if q.1 < b.1 { q } else { b });
         Some(Self {
             pts,
             y_lo,
@@ -445,7 +448,10 @@ pub fn check_convention(p: &Profile) -> Vec<ConventionWarning> {
         }
         ProfileKind::Rail => {
             if f.crown(1.0) {
-                let mirrored = match (f.below_top(GAUGE_DEPTH, -1.0), f.below_top(GAUGE_DEPTH, 1.0)) {
+                let mirrored = match (
+                    f.below_top(GAUGE_DEPTH, -1.0),
+                    f.below_top(GAUGE_DEPTH, 1.0),
+                ) {
                     // Only the -y side reaches the gauge-point depth: the gauge face is there.
                     (Some(_), None) => true,
                     // Both do: a head leaning toward -y (its middle at the gauge depth more
@@ -565,7 +571,10 @@ mod tests {
                 let w = check_convention(&read);
                 assert_eq!(kinds(&w), [expected], "{}", p.label());
                 let message = w[0].to_string();
-                for switch in [("--wheel-mirror-y", fix.mirror_y), ("--wheel-flip-z", fix.flip_z)] {
+                for switch in [
+                    ("--wheel-mirror-y", fix.mirror_y),
+                    ("--wheel-flip-z", fix.flip_z),
+                ] {
                     assert_eq!(message.contains(switch.0), switch.1, "{message}");
                 }
                 let fixed = read_as(&p, ProfileKind::Wheel, map, fix).expect("readable");
