@@ -85,6 +85,13 @@ pub struct GaugePoint {
     pub rail_z: f64,
 }
 
+/// Where the rails of a table are: the left rail's reference point and its gauge point.
+#[derive(Debug, Clone, Copy)]
+struct RailPlacement {
+    left_rail_reference: f64,
+    gauge_point: Option<GaugePoint>,
+}
+
 const N_Q: usize = 6;
 const N_CH: usize = 2 + 2 * 2 * N_Q;
 
@@ -335,8 +342,10 @@ impl ContactTable {
             samples,
             *track,
             *wheelset,
-            y_ref,
-            gauge_point,
+            RailPlacement {
+                left_rail_reference: y_ref,
+                gauge_point,
+            },
         ))
     }
 
@@ -349,9 +358,12 @@ impl ContactTable {
         samples: Vec<Sample>,
         track: TrackGeometry,
         wheelset: WheelsetGeometryParams,
-        left_rail_reference: f64,
-        gauge_point: Option<GaugePoint>,
+        placement: RailPlacement,
     ) -> Self {
+        let RailPlacement {
+            left_rail_reference,
+            gauge_point,
+        } = placement;
         let n = samples.len();
         let mut values = vec![[f64::NAN; N_CH]; n];
         let mut flange = vec![[false; 2]; n];
@@ -535,8 +547,10 @@ impl ContactTable {
             samples,
             track,
             wheelset,
-            left_rail_reference,
-            gauge_point,
+            RailPlacement {
+                left_rail_reference,
+                gauge_point,
+            },
         ))
     }
 

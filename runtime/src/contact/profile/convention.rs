@@ -309,7 +309,7 @@ impl Features {
         p.spline()?;
         let pts = p.points();
         let (y_lo, y_hi) = p.y_range();
-        if !(y_hi > y_lo) {
+        if y_hi <= y_lo || y_hi.is_nan() || y_lo.is_nan() {
             return None;
         }
         let max = pts.iter().copied().fold(
@@ -322,10 +322,10 @@ impl Features {
                 }
             },
         );
-        let min =
-            pts.iter()
-                .copied()
-                .fold((0.0, f64::INFINITY), |b, q| if q.1 < b.1 { q } else { b });
+        let min = pts
+            .iter()
+            .copied()
+            .fold((0.0, f64::INFINITY), |b, q| if q.1 < b.1 { q } else { b });
         Some(Self {
             pts,
             y_lo,
@@ -477,6 +477,9 @@ mod tests {
     use super::super::{read_text, shapes, ProfileError};
     use super::*;
 
+    /// A map of profile points, as another tool's convention would write them.
+    type PointMap = fn((f64, f64)) -> (f64, f64);
+
     /// Every built-in curve profile, with the kind it is.
     fn built_ins() -> Vec<Profile> {
         vec![
@@ -543,7 +546,7 @@ mod tests {
             shapes::heumann(),
         ] {
             let none = ImportOptions::default();
-            let cases: [(fn((f64, f64)) -> (f64, f64), &str, ImportOptions); 3] = [
+            let cases: [(PointMap, &str, ImportOptions); 3] = [
                 (
                     |(y, z)| (-y, z),
                     "wheel_flange_on_field_side",
