@@ -142,7 +142,7 @@ fn fmu(a: &FmuArgs, out: &mut Out) -> Result<i32, CliError> {
         .kind
         .parse()
         .map_err(|e: String| CliError::input(format!("--kind: {e}")))?;
-    let setup = a.contact.apply(a.model.spec()?);
+    let setup = a.contact.apply(a.model.spec()?)?;
     if let Some(parent) = a.out.parent() {
         super::check_out_dir(parent)?;
     }

@@ -67,9 +67,12 @@ fn parse_mu(s: &str) -> Result<(f64, f64), CliError> {
 
 pub fn run(a: &RoughnessArgs, out: &mut Out) -> Result<i32, CliError> {
     super::check_out_dir(&a.out)?;
-    let spec = a.contact.apply(a.model.spec()?);
+    let spec = a.contact.apply(a.model.spec()?)?;
     let configured = spec.configure()?;
     super::notes(&configured.notes);
+    super::profile_warnings(&railcurve::setup::contact::profile_warnings(
+        &configured.contact_config()?,
+    ));
     let deck_mu = configured.contact_config()?.options.friction;
     let model = configured.model.info().name.clone();
     let entry = a.entry.entry()?;
