@@ -11,6 +11,11 @@
 //!   vehicle's state matrices at 50 m/s by railcurve's eigenvalue-only QR (`hqr`) and by
 //!   nalgebra's Schur form, side by side.
 //!
+//! Before the groups, one speed of the conventional truck's search (50 m/s) is taken apart and
+//! printed: the time of the linear system (`system_at`: equilibrium and linearisation), of the
+//! equilibrium's steady solve and of the linearisation alone, of the state matrix and of its
+//! eigenvalues, on the suite's clock.
+//!
 //! Run `cargo bench --bench stability` (`RAILCURVE_BENCH_QUICK=1` for the quick mode).
 
 #[path = "support/mod.rs"]
@@ -22,6 +27,35 @@ use railcurve::locus::root_locus;
 use railcurve::runtime::stability::{eigenvalues, EigenSettings};
 use railcurve::TableCache;
 use std::hint::black_box;
+
+/// The parts of one speed of the critical-speed search (module docs).
+fn breakdown(m: &dyn railcurve::runtime::Model, lc: &LinearContact, settings: &LinearSettings) {
+    use support::{show_ns, time_ns};
+    let eq = Equilibrium::Tangent;
+    let t_system = time_ns(|| system_at(m, lc, eq, black_box(50.0), None, settings).unwrap());
+    let (sys, st) = system_at(m, lc, eq, 50.0, None, settings).unwrap();
+    let t_eq = time_ns(|| {
+        railcurve::linear::equilibrium(m, &lc.setup, eq, black_box(50.0), None, &settings.steady)
+            .unwrap()
+    });
+    let t_lin = time_ns(|| {
+        railcurve::runtime::stability::linearise(m, black_box(&st.q), &st.qd, &st.u).unwrap()
+    });
+    let t_a = time_ns(|| black_box(&sys).state_matrix().unwrap());
+    let a = sys.state_matrix().unwrap();
+    let es = EigenSettings::default();
+    let t_eig = time_ns(|| eigenvalues(black_box(&a), &es).unwrap());
+    println!(
+        "one speed ({}): linear system {} (equilibrium {}, linearisation {}), state matrix {}, \
+         eigenvalues {}",
+        support::Clock::from_env().name(),
+        show_ns(t_system),
+        show_ns(t_eq),
+        show_ns(t_lin),
+        show_ns(t_a),
+        show_ns(t_eig)
+    );
+}
 
 fn bench(c: &mut Criterion<support::Clock>) {
     let cache = TableCache::new();
@@ -41,13 +75,25 @@ fn bench(c: &mut Criterion<support::Clock>) {
             (Some(v), Some(f)) => format!("{v:.2} m/s at {f:.2} Hz"),
             _ => format!("{:?}", r.status),
         };
+        let st = &r.statistics;
         println!(
             "{name}: critical speed {found}; {} scan speeds, {} equilibrium solves ({} Newton \
-             iterations)",
+             iterations), {} eigenvalue computations, {} Brent iterations, {} eigenvectors, {} \
+             tracking fallbacks",
             r.scan.len(),
             r.equilibrium_solves,
-            r.equilibrium_iterations
+            r.equilibrium_iterations,
+            st.eigen_solves,
+            st.brent_iterations,
+            st.eigenvectors,
+            st.tracking_fallbacks,
         );
+        if *name == "conventional" {
+            if let Some(v) = r.critical_speed_mps {
+                println!("{name}: critical speed {v:.12} m/s");
+            }
+            breakdown(m, &lc, &settings);
+        }
         g.bench_function(*name, |b| {
             b.iter(|| {
                 critical_speed(

@@ -12,6 +12,11 @@
 //! * `sweep`: the primary-stiffness sweep, 4 curves (2.5°, 5°, 10°, 20°) × 50 values of `k_px`
 //!   (log-spaced over three decades) × 2 profiles, warm-started along each curve, one thread.
 //!
+//! Before the groups, the two-point warm step is taken apart and printed: its Newton work
+//! (iterations, residual and Jacobian evaluations) and the time of each part measured alone
+//! (one residual, one residual with Jacobian, the contact report of the equilibrium, the whole
+//! solve), on the suite's clock.
+//!
 //! Run `cargo bench --bench steady` (`RAILCURVE_BENCH_QUICK=1` for the quick mode).
 
 #[path = "support/mod.rs"]
@@ -23,7 +28,55 @@ use railcurve::steady::{solve, SteadySettings};
 use railcurve::studies::balanced_case;
 use railcurve::TableCache;
 use std::hint::black_box;
-use support::build;
+use support::{build, show_ns, time_ns};
+
+/// The work and the cost of the parts of one warm-started solve (see the module docs).
+fn breakdown(a: &Assembly, case: &railcurve::steady::CurveCase, z: &[f64]) {
+    let m = a.model.as_ref();
+    let settings = SteadySettings::default();
+    let r = solve(m, &a.contact, case, Some(z), &settings).unwrap();
+    let s = &r.statistics;
+    let u = railcurve::steady::inputs(m, case).unwrap();
+    let n = m.info().n_dof();
+    let (mut res, mut jac) = (vec![0.0; n], vec![0.0; n * n]);
+    let t_res = time_ns(|| m.steady_residual(black_box(z), &u, &mut res).unwrap());
+    let t_jac = time_ns(|| m.steady_jacobian(black_box(z), &u, &mut res, &mut jac).unwrap());
+    let (q, qd) = m.split_steady(z);
+    let xs = m.external_inputs(&q, &qd, &u).unwrap();
+    let blocks: Vec<_> = m
+        .info()
+        .externals
+        .iter()
+        .map(|slot| a.contact.block_for(slot).unwrap())
+        .collect();
+    let t_report = time_ns(|| {
+        for (b, x) in blocks.iter().zip(&xs) {
+            black_box(b.evaluate_patches(black_box(x)).unwrap());
+        }
+    });
+    let t_solve = time_ns(|| solve(m, &a.contact, case, Some(black_box(z)), &settings).unwrap());
+    println!(
+        "two-point warm step ({}): {} iterations, {} residual and {} Jacobian evaluations, {} \
+         factorisations; residual {}, residual + Jacobian {}, contact report {}, whole solve {} \
+         ({} of it outside the evaluations and the report); lead wheelset y = {:.15e} m",
+        support::Clock::from_env().name(),
+        s.iterations,
+        s.residual_evals,
+        s.jacobian_evals,
+        s.factorisations,
+        show_ns(t_res),
+        show_ns(t_jac),
+        show_ns(t_report),
+        show_ns(t_solve),
+        show_ns(
+            t_solve
+                - s.residual_evals as f64 * t_res
+                - s.jacobian_evals as f64 * t_jac
+                - t_report
+        ),
+        r.lead().map_or(f64::NAN, |w| w.lateral_m),
+    );
+}
 
 fn bench(c: &mut Criterion<support::Clock>) {
     let cache = TableCache::new();
@@ -48,6 +101,9 @@ fn bench(c: &mut Criterion<support::Clock>) {
         let k_px = railcurve::contracts::param(a2.model.as_ref(), "k_px").unwrap();
         a2.set_param("k_px", 1.05 * k_px).unwrap();
         let (m2, setup2) = (a2.model.as_ref(), &a2.contact);
+        if two_point {
+            breakdown(&a2, &case, &z);
+        }
         g.bench_function(
             format!("conventional_{contact}_warm_start_sweep_step"),
             |b| b.iter(|| solve(m2, setup2, &case, Some(black_box(&z)), &settings).unwrap()),

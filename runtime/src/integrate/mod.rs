@@ -65,7 +65,7 @@ pub mod rk4;
 pub mod rosenbrock;
 
 mod common;
-mod linalg;
+pub(crate) mod linalg;
 
 pub use dopri5::dopri5;
 pub use model_ode::ModelOde;

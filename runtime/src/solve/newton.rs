@@ -3,8 +3,8 @@
 //! Notation (see the [module overview](super)): scaled unknowns `z = D_x⁻¹ x`, scaled residual
 //! `F(z) = D_r⁻¹ r(D_x z)`, scaled Jacobian `J̃ = D_r⁻¹ J D_x`, merit `φ = ½‖F‖₂²`.
 //!
-//! Each iteration evaluates the exact Jacobian once and factorises `J̃` (full-pivoting LU, whose
-//! pivots reveal near-singularity: `J̃` counts as singular when
+//! Each iteration uses the exact Jacobian at the current iterate once and factorises `J̃` (LU
+//! with partial pivoting, in place; `J̃` counts as singular when
 //! `min |u_ii| ≤ singular_tol · max |u_ii|`). Then, reusing that Jacobian:
 //!
 //! 1. the dogleg step `p(Δ)` is formed from the Newton step `p_N = −J̃⁻¹F` and the Cauchy point
@@ -23,6 +23,10 @@
 //!
 //! Convergence: `‖F‖_∞ ≤ residual_tol` at a point with finite unknowns and residuals. The merit
 //! decreases monotonically, so the current iterate is always the best one found.
+//!
+//! The Jacobian of an iterate reached by a full Newton step is usually evaluated together with
+//! the residual at the trial point (see [`solve`], "Evaluations"), so that an iteration costs
+//! one residual-with-Jacobian evaluation instead of a residual and a residual with Jacobian.
 
 use super::{Problem, SolveError};
 use crate::EvalError;
@@ -244,11 +248,12 @@ impl NewtonStatus {
 /// Work done by a solve.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Statistics {
-    /// Iterations (one Jacobian each).
+    /// Iterations (each factorises the Jacobian of its iterate once).
     pub iterations: usize,
     /// Calls of [`Problem::residual`].
     pub residual_evals: usize,
-    /// Calls of [`Problem::jacobian`].
+    /// Calls of [`Problem::jacobian`] (at iterates, and at trial points of full Newton steps
+    /// that are expected to be accepted but not to converge; see [`solve`]).
     pub jacobian_evals: usize,
     /// LU factorisations of the Jacobian.
     pub factorisations: usize,
@@ -292,51 +297,81 @@ fn first_non_finite<'a>(v: impl IntoIterator<Item = &'a f64>) -> Option<usize> {
     v.into_iter().position(|x| !x.is_finite())
 }
 
-/// The dogleg step on `‖p‖ ≤ delta` (see the module docs) in the norm `norm`.
+/// The dogleg step on `‖p‖ ≤ delta` (see the module docs) in the norm `norm`, written to
+/// `out` (`d` is scratch). Returns `true` when the step is the full Newton step.
 fn dogleg(
     newton: Option<&DVector<f64>>,
     cauchy: Option<&DVector<f64>>,
     g: &DVector<f64>,
     delta: f64,
     norm: TrustNorm,
-) -> DVector<f64> {
+    out: &mut DVector<f64>,
+    d: &mut DVector<f64>,
+) -> bool {
     if let Some(pn) = newton {
         if norm.norm(pn) <= delta {
-            return pn.clone();
+            out.copy_from(pn);
+            return true;
         }
     }
-    let boundary = || g * (-delta / norm.norm(g));
     let pc = match cauchy {
         Some(pc) if norm.norm(pc) < delta => pc,
-        _ => return boundary(),
+        _ => {
+            // The boundary point along steepest descent.
+            let s = -delta / norm.norm(g);
+            out.zip_apply(g, |o, gi| *o = gi * s);
+            return false;
+        }
     };
     let Some(pn) = newton else {
-        return pc.clone();
+        out.copy_from(pc);
+        return false;
     };
-    if norm == TrustNorm::Max {
+    d.copy_from(pn);
+    *d -= pc;
+    let tau = if norm == TrustNorm::Max {
         // The first τ ∈ [0, 1] at which a component of pc + τ d reaches ±Δ (|pc_i| < Δ).
-        let d = pn - pc;
-        let tau = pc
-            .iter()
+        pc.iter()
             .zip(d.iter())
             .filter(|(_, &di)| di != 0.0)
             .map(|(&c, &di)| (delta.copysign(di) - c) / di)
-            .fold(1.0f64, f64::min);
-        return pc + d * tau.clamp(0.0, 1.0);
-    }
-    // Solve ‖pc + τ d‖ = Δ for τ ∈ [0, 1]; c < 0 so the root is real and positive. The form
-    // τ = −2c / (b + √(b² − 4ac)) avoids cancellation for b > 0.
-    let d = pn - pc;
-    let a = d.norm_squared();
-    let b = 2.0 * pc.dot(&d);
-    let c = pc.norm_squared() - delta * delta;
-    let disc = (b * b - 4.0 * a * c).max(0.0).sqrt();
-    let tau = if b > 0.0 {
-        -2.0 * c / (b + disc)
+            .fold(1.0f64, f64::min)
     } else {
-        (disc - b) / (2.0 * a)
+        // Solve ‖pc + τ d‖ = Δ for τ ∈ [0, 1]; c < 0 so the root is real and positive. The
+        // form τ = −2c / (b + √(b² − 4ac)) avoids cancellation for b > 0.
+        let a = d.norm_squared();
+        let b = 2.0 * pc.dot(d);
+        let c = pc.norm_squared() - delta * delta;
+        let disc = (b * b - 4.0 * a * c).max(0.0).sqrt();
+        if b > 0.0 {
+            -2.0 * c / (b + disc)
+        } else {
+            (disc - b) / (2.0 * a)
+        }
     };
-    pc + d * tau.clamp(0.0, 1.0)
+    let tau = tau.clamp(0.0, 1.0);
+    out.zip_zip_apply(pc, d, |o, c, di| *o = c + di * tau);
+    false
+}
+
+/// One point of the iteration: scaled unknowns `z`, raw residual `r`, scaled residual
+/// `F = D_r⁻¹ r` and merit `φ = ½‖F‖²`.
+struct Point {
+    z: DVector<f64>,
+    r: DVector<f64>,
+    f: DVector<f64>,
+    phi: f64,
+}
+
+impl Point {
+    fn new(n: usize) -> Self {
+        Self {
+            z: DVector::zeros(n),
+            r: DVector::zeros(n),
+            f: DVector::zeros(n),
+            phi: f64::INFINITY,
+        }
+    }
 }
 
 struct State<'a, P: Problem + ?Sized> {
@@ -344,32 +379,85 @@ struct State<'a, P: Problem + ?Sized> {
     sr: DVector<f64>,
     sx: DVector<f64>,
     stats: Statistics,
+    /// The unscaled point `x = D_x z` handed to the problem.
+    x: DVector<f64>,
 }
 
 impl<P: Problem + ?Sized> State<'_, P> {
-    /// Residual at scaled point `z`: `Ok((r, F, φ))`, or the error (non-finite → `NotFinite`).
-    fn eval(&mut self, z: &DVector<f64>) -> Result<(DVector<f64>, DVector<f64>, f64), EvalError> {
-        let n = self.sx.len();
-        let x = z.component_mul(&self.sx);
-        let mut r = DVector::zeros(n);
-        self.stats.residual_evals += 1;
-        self.problem.residual(&x, &mut r)?;
-        if let Some(index) = first_non_finite(r.iter()) {
+    fn unscale(&mut self, z: &DVector<f64>) {
+        self.x.copy_from(z);
+        self.x.component_mul_assign(&self.sx);
+    }
+
+    /// `F` and `φ` of `p` from its residual (a non-finite residual is `NotFinite`).
+    fn scale_residual(&self, p: &mut Point) -> Result<(), EvalError> {
+        if let Some(index) = first_non_finite(p.r.iter()) {
             return Err(EvalError::NotFinite {
                 what: "residual",
                 index,
             });
         }
-        let f = r.component_div(&self.sr);
-        let phi = 0.5 * f.norm_squared();
-        Ok((r, f, phi))
+        p.f.copy_from(&p.r);
+        p.f.component_div_assign(&self.sr);
+        p.phi = 0.5 * p.f.norm_squared();
+        Ok(())
+    }
+
+    /// The residual at `p.z`, into `p`.
+    fn residual(&mut self, p: &mut Point) -> Result<(), EvalError> {
+        self.unscale(&p.z);
+        self.stats.residual_evals += 1;
+        self.problem.residual(&self.x, &mut p.r)?;
+        self.scale_residual(p)
+    }
+
+    /// The residual (into `r`) and the raw Jacobian (into `jac`) at `z`. The outer error: the
+    /// evaluation failed (nothing is usable); the inner one: the Jacobian has a non-finite
+    /// entry (the residual is usable).
+    fn jacobian(
+        &mut self,
+        z: &DVector<f64>,
+        r: &mut DVector<f64>,
+        jac: &mut DMatrix<f64>,
+    ) -> Result<Result<(), EvalError>, EvalError> {
+        self.unscale(z);
+        self.stats.jacobian_evals += 1;
+        self.problem.jacobian(&self.x, r, jac)?;
+        Ok(match first_non_finite(jac.iter()) {
+            Some(index) => Err(EvalError::NotFinite {
+                what: "jacobian",
+                index,
+            }),
+            None => Ok(()),
+        })
     }
 }
+
+/// A full Newton step is expected to converge (so its trial point is evaluated without the
+/// Jacobian) when the predicted `‖F(z + p)‖_∞ ≈ c ‖p‖₂²` is below this fraction of
+/// `residual_tol`.
+const PREDICTED_CONVERGENCE: f64 = 0.1;
 
 /// Solve `r(x) = 0` from `x0` with Powell's hybrid dogleg method (see the module docs).
 ///
 /// Returns `Err` only for invalid input (dimensions, settings, non-finite `x0`); the outcome of
 /// the iteration itself is [`NewtonReport::status`].
+///
+/// # Evaluations
+///
+/// A full Newton step's trial point is usually accepted and becomes the next iterate, whose
+/// Jacobian the next iteration needs; so, unless the step is expected to converge, the trial
+/// point is evaluated with its Jacobian ([`Problem::jacobian`], which returns the residual too)
+/// and that Jacobian is used if the step is accepted, instead of a residual at the trial and a
+/// residual with the Jacobian at the new iterate. A step is expected to converge when the
+/// quadratic convergence of Newton's method, `‖F(z + p)‖_∞ ≈ c ‖p‖₂²` with `c` measured on the
+/// previous full Newton step (`c = 1` before there is one, the scaled variables being of order
+/// one), predicts a residual below [`PREDICTED_CONVERGENCE`] × `residual_tol`; its trial point
+/// is evaluated without the Jacobian. Truncated (dogleg) steps, which are rejected more often,
+/// are always evaluated without. Either way the iterates are those of the plain method (the
+/// problem's residual being the same with or without the Jacobian); only the counts of
+/// residual and Jacobian evaluations differ. The Jacobian is factorised in place with partial
+/// pivoting (no allocation in the iteration).
 pub fn solve<P: Problem + ?Sized>(
     problem: &mut P,
     x0: &[f64],
@@ -398,18 +486,23 @@ pub fn solve<P: Problem + ?Sized>(
         sr,
         sx,
         stats: Statistics::default(),
+        x: DVector::zeros(n),
     };
 
-    let mut z = DVector::from_column_slice(x0).component_div(&st.sx);
-    let report = |st: &State<'_, P>, status, z: &DVector<f64>, r: Option<&DVector<f64>>| {
-        let x = z.component_mul(&st.sx);
-        let (residual, scaled, raw) = match r {
-            Some(r) => (r.clone(), r.component_div(&st.sr).amax(), r.amax()),
-            None => (
+    let mut cur = Point::new(n);
+    cur.z.copy_from_slice(x0);
+    cur.z.component_div_assign(&st.sx);
+    let mut trial = Point::new(n);
+    let report = |st: &State<'_, P>, status, p: &Point, evaluated: bool| {
+        let x = p.z.component_mul(&st.sx);
+        let (residual, scaled, raw) = if evaluated {
+            (p.r.clone(), p.r.component_div(&st.sr).amax(), p.r.amax())
+        } else {
+            (
                 DVector::from_element(n, f64::NAN),
                 f64::INFINITY,
                 f64::INFINITY,
-            ),
+            )
         };
         NewtonReport {
             status,
@@ -421,56 +514,58 @@ pub fn solve<P: Problem + ?Sized>(
         }
     };
 
-    let (mut r, mut f, mut phi) = match st.eval(&z) {
-        Ok(v) => v,
-        Err(error) => return Ok(report(&st, NewtonStatus::EvalFailed { error }, &z, None)),
-    };
+    if let Err(error) = st.residual(&mut cur) {
+        return Ok(report(&st, NewtonStatus::EvalFailed { error }, &cur, false));
+    }
     let mut delta = settings.initial_trust_radius;
+    // The raw Jacobian, of the current iterate when `pending` says so.
     let mut jac = DMatrix::zeros(n, n);
+    // The Jacobian evaluated at the trial point that became the current iterate, if any, and
+    // whether it was finite.
+    let mut pending: Option<Result<(), EvalError>> = None;
+    // The constant `c` of `‖F(z + p)‖_∞ ≈ c ‖p‖₂²` from the last full Newton step.
+    let mut contraction: Option<f64> = None;
+    // Scaled Jacobian J̃ and its factors.
+    let mut jt = DMatrix::zeros(n, n);
+    let mut lu = crate::integrate::linalg::DenseLu::new(n);
+    let mut work = vec![0.0; n];
     // The trust region's scaling `d` (ones unless adaptive; set at the first Jacobian).
     let mut d = DVector::from_element(n, 1.0);
     let mut first = true;
+    let zeros = || DVector::<f64>::zeros(n);
+    let (mut g, mut gw, mut pn, mut newton_w, mut jg, mut cauchy) =
+        (zeros(), zeros(), zeros(), zeros(), zeros(), zeros());
+    let (mut w, mut p, mut lin, mut scratch, mut dir) =
+        (zeros(), zeros(), zeros(), zeros(), zeros());
 
     loop {
-        if f.amax() <= settings.residual_tol {
-            return Ok(report(&st, NewtonStatus::Converged, &z, Some(&r)));
+        if cur.f.amax() <= settings.residual_tol {
+            return Ok(report(&st, NewtonStatus::Converged, &cur, true));
         }
-        if z.norm() > settings.divergence_limit {
-            return Ok(report(&st, NewtonStatus::Diverged, &z, Some(&r)));
+        if cur.z.norm() > settings.divergence_limit {
+            return Ok(report(&st, NewtonStatus::Diverged, &cur, true));
         }
         if st.stats.iterations >= settings.max_iterations {
-            return Ok(report(&st, NewtonStatus::MaxIterations, &z, Some(&r)));
+            return Ok(report(&st, NewtonStatus::MaxIterations, &cur, true));
         }
         st.stats.iterations += 1;
 
-        // Exact Jacobian at the current iterate, scaled: J̃_ij = J_ij s_x[j] / s_r[i].
-        let x = z.component_mul(&st.sx);
-        st.stats.jacobian_evals += 1;
-        let mut rj = DVector::zeros(n);
-        if let Err(error) = st.problem.jacobian(&x, &mut rj, &mut jac) {
-            return Ok(report(
-                &st,
-                NewtonStatus::EvalFailed { error },
-                &z,
-                Some(&r),
-            ));
+        // Exact Jacobian at the current iterate (unless the trial that became it brought it),
+        // scaled: J̃_ij = J_ij s_x[j] / s_r[i]. The residual it returns is the one already
+        // known; `trial.r` takes it as scratch.
+        let evaluated = match pending.take() {
+            Some(finite) => finite,
+            None => match st.jacobian(&cur.z, &mut trial.r, &mut jac) {
+                Ok(finite) => finite,
+                Err(error) => Err(error),
+            },
+        };
+        if let Err(error) = evaluated {
+            return Ok(report(&st, NewtonStatus::EvalFailed { error }, &cur, true));
         }
-        if let Some(index) = first_non_finite(jac.iter()) {
-            let error = EvalError::NotFinite {
-                what: "jacobian",
-                index,
-            };
-            return Ok(report(
-                &st,
-                NewtonStatus::EvalFailed { error },
-                &z,
-                Some(&r),
-            ));
-        }
-        let mut jt = jac.clone();
         for j in 0..n {
             for i in 0..n {
-                jt[(i, j)] *= st.sx[j] / st.sr[i];
+                jt[(i, j)] = jac[(i, j)] * (st.sx[j] / st.sr[i]);
             }
         }
 
@@ -481,7 +576,7 @@ pub fn solve<P: Problem + ?Sized>(
                 d[j] = if first { c } else { d[j].max(c) };
             }
             if first {
-                let dz = settings.trust_norm.norm(&z.component_mul(&d));
+                let dz = settings.trust_norm.norm(&cur.z.component_mul(&d));
                 if dz > 0.0 {
                     delta = (settings.initial_trust_radius * dz).min(settings.max_trust_radius);
                 }
@@ -489,70 +584,101 @@ pub fn solve<P: Problem + ?Sized>(
         }
         first = false;
 
-        let g = jt.transpose() * &f;
+        g.gemv_tr(1.0, &jt, &cur.f, 0.0);
         st.stats.factorisations += 1;
-        let lu = jt.clone().full_piv_lu();
-        let diag = lu.u().diagonal().map(f64::abs);
-        let singular = diag.min().is_nan() || diag.min() <= settings.singular_tol * diag.max();
-        let newton = if singular {
-            None
-        } else {
-            lu.solve(&(-&f))
-                .filter(|p| first_non_finite(p.iter()).is_none())
-        };
-        let singular = newton.is_none();
+        {
+            let a = lu.matrix_mut();
+            for i in 0..n {
+                for j in 0..n {
+                    a[i * n + j] = jt[(i, j)];
+                }
+            }
+        }
+        let ratio = lu.factor();
+        let mut singular = ratio.is_nan() || ratio <= settings.singular_tol;
+        if !singular {
+            pn.copy_from(&cur.f);
+            pn.neg_mut();
+            lu.solve(pn.as_mut_slice(), &mut work);
+            singular = first_non_finite(pn.iter()).is_some();
+        }
+        let newton = (!singular).then_some(&pn);
         // The dogleg in the scaled step w = D p: Newton step D p_N, gradient D⁻¹ g, Cauchy
         // point along −D⁻¹ g of the model ½‖F + J̃ D⁻¹ w‖².
-        let gw = g.component_div(&d);
-        let newton_w = newton.as_ref().map(|p| p.component_mul(&d));
-        let jg = &jt * gw.component_div(&d);
-        let cauchy = if jg.norm_squared() > 0.0 {
-            Some(&gw * (-gw.norm_squared() / jg.norm_squared()))
-        } else {
-            None
-        };
-        if g.norm() <= settings.gradient_tol * jt.norm() * f.norm() {
+        gw.copy_from(&g);
+        gw.component_div_assign(&d);
+        if newton.is_some() {
+            newton_w.copy_from(&pn);
+            newton_w.component_mul_assign(&d);
+        }
+        scratch.copy_from(&gw);
+        scratch.component_div_assign(&d);
+        jg.gemv(1.0, &jt, &scratch, 0.0);
+        let has_cauchy = jg.norm_squared() > 0.0;
+        if has_cauchy {
+            let s = -gw.norm_squared() / jg.norm_squared();
+            cauchy.zip_apply(&gw, |c, gi| *c = gi * s);
+        }
+        if g.norm() <= settings.gradient_tol * jt.norm() * cur.f.norm() {
             let status = if singular {
                 NewtonStatus::Singular
             } else {
                 NewtonStatus::Stagnated
             };
-            return Ok(report(&st, status, &z, Some(&r)));
+            return Ok(report(&st, status, &cur, true));
         }
 
         // Trust-region steps with this Jacobian.
         let mut accepted = false;
         let mut last_error: Option<EvalError> = None;
         for _ in 0..=settings.max_contractions {
-            let w = dogleg(
-                newton_w.as_ref(),
-                cauchy.as_ref(),
+            let full = dogleg(
+                newton.map(|_| &newton_w),
+                has_cauchy.then_some(&cauchy),
                 &gw,
                 delta,
                 settings.trust_norm,
+                &mut w,
+                &mut scratch,
             );
             let pnorm = settings.trust_norm.norm(&w);
-            let p = w.component_div(&d);
-            let znorm = settings.trust_norm.norm(&z.component_mul(&d));
+            p.copy_from(&w);
+            p.component_div_assign(&d);
+            let znorm = settings.trust_norm.norm(&cur.z.component_mul(&d));
             if pnorm.is_nan() || pnorm <= settings.step_tol * (znorm + settings.step_tol) {
                 break;
             }
-            let lin = &f + &jt * &p;
-            let predicted = phi - 0.5 * lin.norm_squared();
-            let trial = &z + &p;
-            let rho = match st.eval(&trial) {
-                Ok((rn, fnew, phinew)) if predicted > 0.0 => {
-                    let rho = (phi - phinew) / predicted;
-                    if rho > ACCEPT_RATIO {
-                        z = trial;
-                        r = rn;
-                        f = fnew;
-                        phi = phinew;
+            lin.gemv(1.0, &jt, &p, 0.0);
+            lin += &cur.f;
+            let predicted = cur.phi - 0.5 * lin.norm_squared();
+            trial.z.copy_from(&cur.z);
+            trial.z += &p;
+            // Evaluate the trial point with its Jacobian when it will likely be the next
+            // iterate and not the last (see the function docs).
+            let p2 = p.norm_squared();
+            let expected_residual = contraction.unwrap_or(1.0) * p2;
+            let with_jacobian = full
+                && st.stats.iterations < settings.max_iterations
+                && expected_residual > PREDICTED_CONVERGENCE * settings.residual_tol;
+            let mut trial_jacobian = None;
+            let evaluated = if with_jacobian {
+                match st.jacobian(&trial.z, &mut trial.r, &mut jac) {
+                    Ok(finite) => {
+                        trial_jacobian = Some(finite);
+                        st.scale_residual(&mut trial)
                     }
-                    last_error = None;
-                    rho
+                    // Whether the residual alone can be had decides, as without the Jacobian.
+                    Err(_) => st.residual(&mut trial),
                 }
-                Ok(_) => {
+            } else {
+                st.residual(&mut trial)
+            };
+            let rho = match evaluated {
+                Ok(()) if predicted > 0.0 => {
+                    last_error = None;
+                    (cur.phi - trial.phi) / predicted
+                }
+                Ok(()) => {
                     last_error = None;
                     f64::NEG_INFINITY
                 }
@@ -561,6 +687,13 @@ pub fn solve<P: Problem + ?Sized>(
                     f64::NEG_INFINITY
                 }
             };
+            if rho > ACCEPT_RATIO {
+                if full && p2 > 0.0 {
+                    contraction = Some(trial.f.amax() / p2);
+                }
+                std::mem::swap(&mut cur, &mut trial);
+                pending = trial_jacobian;
+            }
             if rho < 0.25 {
                 delta = 0.25 * pnorm;
             } else if rho > 0.75 && pnorm >= 0.99 * delta {
@@ -580,25 +713,29 @@ pub fn solve<P: Problem + ?Sized>(
         // direction.
         if settings.max_backtracks > 0 {
             st.stats.line_searches += 1;
-            let dir = newton.clone().unwrap_or_else(|| -&g);
+            match newton {
+                Some(pn) => dir.copy_from(pn),
+                None => {
+                    dir.copy_from(&g);
+                    dir.neg_mut();
+                }
+            }
             let slope = g.dot(&dir);
             let mut alpha = 1.0;
             if slope < 0.0 {
                 for _ in 0..settings.max_backtracks {
-                    let trial = &z + &dir * alpha;
-                    match st.eval(&trial) {
-                        Ok((rn, fnew, phinew)) => {
+                    trial.z.copy_from(&cur.z);
+                    trial.z.axpy(alpha, &dir, 1.0);
+                    match st.residual(&mut trial) {
+                        Ok(()) => {
                             last_error = None;
-                            if phinew <= phi + settings.armijo * alpha * slope {
-                                z = trial;
-                                r = rn;
-                                f = fnew;
-                                phi = phinew;
+                            if trial.phi <= cur.phi + settings.armijo * alpha * slope {
+                                std::mem::swap(&mut cur, &mut trial);
                                 // max/min rather than clamp: the bounds may cross for huge z.
                                 delta = (alpha * settings.trust_norm.norm(&dir.component_mul(&d)))
                                     .max(
                                         settings.step_tol
-                                            * (settings.trust_norm.norm(&z.component_mul(&d))
+                                            * (settings.trust_norm.norm(&cur.z.component_mul(&d))
                                                 + settings.step_tol),
                                     )
                                     .min(settings.max_trust_radius);
@@ -620,6 +757,6 @@ pub fn solve<P: Problem + ?Sized>(
             None if singular => NewtonStatus::Singular,
             None => NewtonStatus::Stagnated,
         };
-        return Ok(report(&st, status, &z, Some(&r)));
+        return Ok(report(&st, status, &cur, true));
     }
 }
