@@ -42,6 +42,7 @@ fn breakdown(m: &dyn railcurve::runtime::Model, lc: &LinearContact, settings: &L
         railcurve::runtime::stability::linearise(m, black_box(&st.q), &st.qd, &st.u).unwrap()
     });
     let t_a = time_ns(|| black_box(&sys).state_matrix().unwrap());
+
     let a = sys.state_matrix().unwrap();
     let es = EigenSettings::default();
     let t_eig = time_ns(|| eigenvalues(black_box(&a), &es).unwrap());

@@ -56,13 +56,14 @@ fn breakdown(a: &Assembly, case: &railcurve::steady::CurveCase, z: &[f64]) {
     });
     let t_solve = time_ns(|| solve(m, &a.contact, case, Some(black_box(z)), &settings).unwrap());
     println!(
-        "two-point warm step ({}): {} iterations, {} residual and {} Jacobian evaluations, {} \
-         factorisations; residual {}, residual + Jacobian {}, contact report {}, whole solve {} \
+        "two-point warm step ({}): {} iterations, {} residual and {} Jacobian evaluations ({} \
+         more unused), {} factorisations; residual {}, residual + Jacobian {}, contact report {}, whole solve {} \
          ({} of it outside the evaluations and the report); lead wheelset y = {:.15e} m",
         support::Clock::from_env().name(),
         s.iterations,
         s.residual_evals,
         s.jacobian_evals,
+        s.unused_jacobians,
         s.factorisations,
         show_ns(t_res),
         show_ns(t_jac),
@@ -71,7 +72,7 @@ fn breakdown(a: &Assembly, case: &railcurve::steady::CurveCase, z: &[f64]) {
         show_ns(
             t_solve
                 - s.residual_evals as f64 * t_res
-                - s.jacobian_evals as f64 * t_jac
+                - (s.jacobian_evals + s.unused_jacobians) as f64 * t_jac
                 - t_report
         ),
         r.lead().map_or(f64::NAN, |w| w.lateral_m),

@@ -26,8 +26,8 @@ use crate::setup::ContactSetup;
 use railcurve_runtime::contact::block::{ContactReport, PatchKind, KIND};
 use railcurve_runtime::contact::creep::Side;
 use railcurve_runtime::solve::{
-    continuation, steady as solve_at, ContinuationSettings, ContinuationStatus, NewtonSettings,
-    NewtonStatus, Predictor, SolveError, Statistics, SteadyProblem,
+    continuation, steady as solve_at, ContinuationSettings, ContinuationStatus, NewtonReport,
+    NewtonSettings, NewtonStatus, Predictor, SolveError, Statistics, SteadyProblem,
 };
 use railcurve_runtime::track::inputs::fill_inputs_steady;
 use railcurve_runtime::track::TrackError;
@@ -279,6 +279,9 @@ impl Default for SteadySettings {
         Self {
             newton: NewtonSettings {
                 max_iterations: 60,
+                // A curving case's start (centred, or a neighbouring case's equilibrium) is
+                // rarely its root.
+                jacobian_at_start: true,
                 ..NewtonSettings::default()
             },
             max_homotopy_failures: 9,
@@ -352,15 +355,37 @@ fn scales(model: &dyn Model, u: &[f64]) -> (Vec<f64>, Vec<f64>) {
     (rs, us)
 }
 
-/// Solve the equilibrium of `model` (with contact blocks installed from `setup`) for `case`,
-/// starting from `z0` (a warm start) or from the centred position (module docs).
-pub fn solve(
+/// The equilibrium search of [`solve`] without the contact report: the strategies of the module
+/// docs, ending in the best Newton report.
+pub(crate) struct Equilibrium {
+    /// The last (best) Newton report.
+    pub report: NewtonReport,
+    /// The steady inputs of the case.
+    pub u: Vec<f64>,
+    /// `None` when converged; else how each strategy ended.
+    pub failure: Option<SteadyStatus>,
+    /// Work of all Newton solves.
+    pub statistics: Statistics,
+    /// Newton solves (1 = direct solve only).
+    pub steps: usize,
+}
+
+impl Equilibrium {
+    /// The equilibrium state `z` (the best iterate when not converged).
+    pub fn z(&self) -> Vec<f64> {
+        self.report.x.iter().copied().collect()
+    }
+}
+
+/// Find the equilibrium of `model` for `case` from `z0` or the centred state (module docs),
+/// without evaluating its contact report.
+pub(crate) fn equilibrium(
     model: &dyn Model,
     setup: &ContactSetup,
     case: &CurveCase,
     z0: Option<&[f64]>,
     settings: &SteadySettings,
-) -> Result<SteadyResult, SteadyError> {
+) -> Result<Equilibrium, SteadyError> {
     let info = model.info();
     let n = info.n_dof();
     let u_target = inputs(model, case)?;
@@ -370,14 +395,21 @@ pub fn solve(
         ns.residual_scale = rs;
         ns.unknown_scale = us;
     }
-    let start: Vec<f64> = z0.map(|z| z.to_vec()).unwrap_or_else(|| vec![0.0; n]);
+    let zeros;
+    let start = match z0 {
+        Some(z) => z,
+        None => {
+            zeros = vec![0.0; n];
+            &zeros
+        }
+    };
     let mut statistics = Statistics::default();
     let mut steps = 1;
-    let direct = solve_at(model, &start, &u_target, &ns)?;
-    statistics.accumulate(&direct.statistics);
-    let mut report = direct.clone();
+    let mut report = solve_at(model, start, &u_target, &ns)?;
+    statistics.accumulate(&report.statistics);
     let mut failure = None;
     if !report.status.is_converged() {
+        let direct = report.clone();
         // 2. Homotopy from tangent track: u(λ) = u(0) + λ (u(1) − u(0)).
         let u_tangent = inputs(
             model,
@@ -459,31 +491,55 @@ pub fn solve(
             }
         }
     }
-    let z: Vec<f64> = report.x.iter().copied().collect();
-    let converged = report.status.is_converged() && z.iter().all(|x| x.is_finite());
-    let status = match failure {
-        None if converged => SteadyStatus::Converged,
-        None => SteadyStatus::NotConverged {
+    let converged = report.status.is_converged() && report.x.iter().all(|x| x.is_finite());
+    let failure = match failure {
+        None if converged => None,
+        None => Some(SteadyStatus::NotConverged {
             direct: report.status.clone(),
             homotopy_reached: 0.0,
             homotopy: report.status.clone(),
             starts_tried: 0,
             hint: None,
-        },
-        Some((direct, reached, homotopy, starts_tried)) => SteadyStatus::NotConverged {
-            hint: table_hint(model, setup, &z, &[&direct, &homotopy]),
-            direct,
-            homotopy_reached: reached,
-            homotopy,
-            starts_tried,
-        },
+        }),
+        Some((direct, reached, homotopy, starts_tried)) => {
+            let z: Vec<f64> = report.x.iter().copied().collect();
+            Some(SteadyStatus::NotConverged {
+                hint: table_hint(model, setup, &z, &[&direct, &homotopy]),
+                direct,
+                homotopy_reached: reached,
+                homotopy,
+                starts_tried,
+            })
+        }
     };
+    Ok(Equilibrium {
+        report,
+        u: u_target,
+        failure,
+        statistics,
+        steps,
+    })
+}
+
+/// Solve the equilibrium of `model` (with contact blocks installed from `setup`) for `case`,
+/// starting from `z0` (a warm start) or from the centred position (module docs).
+pub fn solve(
+    model: &dyn Model,
+    setup: &ContactSetup,
+    case: &CurveCase,
+    z0: Option<&[f64]>,
+    settings: &SteadySettings,
+) -> Result<SteadyResult, SteadyError> {
+    let info = model.info();
+    let eq = equilibrium(model, setup, case, z0, settings)?;
+    let z = eq.z();
+    let converged = eq.failure.is_none();
     let mut result = SteadyResult {
         converged,
-        status,
-        iterations: statistics.iterations,
-        continuation_steps: steps,
-        residual_norm: report.residual_norm_scaled,
+        status: eq.failure.unwrap_or(SteadyStatus::Converged),
+        iterations: eq.statistics.iterations,
+        continuation_steps: eq.steps,
+        residual_norm: eq.report.residual_norm_scaled,
         speed_mps: case.speed,
         radius_m: (case.curvature != 0.0).then(|| 1.0 / case.curvature.abs()),
         superelevation_rad: case.cant,
@@ -499,10 +555,10 @@ pub fn solve(
         total_work_n: None,
         power_w: None,
         contact: setup.describe(),
-        statistics,
+        statistics: eq.statistics,
     };
     if converged {
-        if let Err(message) = post_process(model, setup, case, &z, &u_target, &mut result) {
+        if let Err(message) = post_process(model, setup, case, &z, &eq.u, &mut result) {
             result.converged = false;
             result.status = SteadyStatus::ContactReportFailed { message };
             result.wheelsets.clear();

@@ -7,8 +7,8 @@
 //! `V` ([`Equilibrium`]):
 //!
 //! * [`Equilibrium::Tangent`] (the default): tangent track, `κ = 0`, no superelevation. The
-//!   equilibrium is found by the steady solver ([`crate::steady::solve`]) started at the centred
-//!   state `z = 0`; for a left/right symmetric vehicle and profile pair `z = 0` is the root
+//!   equilibrium is found by the steady solver ([`crate::steady::solve`], without its contact
+//!   report) started at the centred state `z = 0`; for a left/right symmetric vehicle and profile pair `z = 0` is the root
 //!   itself (zero Newton iterations), for an asymmetric one the solver moves to the true root.
 //!   Spin (cyclic) DOFs enter through their steady *rate* (the steady unknown), their angle is
 //!   arbitrary (it does not appear in `f`), which makes one zero eigenvalue per spin DOF.
@@ -379,26 +379,26 @@ pub fn equilibrium(
     };
     let n = model.info().n_dof();
     let warm = warm.filter(|z| z.len() == n);
-    let r = steady::solve(model, setup, &case, warm, settings)
+    // The equilibrium alone: the linearisation needs no contact report.
+    let r = steady::equilibrium(model, setup, &case, warm, settings)
         .map_err(|e| SystemFailure::Input(e.into()))?;
-    if !r.converged {
+    if let Some(status) = r.failure {
         return Err(SystemFailure::Failed(Box::new(
             EquilibriumFailure::NotConverged {
-                status: r.status,
-                iterations: r.iterations,
-                residual: r.residual_norm,
+                status,
+                iterations: r.statistics.iterations,
+                residual: r.report.residual_norm_scaled,
             },
         )));
     }
     let z = r.z();
     let (q, qd) = model.split_steady(&z);
-    let u = steady::inputs(model, &case).map_err(|e| SystemFailure::Input(e.into()))?;
     Ok(EquilibriumState {
         q,
         qd,
-        u,
+        u: r.u,
         z,
-        iterations: r.iterations,
+        iterations: r.statistics.iterations,
     })
 }
 
@@ -410,7 +410,8 @@ pub const DEFAULT_SPEED_RANGE: (f64, f64) = (1.0, 100.0);
 pub struct LinearSettings {
     /// Critical-speed settings (scan, tolerances, eigen settings).
     pub critical: CriticalSpeedSettings,
-    /// Steady solver settings for the equilibrium.
+    /// Steady solver settings for the equilibrium (the default: [`SteadySettings::default`]
+    /// with the residual alone evaluated at the start).
     pub steady: SteadySettings,
     /// Mode-shape components at least this fraction of the largest are listed as dominant.
     /// Default `0.05`.
@@ -419,9 +420,14 @@ pub struct LinearSettings {
 
 impl Default for LinearSettings {
     fn default() -> Self {
+        let mut steady = SteadySettings::default();
+        // The equilibria of a speed scan start from the prediction of the speeds solved before,
+        // which is usually the root already (exactly so on tangent track for a symmetric
+        // vehicle): the residual alone decides.
+        steady.newton.jacobian_at_start = false;
         Self {
             critical: CriticalSpeedSettings::default(),
-            steady: SteadySettings::default(),
+            steady,
             dominant_threshold: 0.05,
         }
     }

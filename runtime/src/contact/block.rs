@@ -736,22 +736,28 @@ impl WheelRailBlock {
             x[input::Y] - x[input::RAIL_RIGHT_Y],
         ];
         let geo_l = self.geometry.evaluate(y_rel[0].val())?;
-        let geo_r = if y_rel[1].val() == y_rel[0].val() {
+        let same = y_rel[1].val() == y_rel[0].val();
+        let geo_r = if same {
             geo_l
         } else {
             self.geometry.evaluate(y_rel[1].val())?
         };
+        // Curvature slopes are needed only for derivatives; one evaluation serves both wheels
+        // when they share the excursion (rails not displaced relative to each other).
+        let mut slopes_l = None;
+        if T::has_derivatives() {
+            slopes_l = Some(self.geometry.lateral_curvature_slopes(y_rel[0].val())?);
+        }
         for (w, (side, geo)) in [(Side::Left, &geo_l), (Side::Right, &geo_r)]
             .into_iter()
             .enumerate()
         {
             let yr = y_rel[w];
             let wheel = if w == 0 { &geo.left } else { &geo.right };
-            // Curvature slopes are needed only for derivatives.
-            let slopes = if T::has_derivatives() {
-                self.geometry.lateral_curvature_slopes(yr.val())?[w]
-            } else {
-                [0.0; 2]
+            let slopes = match slopes_l {
+                Some(sl) if w == 0 || same => sl[w],
+                Some(_) => self.geometry.lateral_curvature_slopes(yr.val())?[w],
+                None => [0.0; 2],
             };
             let (rail_rate, load) = if w == 0 {
                 (x[input::RAIL_LEFT_Y_DOT], x[input::LOAD_LEFT])
@@ -799,7 +805,7 @@ impl WheelRailBlock {
                 carried / gamma_t.cos()
             };
             let fixed = o.fixed_coefficients.as_ref().map(|f| &f[w]);
-            let mut states = vec![self.patch(
+            let tread = self.patch(
                 side,
                 PatchKind::Tread,
                 tg,
@@ -809,9 +815,9 @@ impl WheelRailBlock {
                 fixed,
                 lifted,
                 slopes[0],
-            )?];
-            if let Some((fg, n_f, _)) = flange {
-                states.push(self.patch(
+            )?;
+            let flange = match flange {
+                Some((fg, n_f, _)) => Some(self.patch(
                     side,
                     PatchKind::Flange,
                     fg,
@@ -821,9 +827,10 @@ impl WheelRailBlock {
                     None,
                     false,
                     slopes[1],
-                )?);
-            }
-            for st in states {
+                )?),
+                None => None,
+            };
+            for st in std::iter::once(tread).chain(flange) {
                 out[output::FORCE_Y] = out[output::FORCE_Y] + st.force_y;
                 out[output::MOMENT_Z] = out[output::MOMENT_Z] + st.moment_z;
                 out[output::MOMENT_SPIN] = out[output::MOMENT_SPIN] + st.moment_spin;

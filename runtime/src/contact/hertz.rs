@@ -200,6 +200,19 @@ fn agm_ks<T: Real>(g: T) -> (T, T) {
     (T::cst(PI) / (a * 2.0), s)
 }
 
+/// [`agm_ks`] with the derivatives of `g` applied by the chain rule once, `K(g(x))' = K′(g) g′`,
+/// `K′` from one-component duals, instead of carrying all of `g`'s derivatives through the AGM
+/// iteration: the same values (the iteration runs on `g`'s value either way), a fraction of the
+/// work when `g` carries many derivatives.
+fn agm_ks_chained<T: Real>(g: T) -> (T, T) {
+    if !T::has_derivatives() {
+        return agm_ks(g);
+    }
+    let (k, s) = agm_ks(Dual::<1>::var(g.val(), 0));
+    let dg = g - g.val();
+    (dg * k.d[0] + k.v, dg * s.d[0] + s.v)
+}
+
 /// Curvature ratio `D2/D1 = (1 − s)/(g² s)` produced by an ellipse of axis ratio `g`.
 fn curvature_ratio<T: Real>(g: T) -> T {
     let (_, s) = agm_ks(g);
@@ -326,7 +339,7 @@ pub fn hertz<T: Real>(
         (b_curv, a_curv, false)
     };
     let g = axis_ratio(d2 / d1)?;
-    let (k_int, s) = agm_ks(g);
+    let (k_int, s) = agm_ks_chained(g);
     let e_star = material.contact_modulus();
     if n.val() == 0.0 {
         let z = T::cst(0.0);

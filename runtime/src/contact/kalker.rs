@@ -295,14 +295,24 @@ fn table_value<T: Real>(br: &Branch, coef: usize, nu: f64, g: T) -> T {
     } else {
         harmonic(d0, vp - v1)
     };
-    let t = g * 10.0 - (1.0 + i as f64);
+    // The cubic in `t` on values, its slope `dp/dt` (and `dt/dg = 10`) applied to `g`'s
+    // derivatives once by the chain rule.
+    let t = g.val() * 10.0 - (1.0 + i as f64);
     let t2 = t * t;
     let t3 = t2 * t;
     let h00 = t3 * 2.0 - t2 * 3.0 + 1.0;
     let h10 = t3 - t2 * 2.0 + t;
     let h01 = t3 * -2.0 + t2 * 3.0;
     let h11 = t3 - t2;
-    h00 * v0 + h10 * m0 + h01 * v1 + h11 * m1
+    let p = h00 * v0 + h10 * m0 + h01 * v1 + h11 * m1;
+    if !T::has_derivatives() {
+        return T::cst(p);
+    }
+    let dp = (t2 * 6.0 - t * 6.0) * v0
+        + (t2 * 3.0 - t * 4.0 + 1.0) * m0
+        + (t2 * -6.0 + t * 6.0) * v1
+        + (t2 * 3.0 - t * 2.0) * m1;
+    (g - g.val()) * (dp * 10.0) + p
 }
 
 fn asymptote_short<T: Real>(coef: usize, nu: f64, g: T) -> T {

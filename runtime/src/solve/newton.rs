@@ -81,6 +81,11 @@ pub struct NewtonSettings {
     /// wheelset in flange contact) take short steps, the others long ones, each by its own
     /// measure instead of one radius for all. Default `false`.
     pub adaptive_scaling: bool,
+    /// Evaluate the starting point with its Jacobian ([`Problem::jacobian`], which returns the
+    /// residual too) instead of the residual alone: one evaluation less when the start is not
+    /// a root (a warm start from a neighbouring case), the Jacobian's extra work unused when it
+    /// is. The iterates are the same either way. Default `false`.
+    pub jacobian_at_start: bool,
 }
 
 /// The norm in which the trust region `‖p‖ ≤ Δ` of [`solve`] is measured (scaled unknowns).
@@ -124,6 +129,7 @@ impl Default for NewtonSettings {
             unknown_scale: Vec::new(),
             trust_norm: TrustNorm::Euclidean,
             adaptive_scaling: false,
+            jacobian_at_start: false,
         }
     }
 }
@@ -252,9 +258,14 @@ pub struct Statistics {
     pub iterations: usize,
     /// Calls of [`Problem::residual`].
     pub residual_evals: usize,
-    /// Calls of [`Problem::jacobian`] (at iterates, and at trial points of full Newton steps
-    /// that are expected to be accepted but not to converge; see [`solve`]).
+    /// Jacobians the iterations used (one each): calls of [`Problem::jacobian`] at iterates,
+    /// or at the trial points that became them (see [`solve`]).
     pub jacobian_evals: usize,
+    /// Further calls of [`Problem::jacobian`]: at trial points that were rejected, or at the
+    /// point where the solve ended (see [`solve`]). Each returned the residual the step needed,
+    /// so the work beyond a residual evaluation was not used.
+    #[serde(default)]
+    pub unused_jacobians: usize,
     /// LU factorisations of the Jacobian.
     pub factorisations: usize,
     /// Rejected trust-region trial steps.
@@ -269,6 +280,7 @@ impl Statistics {
         self.iterations += other.iterations;
         self.residual_evals += other.residual_evals;
         self.jacobian_evals += other.jacobian_evals;
+        self.unused_jacobians += other.unused_jacobians;
         self.factorisations += other.factorisations;
         self.rejected_steps += other.rejected_steps;
         self.line_searches += other.line_searches;
@@ -423,7 +435,7 @@ impl<P: Problem + ?Sized> State<'_, P> {
         self.unscale(z);
         self.stats.jacobian_evals += 1;
         self.problem.jacobian(&self.x, r, jac)?;
-        Ok(match first_non_finite(jac.iter()) {
+        Ok(match first_non_finite(jac.as_slice()) {
             Some(index) => Err(EvalError::NotFinite {
                 what: "jacobian",
                 index,
@@ -493,7 +505,13 @@ pub fn solve<P: Problem + ?Sized>(
     cur.z.copy_from_slice(x0);
     cur.z.component_div_assign(&st.sx);
     let mut trial = Point::new(n);
-    let report = |st: &State<'_, P>, status, p: &Point, evaluated: bool| {
+    // `pending`: a Jacobian evaluated at the final point, which no iteration used.
+    let report = |st: &State<'_, P>, status, p: &Point, evaluated: bool, pending: bool| {
+        let mut statistics = st.stats;
+        if pending {
+            statistics.jacobian_evals -= 1;
+            statistics.unused_jacobians += 1;
+        }
         let x = p.z.component_mul(&st.sx);
         let (residual, scaled, raw) = if evaluated {
             (p.r.clone(), p.r.component_div(&st.sr).amax(), p.r.amax())
@@ -510,22 +528,41 @@ pub fn solve<P: Problem + ?Sized>(
             residual,
             residual_norm_scaled: scaled,
             residual_norm: raw,
-            statistics: st.stats,
+            statistics,
         }
     };
 
-    if let Err(error) = st.residual(&mut cur) {
-        return Ok(report(&st, NewtonStatus::EvalFailed { error }, &cur, false));
-    }
-    let mut delta = settings.initial_trust_radius;
     // The raw Jacobian, of the current iterate when `pending` says so.
     let mut jac = DMatrix::zeros(n, n);
-    // The Jacobian evaluated at the trial point that became the current iterate, if any, and
-    // whether it was finite.
+    // The Jacobian evaluated at the trial point that became the current iterate (or at the
+    // start), if any, and whether it was finite.
     let mut pending: Option<Result<(), EvalError>> = None;
+    let start = if settings.jacobian_at_start {
+        match st.jacobian(&cur.z, &mut cur.r, &mut jac) {
+            Ok(finite) => {
+                pending = Some(finite);
+                st.scale_residual(&mut cur)
+            }
+            // Whether the residual alone can be had decides, as without the Jacobian.
+            Err(_) => st.residual(&mut cur),
+        }
+    } else {
+        st.residual(&mut cur)
+    };
+    if let Err(error) = start {
+        return Ok(report(
+            &st,
+            NewtonStatus::EvalFailed { error },
+            &cur,
+            false,
+            pending.is_some(),
+        ));
+    }
+    let mut delta = settings.initial_trust_radius;
     // The constant `c` of `‖F(z + p)‖_∞ ≈ c ‖p‖₂²` from the last full Newton step.
     let mut contraction: Option<f64> = None;
-    // Scaled Jacobian J̃ and its factors.
+    // Scaled Jacobian J̃ = ratio ∘ J, ratio_ij = s_x[j] / s_r[i], and its factors.
+    let ratio = DMatrix::from_fn(n, n, |i, j| st.sx[j] / st.sr[i]);
     let mut jt = DMatrix::zeros(n, n);
     let mut lu = crate::integrate::linalg::DenseLu::new(n);
     let mut work = vec![0.0; n];
@@ -540,13 +577,31 @@ pub fn solve<P: Problem + ?Sized>(
 
     loop {
         if cur.f.amax() <= settings.residual_tol {
-            return Ok(report(&st, NewtonStatus::Converged, &cur, true));
+            return Ok(report(
+                &st,
+                NewtonStatus::Converged,
+                &cur,
+                true,
+                pending.is_some(),
+            ));
         }
         if cur.z.norm() > settings.divergence_limit {
-            return Ok(report(&st, NewtonStatus::Diverged, &cur, true));
+            return Ok(report(
+                &st,
+                NewtonStatus::Diverged,
+                &cur,
+                true,
+                pending.is_some(),
+            ));
         }
         if st.stats.iterations >= settings.max_iterations {
-            return Ok(report(&st, NewtonStatus::MaxIterations, &cur, true));
+            return Ok(report(
+                &st,
+                NewtonStatus::MaxIterations,
+                &cur,
+                true,
+                pending.is_some(),
+            ));
         }
         st.stats.iterations += 1;
 
@@ -561,13 +616,15 @@ pub fn solve<P: Problem + ?Sized>(
             },
         };
         if let Err(error) = evaluated {
-            return Ok(report(&st, NewtonStatus::EvalFailed { error }, &cur, true));
+            return Ok(report(
+                &st,
+                NewtonStatus::EvalFailed { error },
+                &cur,
+                true,
+                false,
+            ));
         }
-        for j in 0..n {
-            for i in 0..n {
-                jt[(i, j)] = jac[(i, j)] * (st.sx[j] / st.sr[i]);
-            }
-        }
+        jt.zip_zip_apply(&jac, &ratio, |t, a, r| *t = a * r);
 
         if settings.adaptive_scaling {
             for j in 0..n {
@@ -586,12 +643,11 @@ pub fn solve<P: Problem + ?Sized>(
 
         g.gemv_tr(1.0, &jt, &cur.f, 0.0);
         st.stats.factorisations += 1;
-        {
-            let a = lu.matrix_mut();
-            for i in 0..n {
-                for j in 0..n {
-                    a[i * n + j] = jt[(i, j)];
-                }
+        // Row-major for the factorisation: the transpose of the column-major storage.
+        let a = lu.matrix_mut();
+        for (j, col) in jt.as_slice().chunks_exact(n).enumerate() {
+            for (i, &v) in col.iter().enumerate() {
+                a[i * n + j] = v;
             }
         }
         let ratio = lu.factor();
@@ -625,7 +681,7 @@ pub fn solve<P: Problem + ?Sized>(
             } else {
                 NewtonStatus::Stagnated
             };
-            return Ok(report(&st, status, &cur, true));
+            return Ok(report(&st, status, &cur, true, false));
         }
 
         // Trust-region steps with this Jacobian.
@@ -693,6 +749,9 @@ pub fn solve<P: Problem + ?Sized>(
                 }
                 std::mem::swap(&mut cur, &mut trial);
                 pending = trial_jacobian;
+            } else if trial_jacobian.is_some() {
+                st.stats.jacobian_evals -= 1;
+                st.stats.unused_jacobians += 1;
             }
             if rho < 0.25 {
                 delta = 0.25 * pnorm;
@@ -757,6 +816,6 @@ pub fn solve<P: Problem + ?Sized>(
             None if singular => NewtonStatus::Singular,
             None => NewtonStatus::Stagnated,
         };
-        return Ok(report(&st, status, &cur, true));
+        return Ok(report(&st, status, &cur, true, false));
     }
 }

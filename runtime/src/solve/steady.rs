@@ -78,9 +78,9 @@ impl<M: Model + ?Sized> Problem for SteadyProblem<'_, M> {
         self.model
             .steady_jacobian(x.as_slice(), &self.u, r.as_mut_slice(), &mut self.buf)?;
         // The model's Jacobian is row-major; nalgebra stores column-major.
-        for i in 0..n {
-            for j in 0..n {
-                jac[(i, j)] = self.buf[i * n + j];
+        for (j, col) in jac.as_mut_slice().chunks_exact_mut(n).enumerate() {
+            for (i, v) in col.iter_mut().enumerate() {
+                *v = self.buf[i * n + j];
             }
         }
         Ok(())

@@ -330,47 +330,128 @@ pub(crate) fn refine_quadratic(
         .normalize()
     };
     let (mn, cn, kn) = (sys.mass.norm(), sys.dfdqd.norm(), sys.dfdq.norm());
-    let q_of = |l: Complex<f64>| {
-        DMatrix::from_fn(n, n, |i, j| {
-            sys.mass[(i, j)] * l * l - sys.dfdqd[(i, j)] * l - sys.dfdq[(i, j)]
-        })
-    };
+    // Q(λ) and its LU factors, column-major, overwritten at every step.
+    let mut q = vec![Complex::new(0.0, 0.0); n * n];
+    let mut perm = vec![0usize; n];
+    let mut u = DVector::from_element(n, Complex::new(0.0, 0.0));
     let mut lambda = lambda0;
     let mut phi = c.clone();
     let mut best: Option<(Complex<f64>, DVector<Complex<f64>>, f64)> = None;
     let mut factorisations = 0;
     loop {
-        let q = q_of(lambda);
+        for j in 0..n {
+            for i in 0..n {
+                q[i + j * n] =
+                    sys.mass[(i, j)] * lambda * lambda - sys.dfdqd[(i, j)] * lambda - sys.dfdq[(i, j)];
+            }
+        }
         let scale = (lambda.norm_sqr() * mn + lambda.norm() * cn + kn).max(f64::MIN_POSITIVE);
-        let residual = (&q * &phi).norm() / (scale * phi.norm());
+        // ‖Q(λ) φ‖.
+        let mut qphi = 0.0;
+        for i in 0..n {
+            let mut s = Complex::new(0.0, 0.0);
+            for j in 0..n {
+                s += q[i + j * n] * phi[j];
+            }
+            qphi += s.norm_sqr();
+        }
+        let residual = qphi.sqrt() / (scale * phi.norm());
         if !residual.is_finite() {
             break;
         }
-        if best.as_ref().is_none_or(|b| residual < b.2) {
+        let improved = best.as_ref().is_none_or(|b| residual < b.2);
+        if improved {
             best = Some((lambda, phi.clone(), residual));
         }
-        if residual < 1e-14 || factorisations >= max_iter {
+        // Converged, out of steps, or at the rounding floor (Newton's quadratic convergence
+        // made no progress).
+        if residual < 1e-14 || factorisations >= max_iter || (factorisations > 0 && !improved) {
             break;
         }
         factorisations += 1;
-        let dq = DMatrix::from_fn(n, n, |i, j| {
-            sys.mass[(i, j)] * (lambda * 2.0) - sys.dfdqd[(i, j)]
-        });
-        let Some(u) = q.lu().solve(&(dq * &phi)) else {
+        // u = Q(λ)⁻¹ Q′(λ) φ, Q′(λ) = 2λM − ∂f/∂q̇.
+        let two_l = lambda * 2.0;
+        for i in 0..n {
+            let mut s = Complex::new(0.0, 0.0);
+            for j in 0..n {
+                s += (sys.mass[(i, j)] * two_l - sys.dfdqd[(i, j)]) * phi[j];
+            }
+            u[i] = s;
+        }
+        if !complex_lu_solve(&mut q, &mut perm, n, u.as_mut_slice()) {
             break; // Q(λ) exactly singular: λ is an eigenvalue to working precision.
-        };
+        }
         let cu = c.dotc(&u);
         if cu.norm() == 0.0 || !cu.re.is_finite() || !cu.im.is_finite() {
             break;
         }
         lambda -= cu.inv();
-        phi = u / cu;
+        phi.copy_from(&u);
+        phi /= cu;
     }
     best.map(|(lambda, phi, residual)| RefinedPair {
         lambda,
         phi: phi.normalize(),
         residual,
     })
+}
+
+/// Solve `A x = b` in place (`b` becomes `x`) by LU with partial pivoting (Golub & Van Loan
+/// 2013, Alg. 3.4.1) of the column-major `n × n` complex `a`, which is overwritten by its
+/// factors; `perm` is scratch of length `n`. `false` if a pivot is exactly zero.
+fn complex_lu_solve(a: &mut [Complex<f64>], perm: &mut [usize], n: usize, b: &mut [Complex<f64>]) -> bool {
+    for k in 0..n {
+        let mut p = k;
+        let norm1 = |z: Complex<f64>| z.re.abs() + z.im.abs();
+        let mut best = norm1(a[k + k * n]);
+        for i in k + 1..n {
+            let v = norm1(a[i + k * n]);
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 {
+            return false;
+        }
+        perm[k] = p;
+        if p != k {
+            for j in 0..n {
+                a.swap(k + j * n, p + j * n);
+            }
+        }
+        let inv = a[k + k * n].inv();
+        for i in k + 1..n {
+            a[i + k * n] *= inv;
+        }
+        for j in k + 1..n {
+            let akj = a[k + j * n];
+            if akj.re == 0.0 && akj.im == 0.0 {
+                continue;
+            }
+            for i in k + 1..n {
+                let l = a[i + k * n];
+                a[i + j * n] -= l * akj;
+            }
+        }
+    }
+    for k in 0..n {
+        b.swap(k, perm[k]);
+    }
+    for j in 0..n {
+        let bj = b[j];
+        for i in j + 1..n {
+            b[i] -= a[i + j * n] * bj;
+        }
+    }
+    for j in (0..n).rev() {
+        b[j] /= a[j + j * n];
+        let bj = b[j];
+        for i in 0..j {
+            b[i] -= a[i + j * n] * bj;
+        }
+    }
+    true
 }
 
 /// Modal assurance criterion `MAC(a, b) = |aᴴb|² / (‖a‖² ‖b‖²)` ∈ [0, 1] of two mode shapes
