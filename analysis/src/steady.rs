@@ -268,7 +268,9 @@ impl SteadyResult {
 /// Solver settings of steady curving.
 #[derive(Debug, Clone)]
 pub struct SteadySettings {
-    /// Newton settings (scales are filled in from the model if empty).
+    /// Newton settings (scales are filled in from the model if empty). Default: at most 60
+    /// iterations, the start evaluated with its Jacobian
+    /// ([`NewtonSettings::jacobian_at_start`]), otherwise [`NewtonSettings::default`].
     pub newton: NewtonSettings,
     /// Failed solves the curvature homotopy may take before the multi-start is tried.
     pub max_homotopy_failures: usize,
@@ -313,6 +315,29 @@ pub fn inputs(model: &dyn Model, case: &CurveCase) -> Result<Vec<f64>, SteadyErr
         &mut u,
     )?;
     Ok(u)
+}
+
+/// `true` when the steady residual `r` of `model` at inputs `u` meets the convergence test of
+/// [`solve`]'s Newton iteration, `‖D_r⁻¹ r‖_∞ ≤ residual_tol` with the same scales (for a
+/// caller that evaluated the residual at a candidate point anyway).
+pub(crate) fn meets_tolerance(
+    model: &dyn Model,
+    u: &[f64],
+    r: &[f64],
+    settings: &SteadySettings,
+) -> bool {
+    let computed;
+    let sr = if settings.newton.residual_scale.is_empty() {
+        computed = scales(model, u).0;
+        &computed
+    } else {
+        &settings.newton.residual_scale
+    };
+    sr.len() == r.len()
+        && r.iter().zip(sr).all(|(r, s)| {
+            let f = r / s;
+            f.is_finite() && f.abs() <= settings.newton.residual_tol
+        })
 }
 
 /// Residual and unknown scales: the largest static wheel load for forces (from the wheel/rail

@@ -73,7 +73,8 @@ use crate::steady::{self, CurveCase, SteadyError, SteadySettings, SteadyStatus};
 use railcurve_runtime::contact::geometry::{equivalent_conicity, ConicityOptions};
 use railcurve_runtime::contact::profile::ProfileSpec;
 use railcurve_runtime::stability::{
-    linearise, CriticalSpeedSettings, LinearSystem, ModeComponent, StabilityError,
+    linearise, linearise_with_forces, CriticalSpeedSettings, LinearSystem, ModeComponent,
+    StabilityError,
 };
 use railcurve_runtime::Model;
 use serde::Serialize;
@@ -354,29 +355,7 @@ pub fn equilibrium(
     warm: Option<&[f64]>,
     settings: &SteadySettings,
 ) -> Result<EquilibriumState, SystemFailure> {
-    check_speed("speed", speed).map_err(SystemFailure::Input)?;
-    let (curvature, cant) = match eq {
-        Equilibrium::Tangent => (0.0, 0.0),
-        Equilibrium::Curve { curvature, cant } => {
-            if !(curvature.is_finite() && cant.is_finite()) {
-                return Err(SystemFailure::Input(LinearError::InvalidSetting {
-                    name: "curvature/cant",
-                    value: if curvature.is_finite() {
-                        cant
-                    } else {
-                        curvature
-                    },
-                    reason: "must be finite",
-                }));
-            }
-            (curvature, cant)
-        }
-    };
-    let case = CurveCase {
-        curvature,
-        cant,
-        speed,
-    };
+    let case = case_at(eq, speed)?;
     let n = model.info().n_dof();
     let warm = warm.filter(|z| z.len() == n);
     // The equilibrium alone: the linearisation needs no contact report.
@@ -399,6 +378,33 @@ pub fn equilibrium(
         u: r.u,
         z,
         iterations: r.statistics.iterations,
+    })
+}
+
+/// The steady case of equilibrium `eq` at `speed` (checked).
+fn case_at(eq: Equilibrium, speed: f64) -> Result<CurveCase, SystemFailure> {
+    check_speed("speed", speed).map_err(SystemFailure::Input)?;
+    let (curvature, cant) = match eq {
+        Equilibrium::Tangent => (0.0, 0.0),
+        Equilibrium::Curve { curvature, cant } => {
+            if !(curvature.is_finite() && cant.is_finite()) {
+                return Err(SystemFailure::Input(LinearError::InvalidSetting {
+                    name: "curvature/cant",
+                    value: if curvature.is_finite() {
+                        cant
+                    } else {
+                        curvature
+                    },
+                    reason: "must be finite",
+                }));
+            }
+            (curvature, cant)
+        }
+    };
+    Ok(CurveCase {
+        curvature,
+        cant,
+        speed,
     })
 }
 
@@ -480,6 +486,33 @@ pub fn system_at(
     warm: Option<&[f64]>,
     settings: &LinearSettings,
 ) -> Result<(LinearSystem, EquilibriumState), SystemFailure> {
+    // On tangent track the equilibrium moves with speed only through the spin rates, which the
+    // warm start (extrapolated in speed) predicts exactly, so the warm start usually is the
+    // equilibrium and needs no solve: the linearisation evaluates the forces there anyway, and
+    // they are the steady residual (the steady solver's test decides). A curving equilibrium
+    // moves with the cant deficiency and is solved.
+    let n = model.info().n_dof();
+    let tangent = matches!(eq, Equilibrium::Tangent);
+    if let Some(z) = warm.filter(|z| tangent && z.len() == n) {
+        let case = case_at(eq, speed)?;
+        let u = steady::inputs(model, &case).map_err(|e| SystemFailure::Input(e.into()))?;
+        let (q, qd) = model.split_steady(z);
+        if let Ok((sys, f)) = linearise_with_forces(model, &q, &qd, &u) {
+            if steady::meets_tolerance(model, &u, &f, &settings.steady) {
+                let z = z.to_vec();
+                return Ok((
+                    sys,
+                    EquilibriumState {
+                        q,
+                        qd,
+                        u,
+                        z,
+                        iterations: 0,
+                    },
+                ));
+            }
+        }
+    }
     let st = equilibrium(model, &contact.setup, eq, speed, warm, &settings.steady)?;
     let sys = linearise(model, &st.q, &st.qd, &st.u).map_err(|error| {
         SystemFailure::Failed(Box::new(EquilibriumFailure::Linearisation { error }))

@@ -229,6 +229,17 @@ pub fn linearise<M: Model + ?Sized>(
     qd: &[f64],
     u: &[f64],
 ) -> Result<LinearSystem, StabilityError> {
+    linearise_with_forces(model, q, qd, u).map(|(sys, _)| sys)
+}
+
+/// [`linearise`], with the forces `f(q, q̇, u)` that the Jacobian evaluation returns as well
+/// (for a caller that checks the equilibrium at the same point).
+pub fn linearise_with_forces<M: Model + ?Sized>(
+    model: &M,
+    q: &[f64],
+    qd: &[f64],
+    u: &[f64],
+) -> Result<(LinearSystem, Vec<f64>), StabilityError> {
     let info = model.info();
     let n = info.n_dof();
     for (what, v, expected) in [("q", q, n), ("qd", qd, n), ("u", u, info.n_inputs())] {
@@ -246,12 +257,13 @@ pub fn linearise<M: Model + ?Sized>(
     let mut dfdqd = vec![0.0; n * n];
     model.mass_matrix(q, u, &mut m)?;
     model.jacobians(q, qd, u, &mut f, &mut dfdq, &mut dfdqd)?;
-    LinearSystem::new(
+    let sys = LinearSystem::new(
         DMatrix::from_row_slice(n, n, &m),
         DMatrix::from_row_slice(n, n, &dfdq),
         DMatrix::from_row_slice(n, n, &dfdqd),
         info.dofs.iter().map(|d| d.name.clone()).collect(),
-    )
+    )?;
+    Ok((sys, f))
 }
 
 /// A closure `V ↦ LinearSystem` for [`critical_speed`]: linearises `model` about the fixed
