@@ -40,7 +40,10 @@ fn breakdown(a: &Assembly, case: &railcurve::steady::CurveCase, z: &[f64]) {
     let n = m.info().n_dof();
     let (mut res, mut jac) = (vec![0.0; n], vec![0.0; n * n]);
     let t_res = time_ns(|| m.steady_residual(black_box(z), &u, &mut res).unwrap());
-    let t_jac = time_ns(|| m.steady_jacobian(black_box(z), &u, &mut res, &mut jac).unwrap());
+    let t_jac = time_ns(|| {
+        m.steady_jacobian(black_box(z), &u, &mut res, &mut jac)
+            .unwrap()
+    });
     let (q, qd) = m.split_steady(z);
     let xs = m.external_inputs(&q, &qd, &u).unwrap();
     let blocks: Vec<_> = m

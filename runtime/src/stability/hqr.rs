@@ -220,9 +220,9 @@ fn isolate(a: &DMatrix<f64>, out: &mut Vec<Complex<f64>>) -> Vec<usize> {
     // Off-diagonal non-zeros of each row and column among the active indices.
     let mut row_nz = vec![0usize; n];
     let mut col_nz = vec![0usize; n];
-    for j in 0..n {
-        for i in 0..n {
-            if i != j && a[(i, j)] != 0.0 {
+    for (j, col) in a.as_slice().chunks_exact(n).enumerate() {
+        for (i, &x) in col.iter().enumerate() {
+            if i != j && x != 0.0 {
                 row_nz[i] += 1;
                 col_nz[j] += 1;
             }
@@ -253,6 +253,16 @@ fn isolate(a: &DMatrix<f64>, out: &mut Vec<Complex<f64>>) -> Vec<usize> {
         }
     }
     (0..n).filter(|&i| active[i]).collect()
+}
+
+/// The submatrix of `a` on the rows and columns `keep`, column-major.
+fn kept(a: &DMatrix<f64>, keep: &[usize]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(keep.len() * keep.len());
+    for &j in keep {
+        let col = a.column(j);
+        out.extend(keep.iter().map(|&i| col[i]));
+    }
+    out
 }
 
 /// Eigenvalues of the 2×2 block `[[a, b], [c, d]]`.
@@ -320,7 +330,7 @@ fn qr(
     }
     let mut m = Square {
         n,
-        a: (0..n * n).map(|k| a[(keep[k % n], keep[k / n])]).collect(),
+        a: kept(a, &keep),
     };
     balance(&mut m);
     hessenberg(&mut m);
@@ -440,7 +450,7 @@ pub(crate) fn eigenvalues_dense_schur(
     }
     let mut m = Square {
         n,
-        a: (0..n * n).map(|k| a[(keep[k % n], keep[k / n])]).collect(),
+        a: kept(a, &keep),
     };
     balance(&mut m);
     let b = DMatrix::from_column_slice(n, n, &m.a);

@@ -341,8 +341,9 @@ pub(crate) fn refine_quadratic(
     loop {
         for j in 0..n {
             for i in 0..n {
-                q[i + j * n] =
-                    sys.mass[(i, j)] * lambda * lambda - sys.dfdqd[(i, j)] * lambda - sys.dfdq[(i, j)];
+                q[i + j * n] = sys.mass[(i, j)] * lambda * lambda
+                    - sys.dfdqd[(i, j)] * lambda
+                    - sys.dfdq[(i, j)];
             }
         }
         let scale = (lambda.norm_sqr() * mn + lambda.norm() * cn + kn).max(f64::MIN_POSITIVE);
@@ -399,7 +400,12 @@ pub(crate) fn refine_quadratic(
 /// Solve `A x = b` in place (`b` becomes `x`) by LU with partial pivoting (Golub & Van Loan
 /// 2013, Alg. 3.4.1) of the column-major `n × n` complex `a`, which is overwritten by its
 /// factors; `perm` is scratch of length `n`. `false` if a pivot is exactly zero.
-fn complex_lu_solve(a: &mut [Complex<f64>], perm: &mut [usize], n: usize, b: &mut [Complex<f64>]) -> bool {
+fn complex_lu_solve(
+    a: &mut [Complex<f64>],
+    perm: &mut [usize],
+    n: usize,
+    b: &mut [Complex<f64>],
+) -> bool {
     for k in 0..n {
         let mut p = k;
         let norm1 = |z: Complex<f64>| z.re.abs() + z.im.abs();
@@ -435,8 +441,8 @@ fn complex_lu_solve(a: &mut [Complex<f64>], perm: &mut [usize], n: usize, b: &mu
             }
         }
     }
-    for k in 0..n {
-        b.swap(k, perm[k]);
+    for (k, &p) in perm.iter().enumerate() {
+        b.swap(k, p);
     }
     for j in 0..n {
         let bj = b[j];
