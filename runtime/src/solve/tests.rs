@@ -570,3 +570,82 @@ fn trust_region_variants_converge() {
         rep.x
     );
 }
+
+/// Rosenbrock's system with call counters, to check the solver's work counts against the calls
+/// it really makes.
+fn counted_rosenbrock(
+    residuals: std::rc::Rc<std::cell::Cell<usize>>,
+    jacobians: std::rc::Rc<std::cell::Cell<usize>>,
+) -> impl Problem {
+    let res = |x: &DVector<f64>, r: &mut DVector<f64>| {
+        r[0] = 10.0 * (x[1] - x[0] * x[0]);
+        r[1] = 1.0 - x[0];
+    };
+    FnProblem::new(
+        2,
+        move |x: &DVector<f64>, r: &mut DVector<f64>| {
+            residuals.set(residuals.get() + 1);
+            res(x, r);
+            Ok(())
+        },
+        move |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+            jacobians.set(jacobians.get() + 1);
+            res(x, r);
+            j[(0, 0)] = -20.0 * x[0];
+            j[(0, 1)] = 10.0;
+            j[(1, 0)] = -1.0;
+            j[(1, 1)] = 0.0;
+            Ok(())
+        },
+    )
+}
+
+/// Evaluating a trial point (or the start) together with its Jacobian changes the work, not the
+/// iterates: from Rosenbrock's start the solution, the residual and the iteration count are
+/// bit-for-bit the same with and without `jacobian_at_start`, every iteration uses one Jacobian
+/// (`jacobian_evals == iterations`), the statistics count exactly the calls made
+/// (`jacobian_evals + unused_jacobians` Jacobian calls), and the solve makes fewer calls than the
+/// plain scheme (a residual at every trial point, a residual with Jacobian at every iterate:
+/// `1 + trials + iterations`). Near the root, where every step is a full Newton step, it makes
+/// at most one call per iteration plus the start and the final point.
+#[test]
+fn trial_jacobians_change_the_work_not_the_iterates() {
+    use std::cell::Cell;
+    use std::rc::Rc;
+    let mut reports = Vec::new();
+    for at_start in [false, true] {
+        let (nr, nj) = (Rc::new(Cell::new(0)), Rc::new(Cell::new(0)));
+        let mut p = counted_rosenbrock(nr.clone(), nj.clone());
+        let settings = NewtonSettings {
+            jacobian_at_start: at_start,
+            ..NewtonSettings::default()
+        };
+        let rep = solve(&mut p, &[-1.2, 1.0], &settings).unwrap();
+        assert_eq!(rep.status, NewtonStatus::Converged);
+        let s = rep.statistics;
+        assert_eq!(s.jacobian_evals, s.iterations, "{s:?}");
+        assert_eq!(nr.get(), s.residual_evals, "{s:?}");
+        assert_eq!(nj.get(), s.jacobian_evals + s.unused_jacobians, "{s:?}");
+        let calls = nr.get() + nj.get();
+        assert!(calls < 2 * s.iterations + 1 + s.rejected_steps, "{s:?}");
+        reports.push(rep);
+
+        let (nr, nj) = (Rc::new(Cell::new(0)), Rc::new(Cell::new(0)));
+        let mut p = counted_rosenbrock(nr.clone(), nj.clone());
+        let near = solve(&mut p, &[0.9, 0.8], &settings).unwrap();
+        assert_eq!(near.status, NewtonStatus::Converged);
+        let s = near.statistics;
+        assert_eq!(s.rejected_steps, 0, "{s:?}");
+        assert!(nr.get() + nj.get() <= s.iterations + 2, "{s:?}");
+    }
+    assert_eq!(reports[0].x, reports[1].x);
+    assert_eq!(reports[0].residual, reports[1].residual);
+    assert_eq!(
+        reports[0].statistics.iterations,
+        reports[1].statistics.iterations
+    );
+    assert_eq!(
+        reports[0].statistics.residual_evals,
+        reports[1].statistics.residual_evals + 1
+    );
+}

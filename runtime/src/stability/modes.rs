@@ -400,7 +400,7 @@ pub(crate) fn refine_quadratic(
 /// Solve `A x = b` in place (`b` becomes `x`) by LU with partial pivoting (Golub & Van Loan
 /// 2013, Alg. 3.4.1) of the column-major `n × n` complex `a`, which is overwritten by its
 /// factors; `perm` is scratch of length `n`. `false` if a pivot is exactly zero.
-fn complex_lu_solve(
+pub(crate) fn complex_lu_solve(
     a: &mut [Complex<f64>],
     perm: &mut [usize],
     n: usize,

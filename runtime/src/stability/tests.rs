@@ -443,3 +443,48 @@ fn closure_errors_keep_their_type() {
     }
     assert!(rep.scan.iter().all(|p| p.speed_mps <= 30.0));
 }
+
+/// The in-place complex LU of the eigenpair refinement solves `A x = b` like nalgebra's LU, on
+/// random complex matrices of sizes 1–12 (including one that needs row interchanges at every
+/// step: a zero leading diagonal), to 1e-12 relative.
+#[test]
+fn complex_lu_matches_nalgebra() {
+    use nalgebra::{DMatrix, DVector};
+    let mut seed = 5u64;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    };
+    for n in 1..=12 {
+        let mut a = DMatrix::from_fn(n, n, |_, _| Complex::new(next(), next()));
+        if n > 1 {
+            for i in 0..n {
+                a[(i, i)] = Complex::new(0.0, 0.0);
+            }
+        }
+        let b = DVector::from_fn(n, |_, _| Complex::new(next(), next()));
+        let reference = a.clone().lu().solve(&b).unwrap();
+        let mut factors: Vec<Complex<f64>> = a.as_slice().to_vec();
+        let mut perm = vec![0; n];
+        let mut x = b.clone();
+        assert!(super::modes::complex_lu_solve(
+            &mut factors,
+            &mut perm,
+            n,
+            x.as_mut_slice()
+        ));
+        let err = (&x - &reference).norm() / reference.norm();
+        assert!(err < 1e-12, "n = {n}: relative difference {err:e}");
+    }
+    // An exactly singular matrix is refused.
+    let mut z = vec![Complex::new(0.0, 0.0); 4];
+    let mut b = vec![Complex::new(1.0, 0.0); 2];
+    assert!(!super::modes::complex_lu_solve(
+        &mut z,
+        &mut [0; 2],
+        2,
+        &mut b
+    ));
+}
