@@ -5,9 +5,10 @@
 //!
 //! * `forces`: one force evaluation `f(q, q̇, u)` at the 1° steady equilibrium;
 //! * `jacobian`: one steady Jacobian (residual and `∂r/∂z`, the one Newton uses);
-//! * `dense_lu`: the full-pivoting LU of the `n × n` steady Jacobian that each Newton iteration
-//!   factorises (nalgebra, dense: `O(n³)`);
-//! * `newton_step`: one Newton iteration of the steady solve (Jacobian, scaling, full-pivoting
+//! * `dense_lu`: a dense LU with partial pivoting of the `n × n` steady Jacobian, as each Newton
+//!   iteration factorises it (nalgebra's here, the same algorithm as the solver's in-place one:
+//!   `O(n³)`);
+//! * `newton_step`: one Newton iteration of the steady solve (Jacobian, scaling, partial-pivoting
 //!   LU, dogleg, one trial residual) from the equilibrium displaced by 1 mm / 1 mrad;
 //! * `steady_solve`: the cold steady solve of a 1° curve at its balance speed;
 //! * `critical_speed`: the linear critical speed on tangent track, 1–100 m/s (default settings).
@@ -111,7 +112,7 @@ fn jacobian(c: &Case) {
 
 fn dense_lu(c: &Case) {
     let nd = c.jac.nrows();
-    let lu = c.jac.clone().full_piv_lu();
+    let lu = c.jac.clone().lu();
     black_box(lu.u()[(nd - 1, nd - 1)]);
 }
 
