@@ -7,8 +7,8 @@
 //! `V` ([`Equilibrium`]):
 //!
 //! * [`Equilibrium::Tangent`] (the default): tangent track, `κ = 0`, no superelevation. The
-//!   equilibrium is found by the steady solver ([`crate::steady::solve`]) started at the centred
-//!   state `z = 0`; for a left/right symmetric vehicle and profile pair `z = 0` is the root
+//!   equilibrium is found by the steady solver ([`crate::steady::solve`], without its contact
+//!   report) started at the centred state `z = 0`; for a left/right symmetric vehicle and profile pair `z = 0` is the root
 //!   itself (zero Newton iterations), for an asymmetric one the solver moves to the true root.
 //!   Spin (cyclic) DOFs enter through their steady *rate* (the steady unknown), their angle is
 //!   arbitrary (it does not appear in `f`), which makes one zero eigenvalue per spin DOF.
@@ -73,7 +73,8 @@ use crate::steady::{self, CurveCase, SteadyError, SteadySettings, SteadyStatus};
 use railcurve_runtime::contact::geometry::{equivalent_conicity, ConicityOptions};
 use railcurve_runtime::contact::profile::ProfileSpec;
 use railcurve_runtime::stability::{
-    linearise, CriticalSpeedSettings, LinearSystem, ModeComponent, StabilityError,
+    linearise, linearise_with_forces, CriticalSpeedSettings, LinearSystem, ModeComponent,
+    StabilityError,
 };
 use railcurve_runtime::Model;
 use serde::Serialize;
@@ -365,6 +366,34 @@ pub fn equilibrium(
     warm: Option<&[f64]>,
     settings: &SteadySettings,
 ) -> Result<EquilibriumState, SystemFailure> {
+    let case = case_at(eq, speed)?;
+    let n = model.info().n_dof();
+    let warm = warm.filter(|z| z.len() == n);
+    // The equilibrium alone: the linearisation needs no contact report.
+    let r = steady::equilibrium(model, setup, &case, warm, settings)
+        .map_err(|e| SystemFailure::Input(e.into()))?;
+    if let Some(status) = r.failure {
+        return Err(SystemFailure::Failed(Box::new(
+            EquilibriumFailure::NotConverged {
+                status,
+                iterations: r.statistics.iterations,
+                residual: r.report.residual_norm_scaled,
+            },
+        )));
+    }
+    let z = r.z();
+    let (q, qd) = model.split_steady(&z);
+    Ok(EquilibriumState {
+        q,
+        qd,
+        u: r.u,
+        z,
+        iterations: r.statistics.iterations,
+    })
+}
+
+/// The steady case of equilibrium `eq` at `speed` (checked).
+fn case_at(eq: Equilibrium, speed: f64) -> Result<CurveCase, SystemFailure> {
     check_speed("speed", speed).map_err(SystemFailure::Input)?;
     let (curvature, cant) = match eq {
         Equilibrium::Tangent => (0.0, 0.0),
@@ -383,33 +412,10 @@ pub fn equilibrium(
             (curvature, cant)
         }
     };
-    let case = CurveCase {
+    Ok(CurveCase {
         curvature,
         cant,
         speed,
-    };
-    let n = model.info().n_dof();
-    let warm = warm.filter(|z| z.len() == n);
-    let r = steady::solve(model, setup, &case, warm, settings)
-        .map_err(|e| SystemFailure::Input(e.into()))?;
-    if !r.converged {
-        return Err(SystemFailure::Failed(Box::new(
-            EquilibriumFailure::NotConverged {
-                status: r.status,
-                iterations: r.iterations,
-                residual: r.residual_norm,
-            },
-        )));
-    }
-    let z = r.z();
-    let (q, qd) = model.split_steady(&z);
-    let u = steady::inputs(model, &case).map_err(|e| SystemFailure::Input(e.into()))?;
-    Ok(EquilibriumState {
-        q,
-        qd,
-        u,
-        z,
-        iterations: r.iterations,
     })
 }
 
@@ -421,7 +427,8 @@ pub const DEFAULT_SPEED_RANGE: (f64, f64) = (1.0, 100.0);
 pub struct LinearSettings {
     /// Critical-speed settings (scan, tolerances, eigen settings).
     pub critical: CriticalSpeedSettings,
-    /// Steady solver settings for the equilibrium.
+    /// Steady solver settings for the equilibrium (the default: [`SteadySettings::default`]
+    /// with the residual alone evaluated at the start).
     pub steady: SteadySettings,
     /// Mode-shape components at least this fraction of the largest are listed as dominant.
     /// Default `0.05`.
@@ -430,9 +437,14 @@ pub struct LinearSettings {
 
 impl Default for LinearSettings {
     fn default() -> Self {
+        let mut steady = SteadySettings::default();
+        // The equilibria of a speed scan start from the prediction of the speeds solved before,
+        // which is usually the root already (exactly so on tangent track for a symmetric
+        // vehicle): the residual alone decides.
+        steady.newton.jacobian_at_start = false;
         Self {
             critical: CriticalSpeedSettings::default(),
-            steady: SteadySettings::default(),
+            steady,
             dominant_threshold: 0.05,
         }
     }
@@ -485,6 +497,33 @@ pub fn system_at(
     warm: Option<&[f64]>,
     settings: &LinearSettings,
 ) -> Result<(LinearSystem, EquilibriumState), SystemFailure> {
+    // On tangent track the equilibrium moves with speed only through the spin rates, which the
+    // warm start (extrapolated in speed) predicts exactly, so the warm start usually is the
+    // equilibrium and needs no solve: the linearisation evaluates the forces there anyway, and
+    // they are the steady residual (the steady solver's test decides). A curving equilibrium
+    // moves with the cant deficiency and is solved.
+    let n = model.info().n_dof();
+    let tangent = matches!(eq, Equilibrium::Tangent);
+    if let Some(z) = warm.filter(|z| tangent && z.len() == n) {
+        let case = case_at(eq, speed)?;
+        let u = steady::inputs(model, &case).map_err(|e| SystemFailure::Input(e.into()))?;
+        let (q, qd) = model.split_steady(z);
+        if let Ok((sys, f)) = linearise_with_forces(model, &q, &qd, &u) {
+            if steady::meets_tolerance(model, &u, &f, &settings.steady) {
+                let z = z.to_vec();
+                return Ok((
+                    sys,
+                    EquilibriumState {
+                        q,
+                        qd,
+                        u,
+                        z,
+                        iterations: 0,
+                    },
+                ));
+            }
+        }
+    }
     let st = equilibrium(model, &contact.setup, eq, speed, warm, &settings.steady)?;
     let sys = linearise(model, &st.q, &st.qd, &st.u).map_err(|error| {
         SystemFailure::Failed(Box::new(EquilibriumFailure::Linearisation { error }))
