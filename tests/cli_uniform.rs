@@ -67,14 +67,12 @@ fn tour() -> Vec<String> {
 fn readme_tour_commands_and_flags_exist() {
     let tour = tour();
     assert!(tour.len() >= 30, "the tour has {} commands", tour.len());
-    let groups = ["study", "export"];
     for line in &tour {
         let words: Vec<&str> = line.split_whitespace().collect();
         let mut sub = vec![words[1]];
-        if groups.contains(&words[1]) && words.len() > 2 && !words[2].starts_with('-') {
-            if words[1] == "export" {
-                sub.push(words[2]);
-            }
+        // `export` is a group of commands (`study KIND` takes its kind as an argument).
+        if words[1] == "export" && words.len() > 2 && !words[2].starts_with('-') {
+            sub.push(words[2]);
         }
         let text = help(&sub);
         for w in &words[2..] {

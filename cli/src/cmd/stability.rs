@@ -193,7 +193,7 @@ impl EquilibriumArgs {
     fn resolve(&self) -> Result<(Equilibrium, ContactLinearisation), CliError> {
         let radius = match self.curve_deg {
             None => self.radius_m,
-            Some(d) if d == 0.0 => None,
+            Some(0.0) => None,
             Some(d) => {
                 let k = tg::curvature_from_degree(
                     positive("curve-deg", d)?,
