@@ -255,8 +255,93 @@ pub struct ParamDecl {
     pub unit: Option<UnitExpr>,
     /// Default value.
     pub default: Option<Expr>,
+    /// Physical bounds: `in (0 m, 10 m)`, `in [0 kg, 1e6 kg]`, `in 0 kg < m <= 2e5 kg`.
+    pub bounds: Option<BoundsDecl>,
     /// Documentation string.
     pub doc: Option<LitStr>,
+}
+
+/// The physical bounds of a parameter as written; each end is optional (unbounded).
+#[derive(Debug, Clone)]
+pub struct BoundsDecl {
+    /// Lower end.
+    pub lower: Option<BoundExpr>,
+    /// Upper end.
+    pub upper: Option<BoundExpr>,
+    /// Span of the bounds (the opening bracket or the first token).
+    pub span: Span,
+}
+
+/// One end of [`BoundsDecl`].
+#[derive(Debug, Clone)]
+pub struct BoundExpr {
+    /// The bound: a constant with the parameter's unit.
+    pub value: Expr,
+    /// `true` for a closed end (`[`, `]`, `<=`).
+    pub inclusive: bool,
+}
+
+impl Expr {
+    /// The expression as source text (numbers with their units, names, operators), for
+    /// messages and for showing a bound as written: `1e6 kg`, `2 * 5 ft`.
+    pub fn text(&self) -> String {
+        fn unit_text(u: &UnitExpr) -> String {
+            let mut s = String::new();
+            for (k, (sym, p)) in u.factors.iter().enumerate() {
+                if k > 0 {
+                    s.push(if *p < 0 { '/' } else { '*' });
+                } else if *p < 0 {
+                    s.push_str("1/");
+                }
+                s.push_str(&sym.to_string());
+                if p.abs() != 1 {
+                    s.push_str(&format!("^{}", p.abs()));
+                }
+            }
+            s
+        }
+        match self {
+            Expr::Num { value, unit, .. } => {
+                // Large and small magnitudes as the DSL writes them: `2e5`, not `200000`.
+                let v = if *value != 0.0 && !(1e-3..1e5).contains(&value.abs()) {
+                    format!("{value:e}")
+                } else {
+                    format!("{value}")
+                };
+                match unit {
+                    Some(u) => format!("{v} {}", unit_text(u)),
+                    None => v,
+                }
+            }
+            Expr::Var(n) => n.text(),
+            Expr::Field { base, field } => format!("{}.{field}", base.text()),
+            Expr::Call { func, args } => {
+                let a: Vec<String> = args.iter().map(Expr::text).collect();
+                format!("{func}({})", a.join(", "))
+            }
+            Expr::Unary { expr, .. } => format!("-{}", expr.text()),
+            Expr::Binary { op, lhs, rhs, .. } => {
+                let o = match op {
+                    BinOp::Add => "+",
+                    BinOp::Sub => "-",
+                    BinOp::Mul => "*",
+                    BinOp::Div => "/",
+                };
+                let low = |o: &BinOp| matches!(o, BinOp::Add | BinOp::Sub);
+                let wrap = |e: &Expr, right: bool| match e {
+                    Expr::Binary { op: c, .. }
+                        if (!low(op) && low(c))
+                            || (right && matches!(op, BinOp::Sub | BinOp::Div) && low(op) == low(c)) =>
+                    {
+                        format!("({})", e.text())
+                    }
+                    _ => e.text(),
+                };
+                format!("{} {o} {}", wrap(lhs, false), wrap(rhs, true))
+            }
+            Expr::Pow { base, exp, .. } => format!("{}^{exp}", base.text()),
+        }
+    }
 }
 
 /// A user input declaration.

@@ -7,7 +7,7 @@
 
 use crate::program::ExtCall;
 use crate::sym::{Arena, ExprId, Node};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// An evaluation schedule for a set of outputs.
 #[derive(Debug, Clone)]
@@ -71,16 +71,20 @@ impl Schedule {
         }
         let mut calls = Vec::new();
         let mut jac_calls = Vec::new();
+        // Sets beside the lists, so that a model with many contacts stays linear.
+        let (mut in_calls, mut in_jac) = (HashSet::new(), HashSet::new());
         for &id in &order {
             match a.node(id) {
-                Node::Ext { call, .. } if !calls.contains(&(*call as usize)) => {
-                    calls.push(*call as usize);
-                }
-                Node::ExtJac { call, .. } => {
-                    if !calls.contains(&(*call as usize)) {
+                Node::Ext { call, .. } => {
+                    if in_calls.insert(*call) {
                         calls.push(*call as usize);
                     }
-                    if !jac_calls.contains(&(*call as usize)) {
+                }
+                Node::ExtJac { call, .. } => {
+                    if in_calls.insert(*call) {
+                        calls.push(*call as usize);
+                    }
+                    if in_jac.insert(*call) {
                         jac_calls.push(*call as usize);
                     }
                 }

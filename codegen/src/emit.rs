@@ -480,7 +480,17 @@ pub fn emit(prog: &Program, opts: EmitOptions) -> TokenStream {
                 None => quote!(None),
             };
             let doc = &p.doc;
-            quote!(::railcurve_runtime::ParamInfo { name: #name.to_string(), dim: [#d0, #d1, #d2], default: #def, doc: #doc.to_string() })
+            let end = |b: &Option<crate::program::Bound>| match b {
+                Some(b) => {
+                    let v = lit(b.value);
+                    let inc = b.inclusive;
+                    let t = &b.text;
+                    quote!(Some(::railcurve_runtime::ParamBound { value: #v, inclusive: #inc, text: #t.to_string() }))
+                }
+                None => quote!(None),
+            };
+            let (lo, hi) = (end(&p.bounds.lower), end(&p.bounds.upper));
+            quote!(::railcurve_runtime::ParamInfo { name: #name.to_string(), dim: [#d0, #d1, #d2], default: #def, doc: #doc.to_string(), bounds: ::railcurve_runtime::ParamBounds { lower: #lo, upper: #hi } })
         })
         .collect();
     let n_slots = prog.n_slots;

@@ -50,6 +50,8 @@ pub(crate) struct Flat {
     /// The `let`s that hold bound values, by name: the declared unit and, for messages, what
     /// was bound ("attachment `x_c` of `truck[front]`").
     pub bound: BTreeMap<String, (ast::UnitExpr, String, proc_macro2::Span)>,
+    /// The expansion stopped at [`MAX_LOOP_ITERATIONS`] (the model is not lowered).
+    pub too_large: bool,
 }
 
 /// A binding of an instance, checked by the lowering.
@@ -97,11 +99,14 @@ pub(crate) fn expand_model(
         out: Flat::default(),
         diags,
         reported_clashes: BTreeSet::new(),
+        iterations: 0,
+        too_large: false,
     };
     x.items(&def.items, &mut Vec::new(), &Scope::default());
     if let Some(r) = rails {
         x.rails(r);
     }
+    x.out.too_large = x.too_large;
     x.out
 }
 
@@ -150,7 +155,17 @@ struct Expander<'a, 'd> {
     diags: &'d mut Diagnostics,
     /// Components whose name clashes were reported (once, not per instance).
     reported_clashes: BTreeSet<String>,
+    /// Loop cases expanded so far (see [`MAX_LOOP_ITERATIONS`]).
+    iterations: usize,
+    /// The loop limit was reported.
+    too_large: bool,
 }
+
+/// Most loop cases a model may expand, counted over all its `for` loops (every case of a nested
+/// loop or of a loop inside a component instance counts each time it is expanded). Compile time
+/// is linear in the number of cases; the limit keeps a mistyped or generated loop from taking
+/// the compiler's memory (the model's matrices are dense, `n × n` in its DOFs).
+pub const MAX_LOOP_ITERATIONS: usize = 10_000;
 
 impl Expander<'_, '_> {
     fn items(&mut self, items: &[Item], env: &mut Vec<LoopBinding>, sc: &Scope) {
@@ -265,15 +280,30 @@ impl Expander<'_, '_> {
                 if env.iter().any(|b| b.var == fl.var) {
                     self.diags.error(fl.var.span(), format!("loop variable `{}` shadows an enclosing loop variable; choose another name", fl.var));
                 }
-                let mut seen: Vec<String> = Vec::new();
+                let mut seen: BTreeSet<String> = BTreeSet::new();
                 for (label, value) in &fl.cases {
-                    if seen.contains(&label.to_string()) {
+                    if self.iterations >= MAX_LOOP_ITERATIONS {
+                        if !self.too_large {
+                            self.too_large = true;
+                            self.diags.error(
+                                label.span(),
+                                format!(
+                                    "loop too large (limit {MAX_LOOP_ITERATIONS}): the `for` loops of \
+                                     the model expand to more than {MAX_LOOP_ITERATIONS} cases in all \
+                                     (nested loops and loops in component instances count every \
+                                     case they expand); model fewer cases, or split the model"
+                                ),
+                            );
+                        }
+                        return;
+                    }
+                    self.iterations += 1;
+                    if !seen.insert(label.to_string()) {
                         self.diags.error(
                             label.span(),
                             format!("duplicate case `{label}` in `for {}`", fl.var),
                         );
                     }
-                    seen.push(label.to_string());
                     let value = value.as_ref().map(|v| self.expr(v, env, sc));
                     env.push(LoopBinding {
                         var: fl.var.clone(),

@@ -60,6 +60,10 @@ pub fn compile_with_rails(
 ) -> Result<Program, Diagnostics> {
     let mut diags = Diagnostics::default();
     let flat = expand_model(def, rails, &mut diags);
+    if flat.too_large {
+        // A truncated expansion would only add errors about what is missing.
+        return Err(diags);
+    }
     let mut l = Lowerer::new(&mut diags);
     l.run(&flat);
     let prog = l.finish(def);
@@ -127,6 +131,8 @@ struct Lowerer<'d> {
     silent_bodies: std::collections::BTreeSet<String>,
     /// `let`s holding bound values: the unit they must have and what was bound.
     bound: BTreeMap<String, (ast::UnitExpr, String, Span)>,
+    /// The external calls' arguments, for differentiation (see [`Lowerer::ext_args`]).
+    ext_args: std::rc::Rc<Vec<Vec<ExprId>>>,
 }
 
 impl<'d> Lowerer<'d> {
@@ -157,6 +163,7 @@ impl<'d> Lowerer<'d> {
             element_names: BTreeMap::new(),
             silent_bodies: std::collections::BTreeSet::new(),
             bound: BTreeMap::new(),
+            ext_args: std::rc::Rc::new(Vec::new()),
         }
     }
 
@@ -269,8 +276,72 @@ impl<'d> Lowerer<'d> {
                 dim: dim.unwrap_or(Dim::ONE),
                 default: None,
                 doc,
+                bounds: Bounds::default(),
             });
         }
+    }
+
+    /// Lower the bounds of parameter `i` (declared by `p`, its dimension already known):
+    /// constants of the parameter's dimension, the lower below the upper, the default inside.
+    fn param_bounds(&mut self, i: usize, p: &ast::ParamDecl, b: &ast::BoundsDecl) {
+        let want = self.params[i].dim;
+        let poisoned = self.poisoned_params.contains(&i);
+        let end = |s: &mut Self, e: &ast::BoundExpr, which: &str| -> Option<Bound> {
+            let (id, dim) = s.expr(&e.value, Ctx::Params)?;
+            let Some(v) = s.a.as_const(id).filter(|_| s.is_constant(id)) else {
+                s.err(e.value.span(), format!("the {which} bound of parameter `{}` must be a constant (a number with a unit)", p.name));
+                return None;
+            };
+            if !poisoned && dim != want {
+                s.err(e.value.span(), format!(
+                    "the {which} bound of parameter `{}` has dimension {dim}, but the parameter has dimension {want}{}{}",
+                    p.name,
+                    pound_hint_expr(&e.value, dim, want),
+                    inch_hint(p),
+                ));
+                return None;
+            }
+            if !v.is_finite() {
+                s.err(e.value.span(), format!("the {which} bound of parameter `{}` is not a finite number; leave the side empty or write `inf` for no bound", p.name));
+                return None;
+            }
+            Some(Bound {
+                value: v,
+                inclusive: e.inclusive,
+                text: e.value.text(),
+            })
+        };
+        let lower = b.lower.as_ref().and_then(|e| end(self, e, "lower"));
+        let upper = b.upper.as_ref().and_then(|e| end(self, e, "upper"));
+        if (b.lower.is_some() && lower.is_none()) || (b.upper.is_some() && upper.is_none()) {
+            return;
+        }
+        let bounds = Bounds { lower, upper };
+        if let (Some(lo), Some(hi)) = (&bounds.lower, &bounds.upper) {
+            let empty = if lo.inclusive && hi.inclusive {
+                lo.value > hi.value
+            } else {
+                lo.value >= hi.value
+            };
+            if empty {
+                self.err(b.span, format!(
+                    "the bounds {bounds} of parameter `{}` admit no value (the lower bound is {} SI, the upper {} SI); swap them or widen the interval",
+                    p.name, lo.value, hi.value
+                ));
+                return;
+            }
+        }
+        if let (Some(v), Some(d)) = (self.params[i].default, &p.default) {
+            if !bounds.contains(v) {
+                self.err(d.span(), format!(
+                    "the default {} of parameter `{}` ({v} {}) lies outside its bounds {bounds}; change the default or the bounds",
+                    d.text(),
+                    p.name,
+                    want.si_unit(),
+                ));
+            }
+        }
+        self.params[i].bounds = bounds;
     }
 
     fn param_defaults(&mut self, ps: &[ast::ParamDecl]) {
@@ -293,9 +364,10 @@ impl<'d> Lowerer<'d> {
                     if let Some(decl) = declared {
                         if decl != dim {
                             self.err(d.span(), format!(
-                                "parameter `{}` is declared in units of dimension {decl} but its default has dimension {dim}{}",
+                                "parameter `{}` is declared in units of dimension {decl} but its default has dimension {dim}{}{}",
                                 p.name,
-                                pound_hint_expr(d, dim, decl)
+                                pound_hint_expr(d, dim, decl),
+                                if p.bounds.is_some() { inch_hint(p) } else { "" },
                             ));
                             continue;
                         }
@@ -309,6 +381,9 @@ impl<'d> Lowerer<'d> {
                     "parameter `{}` has neither a unit nor a default; write `param {}: UNIT;` (value supplied by the deck) or `param {} = VALUE UNIT;`",
                     p.name, p.name, p.name
                 ));
+            }
+            if let Some(b) = &p.bounds {
+                self.param_bounds(i, p, b);
             }
         }
     }
@@ -1271,33 +1346,51 @@ impl<'d> Lowerer<'d> {
     // -- forces -----------------------------------------------------------------------------
 
     /// Add `sign · F · ∂coord/∂q_k` to every equation `k`.
+    /// The arguments of the external calls declared so far, for [`Diff`] (cached: the calls are
+    /// all declared before the first element, and copying them per element would make a model
+    /// with many contacts quadratic).
+    fn ext_args(&mut self) -> std::rc::Rc<Vec<Vec<ExprId>>> {
+        if self.ext_args.len() != self.externals.len() {
+            self.ext_args =
+                std::rc::Rc::new(self.externals.iter().map(|e| e.args.clone()).collect());
+        }
+        std::rc::Rc::clone(&self.ext_args)
+    }
+
+    /// Add `sign · F · ∂coord/∂q_k` to every equation `k` (only the DOFs `coord` contains).
     fn virtual_work(&mut self, coord: ExprId, force: ExprId, sign: f64) {
-        let args: Vec<Vec<ExprId>> = self.externals.iter().map(|e| e.args.clone()).collect();
+        let args = self.ext_args();
         let mut diff = Diff::new(&args);
-        for k in 0..self.dofs.len() {
-            let dk = diff.d(&mut self.a, coord, Var::Q(k as u32));
+        for v in diff.vars(&self.a, coord).iter() {
+            let Var::Q(k) = *v else { continue };
+            let dk = diff.d(&mut self.a, coord, *v);
             if self.a.is_zero(dk) {
                 continue;
             }
             let s = self.a.num(sign);
             let t = self.a.mul(&[s, force, dk]);
-            self.gen[k].push(t);
+            self.gen[k as usize].push(t);
         }
     }
 
-    /// Time derivative of an expression along the motion and the track inputs.
+    /// Time derivative of an expression along the motion and the track inputs (only the
+    /// variables it contains are visited, in the order DOFs, then inputs).
     fn rate(&mut self, e: ExprId) -> ExprId {
-        let args: Vec<Vec<ExprId>> = self.externals.iter().map(|e| e.args.clone()).collect();
+        let args = self.ext_args();
         let mut diff = Diff::new(&args);
         let mut terms = Vec::new();
-        for k in 0..self.dofs.len() {
-            let dk = diff.d(&mut self.a, e, Var::Q(k as u32));
+        let vars = diff.vars(&self.a, e);
+        for v in vars.iter() {
+            let Var::Q(k) = *v else { continue };
+            let dk = diff.d(&mut self.a, e, *v);
             if !self.a.is_zero(dk) {
-                let qd = self.a.qd(k);
+                let qd = self.a.qd(k as usize);
                 terms.push(self.a.mul2(dk, qd));
             }
         }
-        for j in 0..self.inputs.len() {
+        for v in vars.iter() {
+            let Var::Input(j) = *v else { continue };
+            let j = j as usize;
             let rate_slot = match &self.inputs[j] {
                 InputKind::Speed => Some(self.accel),
                 InputKind::Curvature(b) => Some(self.track_slot(*b, 1)),
@@ -1993,11 +2086,20 @@ impl<'d> Lowerer<'d> {
         let mut dfdq = vec![zero; n * n];
         let mut dfdqd = vec![zero; n * n];
         let mut steady_jac = vec![zero; n * n];
+        // Only the variables an equation contains give non-zero entries: differentiating with
+        // respect to those alone keeps this linear in the model's size (not `n²` walks).
         for i in 0..n {
-            for j in 0..n {
-                dfdq[i * n + j] = diff.d(&mut self.a, forces[i], Var::Q(j as u32));
-                dfdqd[i * n + j] = diff.d(&mut self.a, forces[i], Var::Qd(j as u32));
-                steady_jac[i * n + j] = diff.d(&mut self.a, steady[i], Var::Q(j as u32));
+            for v in diff.vars(&self.a, forces[i]).iter() {
+                match *v {
+                    Var::Q(j) => dfdq[i * n + j as usize] = diff.d(&mut self.a, forces[i], *v),
+                    Var::Qd(j) => dfdqd[i * n + j as usize] = diff.d(&mut self.a, forces[i], *v),
+                    Var::Input(_) => {}
+                }
+            }
+            for v in diff.vars(&self.a, steady[i]).iter() {
+                if let Var::Q(j) = *v {
+                    steady_jac[i * n + j as usize] = diff.d(&mut self.a, steady[i], *v);
+                }
             }
         }
         if diff.needs_second_derivative {
@@ -2032,6 +2134,17 @@ impl<'d> Lowerer<'d> {
             checks: self.checks,
             breakaways: self.breakaways,
         })
+    }
+}
+
+/// A hint for a dimensionless default before bounds that was meant in inches (`6 in [..]` reads
+/// `in` as the bounds keyword).
+fn inch_hint(p: &ast::ParamDecl) -> &'static str {
+    match &p.default {
+        Some(Expr::Num { unit: None, .. }) => {
+            " (a default in inches before bounds is written `6 in in [...]`: the first `in` is the unit)"
+        }
+        _ => "",
     }
 }
 

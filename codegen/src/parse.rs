@@ -45,8 +45,13 @@ fn too_deep(span: proc_macro2::Span, at: &str) -> syn::Error {
 
 /// Refuse source text nested deeper than [`MAX_NESTING`] before it is tokenized (the tokenizer
 /// itself recurses on groups), skipping comments and string literals.
-fn check_text_nesting(src: &str) -> syn::Result<()> {
+///
+/// Also diagnoses brackets that do not pair (`(0 m, 10 m]`): the returned error, if any, is
+/// reported when the tokenizer then fails (its own message names no position or pair).
+fn check_text_nesting(src: &str) -> syn::Result<Option<syn::Error>> {
     let (mut depth, mut line, mut col) = (0usize, 1usize, 0usize);
+    // Open brackets with their line and column, to name a mismatched pair.
+    let mut open: Vec<(char, usize, usize)> = Vec::new();
     let mut it = src.chars().peekable();
     while let Some(c) = it.next() {
         col += 1;
@@ -97,12 +102,44 @@ fn check_text_nesting(src: &str) -> syn::Result<()> {
                         &format!(" at line {line}, column {col}"),
                     ));
                 }
+                open.push((c, line, col));
             }
-            ')' | ']' | '}' => depth = depth.saturating_sub(1),
+            ')' | ']' | '}' => {
+                depth = depth.saturating_sub(1);
+                let want = match c {
+                    ')' => '(',
+                    ']' => '[',
+                    _ => '{',
+                };
+                match open.pop() {
+                    Some((o, _, _)) if o == want => {}
+                    Some((o, l, k)) => {
+                        return Ok(Some(syn::Error::new(
+                            proc_macro2::Span::call_site(),
+                            format!(
+                                "`{o}` at line {l}, column {k} is closed by `{c}` at line {line}, column {col}; \
+                                 brackets must pair (a half-open interval such as `(0 m, 10 m]` is \
+                                 written as a comparison chain, `in 0 m < a <= 10 m`)"
+                            ),
+                        )))
+                    }
+                    None => {
+                        return Ok(Some(syn::Error::new(
+                            proc_macro2::Span::call_site(),
+                            format!("unmatched `{c}` at line {line}, column {col}; remove it or open it first"),
+                        )))
+                    }
+                }
+            }
             _ => {}
         }
     }
-    Ok(())
+    Ok(open.pop().map(|(o, l, k)| {
+        syn::Error::new(
+            proc_macro2::Span::call_site(),
+            format!("`{o}` at line {l}, column {k} is never closed; close it"),
+        )
+    }))
 }
 
 /// Refuse a token stream nested deeper than [`MAX_NESTING`] (an explicit stack, no recursion),
@@ -148,18 +185,22 @@ pub fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelDef> {
 /// Parse a model from source text (a `.rcm` file). Line comments `//` and `///` docs are
 /// handled by the Rust tokenizer.
 pub fn parse_str(src: &str) -> syn::Result<ModelDef> {
-    check_text_nesting(src)?;
+    let brackets = check_text_nesting(src)?;
     let tokens: TokenStream = src.parse().map_err(|e: proc_macro2::LexError| {
-        syn::Error::new(e.span(), format!("cannot tokenize the model: {e}"))
+        brackets.unwrap_or_else(|| {
+            syn::Error::new(e.span(), format!("cannot tokenize the model: {e}"))
+        })
     })?;
     parse_tokens(tokens)
 }
 
 /// Parse a file of components (what `use "file.rcm";` pulls in).
 pub fn parse_component_file(src: &str) -> syn::Result<ComponentFile> {
-    check_text_nesting(src)?;
+    let brackets = check_text_nesting(src)?;
     let tokens: TokenStream = src.parse().map_err(|e: proc_macro2::LexError| {
-        syn::Error::new(e.span(), format!("cannot tokenize the file: {e}"))
+        brackets.unwrap_or_else(|| {
+            syn::Error::new(e.span(), format!("cannot tokenize the file: {e}"))
+        })
     })?;
     syn::parse2::<ComponentFile>(tokens)
 }
@@ -371,6 +412,11 @@ fn parse_item(input: ParseStream) -> syn::Result<Item> {
         } else {
             None
         };
+        let bounds = if input.peek(Token![in]) {
+            Some(parse_bounds(input, &name)?)
+        } else {
+            None
+        };
         let doc = if input.peek(LitStr) {
             Some(input.parse()?)
         } else {
@@ -381,6 +427,7 @@ fn parse_item(input: ParseStream) -> syn::Result<Item> {
             name,
             unit,
             default,
+            bounds,
             doc,
         }))
     } else if la.peek(kw::input) {
@@ -705,9 +752,18 @@ fn parse_int(input: ParseStream) -> syn::Result<i32> {
 }
 
 /// Is the next token a known unit symbol (so that it belongs to the preceding number)?
+///
+/// `in` is both the inch and the keyword before a parameter's bounds: it is the keyword when an
+/// interval, a number or a name follows it (`param h = 6 in [0 m, 1 m]` is a plain `6` with
+/// bounds; a default in inches before bounds is `6 in in [0 m, 1 m]`).
 fn peek_unit(input: ParseStream) -> bool {
     let fork = input.fork();
     match fork.call(Ident::parse_any) {
+        Ok(id) if id == "in" => !(fork.peek(syn::token::Paren)
+            || fork.peek(syn::token::Bracket)
+            || fork.peek(LitInt)
+            || fork.peek(LitFloat)
+            || fork.peek(Ident)),
         Ok(id) => crate::units::unit(&id.to_string()).is_some(),
         Err(_) => false,
     }
@@ -766,6 +822,122 @@ fn parse_number_unit(input: ParseStream) -> syn::Result<Option<UnitExpr>> {
         }
     }
     Ok(Some(UnitExpr { factors, span }))
+}
+
+/// The bounds of parameter `name` after `in`: an interval `(LO, HI)` (open) or `[LO, HI]`
+/// (closed), either end `inf`/`-inf` or left empty for an unbounded side; or a comparison chain
+/// `LO < NAME <= HI` (any mix of `<` and `<=`, either side optional) for a half-open interval.
+fn parse_bounds(input: ParseStream, name: &Ident) -> syn::Result<BoundsDecl> {
+    input.parse::<Token![in]>()?;
+    let span = input.span();
+    if input.peek(syn::token::Paren) || input.peek(syn::token::Bracket) {
+        let content;
+        let inclusive = if input.peek(syn::token::Bracket) {
+            bracketed!(content in input);
+            true
+        } else {
+            parenthesized!(content in input);
+            false
+        };
+        let lower = parse_bound_end(&content, inclusive, "-inf")?;
+        if !content.peek(Token![,]) {
+            return Err(content.error(format!(
+                "expected `,` between the lower and the upper bound of `{name}`, e.g. `in (0 m, 10 m)`"
+            )));
+        }
+        content.parse::<Token![,]>()?;
+        let upper = parse_bound_end(&content, inclusive, "inf")?;
+        if !content.is_empty() {
+            return Err(content.error(format!(
+                "expected the end of the bounds of `{name}` after the upper bound; an interval is \
+                 `(LO, HI)` (open) or `[LO, HI]` (closed), a half-open one `LO < {name} <= HI`"
+            )));
+        }
+        return Ok(BoundsDecl { lower, upper, span });
+    }
+    // Comparison chain: [LO (<|<=)] NAME [(<|<=) HI].
+    let starts_with_name = input.fork().parse::<Ident>().is_ok_and(|i| i == *name)
+        && !input.peek2(syn::token::Paren);
+    let lower = if starts_with_name {
+        None
+    } else {
+        let value = parse_expr(input)?;
+        let inclusive = parse_comparison(input, name)?;
+        Some(BoundExpr { value, inclusive })
+    };
+    let n: Ident = input.parse().map_err(|e| {
+        syn::Error::new(
+            e.span(),
+            format!("expected the parameter's name `{name}` in its bounds, e.g. `in 0 m < {name} <= 10 m`"),
+        )
+    })?;
+    if n != *name {
+        return Err(syn::Error::new(
+            n.span(),
+            format!("the bounds of parameter `{name}` name `{n}`; write `{name}` between the bounds"),
+        ));
+    }
+    let upper = if input.peek(Token![<]) {
+        let inclusive = parse_comparison(input, name)?;
+        Some(BoundExpr {
+            value: parse_expr(input)?,
+            inclusive,
+        })
+    } else {
+        None
+    };
+    if lower.is_none() && upper.is_none() {
+        return Err(syn::Error::new(
+            n.span(),
+            format!("the bounds of `{name}` give no bound; write e.g. `in 0 m < {name}` or `in (0 m, 10 m)`"),
+        ));
+    }
+    Ok(BoundsDecl { lower, upper, span })
+}
+
+/// `<` (open, `false`) or `<=` (closed, `true`) in a comparison chain.
+fn parse_comparison(input: ParseStream, name: &Ident) -> syn::Result<bool> {
+    if input.peek(Token![<=]) {
+        input.parse::<Token![<=]>()?;
+        Ok(true)
+    } else if input.peek(Token![<]) {
+        input.parse::<Token![<]>()?;
+        Ok(false)
+    } else {
+        Err(input.error(format!(
+            "expected `<` or `<=` in the bounds of `{name}`, e.g. `in 0 m < {name} <= 10 m`"
+        )))
+    }
+}
+
+/// One end of an interval: empty or `inf`/`-inf` (unbounded; `infinite` names which one is
+/// meant), or a constant expression.
+fn parse_bound_end(
+    input: ParseStream,
+    inclusive: bool,
+    infinite: &str,
+) -> syn::Result<Option<BoundExpr>> {
+    if input.is_empty() || input.peek(Token![,]) {
+        return Ok(None);
+    }
+    let fork = input.fork();
+    let neg = fork.parse::<Token![-]>().is_ok();
+    if fork.peek(Ident) && fork.parse::<Ident>().is_ok_and(|i| i == "inf") {
+        if neg != infinite.starts_with('-') {
+            return Err(input.error(format!(
+                "this end of the interval can only be `{infinite}` if unbounded"
+            )));
+        }
+        if neg {
+            input.parse::<Token![-]>()?;
+        }
+        input.parse::<Ident>()?;
+        return Ok(None);
+    }
+    Ok(Some(BoundExpr {
+        value: parse_expr(input)?,
+        inclusive,
+    }))
 }
 
 /// Parse an expression (precedence: `+ -` < `* /` < unary `-` < `^`).

@@ -85,6 +85,62 @@ pub struct ParamDef {
     pub default: Option<f64>,
     /// Documentation.
     pub doc: String,
+    /// Physical bounds, SI (mirrors `railcurve_runtime::ParamBounds`).
+    pub bounds: Bounds,
+}
+
+/// One end of a parameter's bounds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bound {
+    /// SI value.
+    pub value: f64,
+    /// `true` for a closed end.
+    pub inclusive: bool,
+    /// As written, with its unit (`10 m`).
+    pub text: String,
+}
+
+impl Bound {
+    /// `true` when `v` is on the allowed side of this end, `lower` telling which end it is.
+    pub fn admits(&self, v: f64, lower: bool) -> bool {
+        match (lower, self.inclusive) {
+            (true, true) => v >= self.value,
+            (true, false) => v > self.value,
+            (false, true) => v <= self.value,
+            (false, false) => v < self.value,
+        }
+    }
+}
+
+/// The physical bounds of a parameter; `None` ends are unbounded.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Bounds {
+    /// Lower end.
+    pub lower: Option<Bound>,
+    /// Upper end.
+    pub upper: Option<Bound>,
+}
+
+impl Bounds {
+    /// `true` when `v` lies inside.
+    pub fn contains(&self, v: f64) -> bool {
+        self.lower.as_ref().is_none_or(|b| b.admits(v, true))
+            && self.upper.as_ref().is_none_or(|b| b.admits(v, false))
+    }
+}
+
+/// Interval notation with the bounds as written: `(0 m, 10 m]`, `[0 kg, inf)`.
+impl std::fmt::Display for Bounds {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.lower {
+            Some(b) => write!(f, "{}{}", if b.inclusive { "[" } else { "(" }, b.text)?,
+            None => write!(f, "(-inf")?,
+        }
+        match &self.upper {
+            Some(b) => write!(f, ", {}{}", b.text, if b.inclusive { "]" } else { ")" }),
+            None => write!(f, ", inf)"),
+        }
+    }
 }
 
 /// Meaning of an input slot (mirrors `railcurve_runtime::InputSlot`).

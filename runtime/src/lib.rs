@@ -34,7 +34,8 @@ pub mod track;
 
 pub use external::{BlockError, ExternalBlock};
 pub use model::{
-    BodyInfo, DofInfo, DofKind, EvalError, ExternalSlot, InputSlot, Model, ModelInfo, ParamInfo,
+    BodyInfo, BoundSide, DofInfo, DofKind, EvalError, ExternalSlot, InputSlot, Model, ModelInfo,
+    ParamBound, ParamBounds, ParamInfo,
 };
 
 /// Standard gravity, m/s² (CGPM 1901).

@@ -123,6 +123,99 @@ pub struct ParamInfo {
     pub default: Option<f64>,
     /// Documentation string from the DSL.
     pub doc: String,
+    /// Physical bounds declared in the DSL (`param a = 3.5 ft in (0 m, 10 m);`), in SI; every
+    /// value a deck, `--set` or a sweep gives the parameter must lie inside them.
+    #[serde(default, skip_serializing_if = "ParamBounds::is_unbounded")]
+    pub bounds: ParamBounds,
+}
+
+/// One end of a parameter's physical bounds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ParamBound {
+    /// The bound in SI.
+    pub value: f64,
+    /// `true` when the bound itself is allowed (`[`, `]`, `<=`), `false` for an open end.
+    pub inclusive: bool,
+    /// The bound as written in the DSL, with its unit (`10 m`, `1e6 kg`).
+    pub text: String,
+}
+
+/// The physical bounds of a parameter: an interval, each end optional (unbounded).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ParamBounds {
+    /// Lower end, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower: Option<ParamBound>,
+    /// Upper end, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<ParamBound>,
+}
+
+/// Which end of [`ParamBounds`] a value violates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoundSide {
+    /// Below (or at an open) lower end.
+    Lower,
+    /// Above (or at an open) upper end.
+    Upper,
+}
+
+impl ParamBounds {
+    /// No bound on either side.
+    pub const NONE: ParamBounds = ParamBounds {
+        lower: None,
+        upper: None,
+    };
+
+    /// `true` when neither end is bounded.
+    pub fn is_unbounded(&self) -> bool {
+        self.lower.is_none() && self.upper.is_none()
+    }
+
+    /// The end that `value` (SI) violates, if any. NaN violates every bounded interval.
+    pub fn violated(&self, value: f64) -> Option<(BoundSide, &ParamBound)> {
+        if let Some(b) = &self.lower {
+            let ok = if b.inclusive {
+                value >= b.value
+            } else {
+                value > b.value
+            };
+            if !ok {
+                return Some((BoundSide::Lower, b));
+            }
+        }
+        if let Some(b) = &self.upper {
+            let ok = if b.inclusive {
+                value <= b.value
+            } else {
+                value < b.value
+            };
+            if !ok {
+                return Some((BoundSide::Upper, b));
+            }
+        }
+        None
+    }
+
+    /// `true` when `value` lies inside.
+    pub fn contains(&self, value: f64) -> bool {
+        self.violated(value).is_none()
+    }
+}
+
+/// Interval notation with the bounds as written: `(0 m, 10 m)`, `[0 kg, 1e6 kg]`,
+/// `(0 N/m, inf)`; `(-inf, inf)` when unbounded.
+impl std::fmt::Display for ParamBounds {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.lower {
+            Some(b) => write!(f, "{}{}", if b.inclusive { "[" } else { "(" }, b.text)?,
+            None => write!(f, "(-inf")?,
+        }
+        match &self.upper {
+            Some(b) => write!(f, ", {}{}", b.text, if b.inclusive { "]" } else { ")" }),
+            None => write!(f, ", inf)"),
+        }
+    }
 }
 
 /// One external-block slot of a model: the runtime must install a block here before evaluation.

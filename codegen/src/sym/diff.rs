@@ -6,9 +6,11 @@
 
 use super::expr::{Arena, ExprId, Func, Node};
 use std::collections::HashMap;
+use std::rc::Rc;
 
-/// Variable of differentiation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// Variable of differentiation. The order (all `Q`, then all `Qd`, then all `Input`, each by
+/// index) is the order of [`Diff::vars`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Var {
     /// `q[i]`
     Q(u32),
@@ -19,10 +21,17 @@ pub enum Var {
 }
 
 /// A differentiation context with memoisation and access to external-call arguments.
+///
+/// It also knows which variables each expression depends on ([`Diff::vars`]): a derivative with
+/// respect to a variable the expression does not contain is zero without a walk, and callers
+/// differentiate only with respect to the variables an expression contains. This keeps the
+/// Jacobians of a model with `n` DOFs linear in its size rather than `n` walks of every
+/// expression (a 1,000-case `for` loop once took 37 s to compile for that reason).
 pub struct Diff<'a> {
     /// Arguments of each external call (`args[call][j]`).
     pub ext_args: &'a [Vec<ExprId>],
     memo: HashMap<(ExprId, Var), ExprId>,
+    support: HashMap<ExprId, Rc<[Var]>>,
     /// Set when a second derivative of an external output was requested.
     pub needs_second_derivative: bool,
 }
@@ -33,14 +42,59 @@ impl<'a> Diff<'a> {
         Self {
             ext_args,
             memo: HashMap::new(),
+            support: HashMap::new(),
             needs_second_derivative: false,
         }
+    }
+
+    /// The variables `id` depends on (through external calls' arguments too), sorted and
+    /// without repeats; memoised per node.
+    pub fn vars(&mut self, a: &Arena, id: ExprId) -> Rc<[Var]> {
+        if let Some(v) = self.support.get(&id) {
+            return Rc::clone(v);
+        }
+        let own = match a.node(id) {
+            Node::Q(i) => Some(Var::Q(*i)),
+            Node::Qd(i) => Some(Var::Qd(*i)),
+            Node::Input(i) => Some(Var::Input(*i)),
+            _ => None,
+        };
+        let children = match a.node(id) {
+            Node::Ext { call, .. } | Node::ExtJac { call, .. } => {
+                self.ext_args[*call as usize].clone()
+            }
+            _ => a.children(id),
+        };
+        let r: Rc<[Var]> = match (own, children.len()) {
+            (Some(v), _) => Rc::from(vec![v]),
+            (None, 0) => Rc::from(Vec::new()),
+            (None, 1) => self.vars(a, children[0]),
+            _ => {
+                let mut all: Vec<Var> = Vec::new();
+                for c in children {
+                    all.extend(self.vars(a, c).iter().copied());
+                }
+                all.sort_unstable();
+                all.dedup();
+                Rc::from(all)
+            }
+        };
+        self.support.insert(id, Rc::clone(&r));
+        r
+    }
+
+    /// `true` when `id` depends on `v`.
+    pub fn depends(&mut self, a: &Arena, id: ExprId, v: Var) -> bool {
+        self.vars(a, id).binary_search(&v).is_ok()
     }
 
     /// `∂ id / ∂ v`.
     pub fn d(&mut self, a: &mut Arena, id: ExprId, v: Var) -> ExprId {
         if let Some(&r) = self.memo.get(&(id, v)) {
             return r;
+        }
+        if !self.depends(a, id, v) {
+            return a.zero();
         }
         let node = a.node(id).clone();
         let r = match node {
