@@ -15,7 +15,8 @@ pub struct Schedule {
     /// Nodes in dependency order (every node after its children and after the arguments of the
     /// external calls it reads).
     pub order: Vec<ExprId>,
-    /// Number of parents of each scheduled node within the schedule (outputs count once more).
+    /// Number of parents of each scheduled node within the schedule (outputs that are not
+    /// leaves count once more).
     pub uses: HashMap<ExprId, u32>,
     /// External calls needed, in the order they become available.
     pub calls: Vec<usize>,
@@ -36,25 +37,32 @@ impl Schedule {
     /// Build the schedule of `outputs`.
     pub fn new(a: &Arena, ext: &[ExtCall], outputs: &[ExprId]) -> Schedule {
         let mut order = Vec::new();
-        let mut state: HashMap<ExprId, bool> = HashMap::new();
+        // Per node: 0 unseen, 1 on the stack, 2 scheduled (a vector, not a map: a large model's
+        // dense matrices repeat the zero node `n²` times, and each repeat costs one read).
+        let mut state = vec![0u8; a.len()];
+        let mut stack: Vec<(ExprId, bool)> = Vec::new();
         for &o in outputs {
+            if state[o.0 as usize] != 0 {
+                continue;
+            }
             // Iterative post-order DFS.
-            let mut stack: Vec<(ExprId, bool)> = vec![(o, false)];
+            stack.push((o, false));
             while let Some((id, expanded)) = stack.pop() {
+                let k = id.0 as usize;
                 if expanded {
-                    if state.get(&id) == Some(&false) {
-                        state.insert(id, true);
+                    if state[k] == 1 {
+                        state[k] = 2;
                         order.push(id);
                     }
                     continue;
                 }
-                if state.contains_key(&id) {
+                if state[k] != 0 {
                     continue;
                 }
-                state.insert(id, false);
+                state[k] = 1;
                 stack.push((id, true));
                 for c in deps(a, ext, id).into_iter().rev() {
-                    if !state.contains_key(&c) {
+                    if state[c.0 as usize] == 0 {
                         stack.push((c, false));
                     }
                 }
@@ -66,8 +74,12 @@ impl Schedule {
                 *uses.entry(c).or_default() += 1;
             }
         }
+        // Outputs count once more; leaves are never shared (`is_shared`), so the repeated
+        // leaf outputs (the zeros of sparse matrices) are not counted.
         for &o in outputs {
-            *uses.entry(o).or_default() += 1;
+            if !is_leaf(a.node(o)) {
+                *uses.entry(o).or_default() += 1;
+            }
         }
         let mut calls = Vec::new();
         let mut jac_calls = Vec::new();

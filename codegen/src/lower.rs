@@ -92,6 +92,11 @@ struct BodyRec {
     dofs: BTreeMap<DofKind, usize>,
 }
 
+/// Most DOFs a model may have. Its mass matrix and Jacobians are dense `n × n` (in the
+/// program, the interpreter's tapes and the runtime's `Model` interface), so memory grows with
+/// `n²`: about 0.4 GB at 3,000 DOFs, 0.75 GB at this limit.
+pub const MAX_DOFS: usize = 4000;
+
 /// Longest chain of `let`s each defined through the next (they resolve recursively).
 pub const MAX_LET_CHAIN: usize = 1000;
 
@@ -461,6 +466,11 @@ impl<'d> Lowerer<'d> {
                                         continue;
                                     }
                                     let di = self.dofs.len();
+                                    if di == MAX_DOFS {
+                                        self.diags.error(b.name.span(), format!(
+                                            "model too large: body `{name}` takes the model past {MAX_DOFS} DOFs (the limit; its matrices are dense, n × n); model fewer bodies or DOFs, or split the model"
+                                        ));
+                                    }
                                     self.dofs.push(DofDef { name: format!("{name}.{}", k.name()), body: bi, kind: k });
                                     self.gen.push(Vec::new());
                                     self.mass_diag.push(None);
