@@ -34,7 +34,7 @@ fn parameter_errors_name_the_key() {
     );
     fails_with(
         &["params", "conventional", "--set", "m_w=-3"],
-        &["mass of body", "m_w", "positive"],
+        &["--set: parameter `m_w` = -3", "outside its physical bounds (0 kg, 1e5 kg]", "> 0 kg"],
     );
     fails_with(
         &["params", "conventional", "--set", "m_w=NaN"],
@@ -46,13 +46,78 @@ fn parameter_errors_name_the_key() {
     );
     fails_with(
         &["params", "conventional", "--set", "c_py=-1 N*s/m"],
-        &["damping", "non-negative"],
+        &["parameter `c_py` = -1 N*s/m", ">= 0 N*s/m"],
     );
     fails_with(
         &["params", "conventional", "--deck", "nosuch"],
         &["unknown deck `nosuch`", "transit-baseline"],
     );
     fails_with(&["params", "nosuch"], &["unknown model `nosuch`"]);
+}
+
+/// Values outside the physical bounds a built-in model declares (`param a = 3.5 ft in (0 m,
+/// 10 m)`) are refused before any solver runs, from `--set` and from a deck alike, with the
+/// parameter, the value as given and in SI, the bound and the fix. A zero or negative half
+/// wheelbase was once accepted, and a 10¹² kg carbody reached the steady-state solver.
+#[test]
+fn values_outside_declared_bounds_are_refused() {
+    let steady = |set: &str| {
+        vec![
+            "steady".to_string(),
+            "conventional".into(),
+            "--curve-deg".into(),
+            "2".into(),
+            "--speed-fps".into(),
+            "60".into(),
+            "--set".into(),
+            set.into(),
+        ]
+    };
+    for (set, needles) in [
+        ("a=0", vec!["parameter `a` = 0 (0 m in SI)", "(0 m, 10 m)", "> 0 m"]),
+        ("a=-1", vec!["parameter `a` = -1 (-1 m in SI)", "> 0 m"]),
+        ("a=40 ft", vec!["parameter `a` = 40 ft (12.19", "< 10 m"]),
+        ("m_c=1e12", vec!["parameter `m_c` = 1e12 (1000000000000 kg in SI)", "<= 2e5 kg"]),
+    ] {
+        let args = steady(set);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let mut needles = needles;
+        needles.push("give a value inside the bounds");
+        needles.push("railcurve params conventional");
+        fails_with(&args, &needles);
+    }
+    // Inside the bounds, the same command runs.
+    let o = rc(&["steady", "conventional", "--curve-deg", "2", "--speed-fps", "60", "--set", "a=1.2 m"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    // A deck layer is checked the same way and named.
+    let deck = temp_file("bounds.toml", "name = \"too-long\"\n[params]\na = \"11 m\"\n");
+    fails_with(
+        &["params", "conventional", "--params", deck.to_str().unwrap()],
+        &["deck `too-long`: parameter `a` = 11 m", "< 10 m"],
+    );
+}
+
+/// `railcurve params` lists each parameter's declared bounds, and `--json` gives them with SI
+/// values and the ends as written.
+#[test]
+fn params_show_the_bounds() {
+    let o = rc(&["params", "conventional"]);
+    assert_eq!(o.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&o.stdout);
+    let row = text.lines().find(|l| l.starts_with("a ")).expect("a row for `a`");
+    assert!(row.contains("(0 m, 10 m)"), "{row}");
+    let o = rc(&["params", "conventional", "--json"]);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let m_c = j["params"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "m_c")
+        .unwrap();
+    assert_eq!(m_c["bounds"]["upper"]["value"], 2e5);
+    assert_eq!(m_c["bounds"]["upper"]["inclusive"], true);
+    assert_eq!(m_c["bounds"]["lower"]["text"], "0 kg");
+    assert_eq!(m_c["bounds"]["lower"]["inclusive"], false);
 }
 
 #[test]

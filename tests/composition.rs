@@ -44,8 +44,8 @@ fn model_files_include_components_beside_them_or_from_the_library() {
         .unwrap()
         .1
         .replace(
-            "param m_w = 1500 kg \"wheelset mass\";",
-            "param m_w = 1600 kg \"wheelset mass\";",
+            "param m_w = 1500 kg in",
+            "param m_w = 1600 kg in",
         );
     std::fs::write(dir.join("trucks.rcm"), trucks).unwrap();
     let local = InterpretedModel::from_source(b.source, &file.display().to_string()).unwrap();

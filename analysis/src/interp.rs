@@ -31,6 +31,21 @@ fn dof_kind(k: CgDofKind) -> DofKind {
     }
 }
 
+/// The runtime form of a parameter's bounds.
+pub fn runtime_bounds(b: &railcurve_codegen::program::Bounds) -> railcurve_runtime::ParamBounds {
+    let end = |e: &Option<railcurve_codegen::program::Bound>| {
+        e.as_ref().map(|e| railcurve_runtime::ParamBound {
+            value: e.value,
+            inclusive: e.inclusive,
+            text: e.text.clone(),
+        })
+    };
+    railcurve_runtime::ParamBounds {
+        lower: end(&b.lower),
+        upper: end(&b.upper),
+    }
+}
+
 /// Build the runtime description of a compiled program.
 pub fn model_info(p: &Program) -> ModelInfo {
     ModelInfo {
@@ -82,6 +97,7 @@ pub fn model_info(p: &Program) -> ModelInfo {
                 dim: q.dim.0,
                 default: q.default,
                 doc: q.doc.clone(),
+                bounds: runtime_bounds(&q.bounds),
             })
             .collect(),
         externals: p.externals[..p.n_slots]

@@ -110,6 +110,12 @@ impl Vary {
                 "--log needs positive START and STOP".into(),
             ));
         }
+        // The grid's ends must lie inside the parameter's declared bounds (an interval holds
+        // every value between its ends), checked before any point is solved.
+        for (v, t) in [(a, parts[0]), (b, parts[1])] {
+            crate::setup::check_bounds(info, i, v, Some(t.trim()), "--vary")
+                .map_err(|e| SweepError::Vary(e.to_string()))?;
+        }
         Ok(Vary {
             key: key.to_string(),
             values: grid(a, b, n, log),

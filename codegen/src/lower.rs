@@ -1502,7 +1502,13 @@ impl<'d> Lowerer<'d> {
         for (sym, p) in &u.factors {
             let s = sym.to_string();
             match units::unit(&s) {
-                Some(unit) => c = c.times(unit, *p),
+                Some(unit) => match c.times(unit, *p) {
+                    Some(t) => c = t,
+                    None => {
+                        self.err(sym.span(), format!("the power of unit `{s}` is out of range (dimension exponents must stay within ±127)"));
+                        return None;
+                    }
+                },
                 None => {
                     let sg = suggest(&s, units::UNITS.iter().map(|u| u.symbol));
                     self.err(
@@ -1739,19 +1745,37 @@ impl<'d> Lowerer<'d> {
                         };
                         Some((v, dl))
                     }
-                    BinOp::Mul => Some((self.a.mul2(l, r), dl.mul(dr))),
+                    BinOp::Mul => match dl.checked_mul(dr) {
+                        Some(d) => Some((self.a.mul2(l, r), d)),
+                        None => {
+                            self.err(*span, format!("the dimension of this product ({dl} times {dr}) is out of range (exponents must stay within ±127)"));
+                            None
+                        }
+                    },
                     BinOp::Div => {
                         if self.a.as_const(r) == Some(0.0) {
                             self.err(*span, "division by zero");
                             return None;
                         }
-                        Some((self.a.div(l, r), dl.div(dr)))
+                        match dl.checked_div(dr) {
+                            Some(d) => Some((self.a.div(l, r), d)),
+                            None => {
+                                self.err(*span, format!("the dimension of this quotient ({dl} over {dr}) is out of range (exponents must stay within ±127)"));
+                                None
+                            }
+                        }
                     }
                 }
             }
-            Expr::Pow { base, exp, .. } => {
+            Expr::Pow { base, exp, span } => {
                 let (b, d) = self.expr(base, ctx)?;
-                Some((self.a.pow(b, *exp), d.pow(*exp)))
+                match d.checked_pow(*exp) {
+                    Some(dp) => Some((self.a.pow(b, *exp), dp)),
+                    None => {
+                        self.err(*span, format!("the dimension of `({d})^{exp}` is out of range (exponents must stay within ±127)"));
+                        None
+                    }
+                }
             }
         }
     }

@@ -28,6 +28,10 @@ mod kw {
     syn::custom_keyword!(component);
 }
 
+/// Largest magnitude of an exponent after `^` in an expression (differentiation takes it down
+/// by one per derivative; real models use small powers).
+pub const MAX_EXPONENT: i32 = 1000;
+
 /// Deepest nesting of brackets `(`, `[`, `{` a model may use: tokenizing, parsing, lowering and
 /// differentiation recurse on it, and an input nested thousands deep would exhaust the stack.
 /// Real models nest a few levels; a deeper one is refused with its position.
@@ -1012,6 +1016,12 @@ fn parse_power(input: ParseStream) -> syn::Result<Expr> {
         let exp = parse_int(input).map_err(|_| {
             syn::Error::new(span, "the exponent after `^` must be an integer literal, e.g. `x^2` or `x^-1`; use `sqrt(x)` for a square root")
         })?;
+        if exp.abs() > MAX_EXPONENT {
+            return Err(syn::Error::new(
+                span,
+                format!("the exponent {exp} after `^` is beyond ±{MAX_EXPONENT} (the limit; differentiation lowers it further)"),
+            ));
+        }
         return Ok(Expr::Pow {
             base: Box::new(base),
             exp,

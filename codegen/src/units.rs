@@ -54,6 +54,23 @@ impl Dim {
         let n = n as i8;
         Dim([self.0[0] * n, self.0[1] * n, self.0[2] * n])
     }
+    /// Product, `None` when an exponent leaves the range a dimension holds (±127): user input
+    /// such as `(1 m^100)^2` must be an error, not an overflow.
+    pub fn checked_mul(self, o: Dim) -> Option<Dim> {
+        let e = |i: usize| self.0[i].checked_add(o.0[i]);
+        Some(Dim([e(0)?, e(1)?, e(2)?]))
+    }
+    /// Quotient, `None` when an exponent leaves the range (see [`Dim::checked_mul`]).
+    pub fn checked_div(self, o: Dim) -> Option<Dim> {
+        let e = |i: usize| self.0[i].checked_sub(o.0[i]);
+        Some(Dim([e(0)?, e(1)?, e(2)?]))
+    }
+    /// Integer power, `None` when an exponent leaves the range (see [`Dim::checked_mul`]).
+    pub fn checked_pow(self, n: i32) -> Option<Dim> {
+        let n = i8::try_from(n).ok()?;
+        let e = |i: usize| self.0[i].checked_mul(n);
+        Some(Dim([e(0)?, e(1)?, e(2)?]))
+    }
     /// Square root, if every exponent is even.
     pub fn sqrt(self) -> Option<Dim> {
         if self.0.iter().all(|e| e % 2 == 0) {
@@ -407,11 +424,13 @@ impl Compound {
         dim: Dim::ONE,
     };
     /// Multiply by a unit raised to a power.
-    pub fn times(self, u: &Unit, power: i32) -> Compound {
-        Compound {
+    ///
+    /// `None` when the dimension's exponents leave their range (`m^200`).
+    pub fn times(self, u: &Unit, power: i32) -> Option<Compound> {
+        Some(Compound {
             factor: self.factor * u.factor.powi(power),
-            dim: self.dim.mul(u.dim.pow(power)),
-        }
+            dim: self.dim.checked_mul(u.dim.checked_pow(power)?)?,
+        })
     }
 }
 
@@ -421,6 +440,9 @@ pub enum UnitError {
     /// The unit symbol is not known.
     #[error("unknown unit `{0}`; known units are: {list}", list = unit_symbols())]
     Unknown(String),
+    /// A unit's power is beyond what a dimension holds (exponents within ±127).
+    #[error("`{0}`: a unit power is out of range (dimension exponents must stay within ±127)")]
+    Exponent(String),
     /// The string is not `NUMBER [UNIT]`.
     #[error("cannot read `{0}` as a number with an optional unit (e.g. `5e5 lbf/ft`, `6 in`, `45 ft/s`)")]
     Syntax(String),
@@ -465,7 +487,10 @@ pub fn parse_unit(text: &str) -> Result<Compound, UnitError> {
             None => (s, 1),
         };
         let u = unit(sym).ok_or_else(|| UnitError::Unknown(sym.to_string()))?;
-        *c = c.times(u, sign * pow);
+        *c = pow
+            .checked_mul(sign)
+            .and_then(|p| c.times(u, p))
+            .ok_or_else(|| UnitError::Exponent(text.to_string()))?;
         cur.clear();
         Ok(())
     };

@@ -23,7 +23,7 @@ use std::sync::mpsc;
 use std::time::Duration;
 
 /// Cases per property unless `PROPTEST_CASES` says otherwise.
-const DEFAULT_CASES: u32 = 48;
+const DEFAULT_CASES: u32 = 2000;
 
 /// Longest a single case may take (a debug build on a loaded machine; real models compile in
 /// well under a second).
@@ -197,7 +197,7 @@ const VOCABULARY: &[&str] = &[
     "-inf", "m", "kg", "ft", "lbf/ft", "N*m/rad", "deg", "0", "1", "-1", "0.0", "1e308",
     "1e309", "-1e309", "1e-400", "18446744073709551616", "340282366920938463463374607431768211456",
     "9999999999999999999999999999999999999 kg", "0x10", "1_000", "1e", "2^", "^-2147483648",
-    "^2147483647", ";", ",", ":", "=", "@", ".", "+", "-", "*", "/", "^", "<", "<=", "(", ")",
+    "^2147483647", "^100", "^127", "^-128", "m^100", "m^-100", "^1000", ";", ",", ":", "=", "@", ".", "+", "-", "*", "/", "^", "<", "<=", "(", ")",
     "[", "]", "{", "}", "\"", "\"doc\"", "//", "/*", "*/", "'", "#", "$", "\\", "é", "∂", "𝛼",
     "\u{200b}", "\u{202e}", "\u{0}", "🚆", "ｍ", "\n",
 ];
@@ -354,6 +354,17 @@ fn edge_inputs_compile_or_report() {
         osc("(1 N/m)^-2147483648 * 0"),
         osc("0 N/m / 0"),
         osc("sqrt(-1) N/m"),
+        // Dimension exponents beyond an `i8` (they once overflowed: a panic in debug builds,
+        // a wrong dimension accepted in release).
+        osc("(1 N/m^100)^2"),
+        osc("1 m^100 * 1 m^100 / 1 kg"),
+        osc("1 m^-100 / (1 m^100) * 1 N/m"),
+        osc("(1 m)^128 * 1 N/m"),
+        osc("1 N/m^2147483647"),
+        // Exponents at and past the limit on a dimensionless base, in a damped deflection
+        // (three derivatives take the exponent down by three).
+        "model m { body b { mass = 1 kg; dofs = [y]; } element e { deflection = (b.y / 1 m)^-1000 * 1 m; k = 1 N/m; c = 1 N*s/m; } }".into(),
+        "model m { body b { mass = 1 kg; dofs = [y]; } element e { deflection = (b.y / 1 m)^-2147483647 * 1 m; k = 1 N/m; c = 1 N*s/m; } }".into(),
     ];
     for depth in [255, 256, 257, 1000, 100_000] {
         inputs.push(osc(&format!("{}800 N/m{}", "(".repeat(depth), ")".repeat(depth))));

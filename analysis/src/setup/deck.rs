@@ -103,6 +103,29 @@ pub enum DeckError {
     /// A value is outside its physical range.
     #[error("non-physical parameters: {0}")]
     NonPhysical(String),
+    /// A value lies outside the physical bounds the model declares for the parameter
+    /// (`param a = 3.5 ft in (0 m, 10 m);`).
+    #[error(
+        "{origin}: parameter `{key}` = {given} ({value} {unit} in SI) is outside its physical bounds {bounds}: it must be {requirement}; give a value inside the bounds (declared by model `{model}`, see `railcurve params {model}`)"
+    )]
+    OutOfBounds {
+        /// Where the value came from (`--set`, deck `NAME`, `parameter` for a study or sweep).
+        origin: String,
+        /// Parameter.
+        key: String,
+        /// The value as given (with its unit, if it had one).
+        given: String,
+        /// The value in SI.
+        value: f64,
+        /// The SI unit.
+        unit: String,
+        /// The bounds as declared, in interval notation (`(0 m, 10 m)`).
+        bounds: String,
+        /// The violated end as a condition (`> 0 m`, `<= 2e5 kg`).
+        requirement: String,
+        /// The model.
+        model: String,
+    },
     /// A `--set` argument is not `key=value`.
     #[error("`--set {0}`: expected `key=value`, e.g. `--set k_px=5e5 lbf/ft`")]
     SetSyntax(String),

@@ -380,6 +380,9 @@ pub struct ParamEntry {
     pub meaning: String,
     /// Where the value came from.
     pub origin: Origin,
+    /// The physical bounds the model declares (SI values, ends as written).
+    #[serde(skip_serializing_if = "railcurve_runtime::ParamBounds::is_unbounded")]
+    pub bounds: railcurve_runtime::ParamBounds,
 }
 
 /// Names of the parameters of all built-in models (computed once).
@@ -389,7 +392,8 @@ fn builtin_params() -> &'static BTreeSet<String> {
 }
 
 /// Apply `stack` and then `set` to `model` (module docs); check that every parameter has a
-/// finite value and the model's plausibility checks hold. Returns the parameters with their
+/// finite value inside its declared bounds ([`check_bounds`]) and the model's plausibility
+/// checks hold. Returns the parameters with their
 /// origins and the deck keys this model does not use (parameters of other built-in models).
 pub fn apply_params(
     model: &mut dyn Model,
@@ -399,6 +403,7 @@ pub fn apply_params(
     let info = model.info().clone();
     let mut values = model.param_values();
     let mut origin = vec![Origin::ModelDefault; values.len()];
+    let mut given: Vec<Option<String>> = vec![None; values.len()];
     let mut unused = BTreeSet::new();
     let parse = |file: &str, i: usize, text: &str| {
         railcurve_codegen::units::parse_quantity(
@@ -416,6 +421,7 @@ pub fn apply_params(
             match info.param_index(k) {
                 Some(i) => {
                     values[i] = parse(&d.origin, i, &v.text)?;
+                    given[i] = Some(v.text.clone());
                     origin[i] = Origin::Deck {
                         deck: d.name.clone(),
                         source: v.source.clone(),
@@ -460,6 +466,7 @@ pub fn apply_params(
             });
         };
         values[i] = parse("--set", i, v)?;
+        given[i] = Some(v.clone());
         origin[i] = Origin::Set;
     }
     for (i, p) in info.params.iter().enumerate() {
@@ -468,6 +475,12 @@ pub fn apply_params(
                 key: p.name.clone(),
             });
         }
+        let from = match &origin[i] {
+            Origin::ModelDefault => "model default".to_string(),
+            Origin::Deck { deck, .. } => format!("deck `{deck}`"),
+            Origin::Set => "--set".to_string(),
+        };
+        check_bounds(&info, i, values[i], given[i].as_deref(), &from)?;
     }
     model
         .set_param_values(&values)
@@ -487,6 +500,7 @@ pub fn apply_params(
             unit: crate::units::si_unit(p.dim),
             meaning: p.doc.clone(),
             origin,
+            bounds: p.bounds.clone(),
         })
         .collect();
     Ok((entries, unused.into_iter().collect()))
@@ -746,8 +760,40 @@ impl Assembly {
     }
 }
 
-/// Set parameter `key` of `model` to `value` (SI), checking that it exists and that the model's
-/// plausibility checks still hold.
+/// Check `value` (SI) of parameter `i` against the physical bounds the model declares for it
+/// ([`railcurve_runtime::ParamInfo::bounds`]); `given` is the value as the user wrote it,
+/// `origin` where it came from, both for the message.
+pub fn check_bounds(
+    info: &railcurve_runtime::ModelInfo,
+    i: usize,
+    value: f64,
+    given: Option<&str>,
+    origin: &str,
+) -> Result<(), DeckError> {
+    let p = &info.params[i];
+    let Some((side, b)) = p.bounds.violated(value) else {
+        return Ok(());
+    };
+    let op = match (side, b.inclusive) {
+        (railcurve_runtime::BoundSide::Lower, true) => ">=",
+        (railcurve_runtime::BoundSide::Lower, false) => ">",
+        (railcurve_runtime::BoundSide::Upper, true) => "<=",
+        (railcurve_runtime::BoundSide::Upper, false) => "<",
+    };
+    Err(DeckError::OutOfBounds {
+        origin: origin.to_string(),
+        key: p.name.clone(),
+        given: given.map_or_else(|| format!("{value}"), str::to_string),
+        value,
+        unit: crate::units::si_unit(p.dim),
+        bounds: p.bounds.to_string(),
+        requirement: format!("{op} {}", b.text),
+        model: info.name.clone(),
+    })
+}
+
+/// Set parameter `key` of `model` to `value` (SI), checking that it exists, that it lies inside
+/// the parameter's declared bounds and that the model's plausibility checks still hold.
 pub fn set_param(model: &mut dyn Model, key: &str, value: f64) -> Result<(), DeckError> {
     let info = model.info();
     let Some(i) = info.param_index(key) else {
@@ -762,6 +808,7 @@ pub fn set_param(model: &mut dyn Model, key: &str, value: f64) -> Result<(), Dec
             known: format!("model `{}` has parameters {}", info.name, names.join(", ")),
         });
     };
+    check_bounds(info, i, value, None, "parameter")?;
     let mut v = model.param_values();
     v[i] = value;
     model

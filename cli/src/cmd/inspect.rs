@@ -128,26 +128,37 @@ pub fn params(a: &ParamsArgs, out: &mut Out) -> Result<i32, CliError> {
     let width = |f: &dyn Fn(&ParamEntry) -> usize, min: usize| {
         c.params.iter().map(f).max().unwrap_or(0).max(min)
     };
-    let (wn, wu, wm) = (
+    // Bounds as declared in the model (`-` when it declares none).
+    let bounds = |p: &ParamEntry| {
+        if p.bounds.is_unbounded() {
+            "-".to_string()
+        } else {
+            p.bounds.to_string()
+        }
+    };
+    let (wn, wu, wb, wm) = (
         width(&|p| p.name.chars().count(), 9),
         width(&|p| p.unit.chars().count(), 4),
+        width(&|p| bounds(p).chars().count(), 6),
         width(&|p| p.meaning.chars().count(), 7),
     );
     outln!(
         out,
-        "\n{:<wn$} {:>14} {:<wu$} {:<wm$} source",
+        "\n{:<wn$} {:>14} {:<wu$} {:<wb$} {:<wm$} source",
         "parameter",
         "value (SI)",
         "unit",
+        "bounds",
         "meaning"
     );
     for p in &c.params {
         outln!(
             out,
-            "{:<wn$} {:>14.6e} {:<wu$} {:<wm$} {}",
+            "{:<wn$} {:>14.6e} {:<wu$} {:<wb$} {:<wm$} {}",
             p.name,
             p.value,
             p.unit,
+            bounds(p),
             p.meaning,
             p.origin
         );
