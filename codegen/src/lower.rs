@@ -330,8 +330,8 @@ impl<'d> Lowerer<'d> {
             };
             if empty {
                 self.err(b.span, format!(
-                    "the bounds {bounds} of parameter `{}` admit no value (the lower bound is {} SI, the upper {} SI); swap them or widen the interval",
-                    p.name, lo.value, hi.value
+                    "the bounds {bounds} of parameter `{}` admit no value (in SI the lower bound is {} {u}, the upper {} {u}); swap them or widen the interval",
+                    p.name, lo.value, hi.value, u = want.si_unit()
                 ));
                 return;
             }
