@@ -34,7 +34,11 @@ fn parameter_errors_name_the_key() {
     );
     fails_with(
         &["params", "conventional", "--set", "m_w=-3"],
-        &["--set: parameter `m_w` = -3", "outside its physical bounds (0 kg, 1e5 kg]", "> 0 kg"],
+        &[
+            "--set: parameter `m_w` = -3",
+            "outside its physical bounds (0 kg, 1e5 kg]",
+            "> 0 kg",
+        ],
     );
     fails_with(
         &["params", "conventional", "--set", "m_w=NaN"],
@@ -74,10 +78,19 @@ fn values_outside_declared_bounds_are_refused() {
         ]
     };
     for (set, needles) in [
-        ("a=0", vec!["parameter `a` = 0 (0 m in SI)", "(0 m, 10 m)", "> 0 m"]),
+        (
+            "a=0",
+            vec!["parameter `a` = 0 (0 m in SI)", "(0 m, 10 m)", "> 0 m"],
+        ),
         ("a=-1", vec!["parameter `a` = -1 (-1 m in SI)", "> 0 m"]),
         ("a=40 ft", vec!["parameter `a` = 40 ft (12.19", "< 10 m"]),
-        ("m_c=1e12", vec!["parameter `m_c` = 1e12 (1000000000000 kg in SI)", "<= 2e5 kg"]),
+        (
+            "m_c=1e12",
+            vec![
+                "parameter `m_c` = 1e12 (1000000000000 kg in SI)",
+                "<= 2e5 kg",
+            ],
+        ),
     ] {
         let args = steady(set);
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
@@ -87,10 +100,27 @@ fn values_outside_declared_bounds_are_refused() {
         fails_with(&args, &needles);
     }
     // Inside the bounds, the same command runs.
-    let o = rc(&["steady", "conventional", "--curve-deg", "2", "--speed-fps", "60", "--set", "a=1.2 m"]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = rc(&[
+        "steady",
+        "conventional",
+        "--curve-deg",
+        "2",
+        "--speed-fps",
+        "60",
+        "--set",
+        "a=1.2 m",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     // A deck layer is checked the same way and named.
-    let deck = temp_file("bounds.toml", "name = \"too-long\"\n[params]\na = \"11 m\"\n");
+    let deck = temp_file(
+        "bounds.toml",
+        "name = \"too-long\"\n[params]\na = \"11 m\"\n",
+    );
     fails_with(
         &["params", "conventional", "--params", deck.to_str().unwrap()],
         &["deck `too-long`: parameter `a` = 11 m", "< 10 m"],
@@ -104,7 +134,10 @@ fn params_show_the_bounds() {
     let o = rc(&["params", "conventional"]);
     assert_eq!(o.status.code(), Some(0));
     let text = String::from_utf8_lossy(&o.stdout);
-    let row = text.lines().find(|l| l.starts_with("a ")).expect("a row for `a`");
+    let row = text
+        .lines()
+        .find(|l| l.starts_with("a "))
+        .expect("a row for `a`");
     assert!(row.contains("(0 m, 10 m)"), "{row}");
     let o = rc(&["params", "conventional", "--json"]);
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();

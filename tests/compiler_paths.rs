@@ -244,19 +244,30 @@ fn both_paths_carry_the_declared_bounds() {
         let i = InterpretedModel::from_program(b.program().unwrap());
         assert_eq!(g.info().params, i.info().params, "{}", b.name);
         for p in &g.info().params {
-            assert!(!p.bounds.is_unbounded(), "{}: `{}` declares no bounds", b.name, p.name);
-            assert!(p.bounds.contains(p.default.unwrap()), "{}: `{}`", b.name, p.name);
+            assert!(
+                !p.bounds.is_unbounded(),
+                "{}: `{}` declares no bounds",
+                b.name,
+                p.name
+            );
+            assert!(
+                p.bounds.contains(p.default.unwrap()),
+                "{}: `{}`",
+                b.name,
+                p.name
+            );
         }
     }
     let mut g = (models::find("conventional").unwrap().build)();
-    let mut i = InterpretedModel::from_source(
-        models::source("conventional").unwrap(),
-        "conventional.rcm",
-    )
-    .unwrap();
+    let mut i =
+        InterpretedModel::from_source(models::source("conventional").unwrap(), "conventional.rcm")
+            .unwrap();
     for m in [g.as_mut(), &mut i as &mut dyn Model] {
         let e = railcurve::setup::set_param(m, "a", 0.0).unwrap_err();
-        assert!(matches!(e, railcurve::setup::DeckError::OutOfBounds { ref key, .. } if key == "a"), "{e}");
+        assert!(
+            matches!(e, railcurve::setup::DeckError::OutOfBounds { ref key, .. } if key == "a"),
+            "{e}"
+        );
         assert!(railcurve::setup::set_param(m, "a", 1.2).is_ok());
         let e = railcurve::setup::set_param(m, "m_c", 1e12).unwrap_err();
         assert!(e.to_string().contains("<= 2e5 kg"), "{e}");

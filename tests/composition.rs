@@ -43,10 +43,7 @@ fn model_files_include_components_beside_them_or_from_the_library() {
         .find(|(k, _)| k.ends_with("trucks.rcm"))
         .unwrap()
         .1
-        .replace(
-            "param m_w = 1500 kg in",
-            "param m_w = 1600 kg in",
-        );
+        .replace("param m_w = 1500 kg in", "param m_w = 1600 kg in");
     std::fs::write(dir.join("trucks.rcm"), trucks).unwrap();
     let local = InterpretedModel::from_source(b.source, &file.display().to_string()).unwrap();
     let i = local.info().param_index("m_w").unwrap();

@@ -331,7 +331,9 @@ impl Expr {
                 let wrap = |e: &Expr, right: bool| match e {
                     Expr::Binary { op: c, .. }
                         if (!low(op) && low(c))
-                            || (right && matches!(op, BinOp::Sub | BinOp::Div) && low(op) == low(c)) =>
+                            || (right
+                                && matches!(op, BinOp::Sub | BinOp::Div)
+                                && low(op) == low(c)) =>
                     {
                         format!("({})", e.text())
                     }

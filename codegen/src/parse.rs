@@ -191,9 +191,8 @@ pub fn parse_tokens(tokens: TokenStream) -> syn::Result<ModelDef> {
 pub fn parse_str(src: &str) -> syn::Result<ModelDef> {
     let brackets = check_text_nesting(src)?;
     let tokens: TokenStream = src.parse().map_err(|e: proc_macro2::LexError| {
-        brackets.unwrap_or_else(|| {
-            syn::Error::new(e.span(), format!("cannot tokenize the model: {e}"))
-        })
+        brackets
+            .unwrap_or_else(|| syn::Error::new(e.span(), format!("cannot tokenize the model: {e}")))
     })?;
     parse_tokens(tokens)
 }
@@ -202,9 +201,8 @@ pub fn parse_str(src: &str) -> syn::Result<ModelDef> {
 pub fn parse_component_file(src: &str) -> syn::Result<ComponentFile> {
     let brackets = check_text_nesting(src)?;
     let tokens: TokenStream = src.parse().map_err(|e: proc_macro2::LexError| {
-        brackets.unwrap_or_else(|| {
-            syn::Error::new(e.span(), format!("cannot tokenize the file: {e}"))
-        })
+        brackets
+            .unwrap_or_else(|| syn::Error::new(e.span(), format!("cannot tokenize the file: {e}")))
     })?;
     syn::parse2::<ComponentFile>(tokens)
 }
@@ -763,11 +761,13 @@ fn parse_int(input: ParseStream) -> syn::Result<i32> {
 fn peek_unit(input: ParseStream) -> bool {
     let fork = input.fork();
     match fork.call(Ident::parse_any) {
-        Ok(id) if id == "in" => !(fork.peek(syn::token::Paren)
-            || fork.peek(syn::token::Bracket)
-            || fork.peek(LitInt)
-            || fork.peek(LitFloat)
-            || fork.peek(Ident)),
+        Ok(id) if id == "in" => {
+            !(fork.peek(syn::token::Paren)
+                || fork.peek(syn::token::Bracket)
+                || fork.peek(LitInt)
+                || fork.peek(LitFloat)
+                || fork.peek(Ident))
+        }
         Ok(id) => crate::units::unit(&id.to_string()).is_some(),
         Err(_) => false,
     }
@@ -860,8 +860,8 @@ fn parse_bounds(input: ParseStream, name: &Ident) -> syn::Result<BoundsDecl> {
         return Ok(BoundsDecl { lower, upper, span });
     }
     // Comparison chain: [LO (<|<=)] NAME [(<|<=) HI].
-    let starts_with_name = input.fork().parse::<Ident>().is_ok_and(|i| i == *name)
-        && !input.peek2(syn::token::Paren);
+    let starts_with_name =
+        input.fork().parse::<Ident>().is_ok_and(|i| i == *name) && !input.peek2(syn::token::Paren);
     let lower = if starts_with_name {
         None
     } else {
@@ -878,7 +878,9 @@ fn parse_bounds(input: ParseStream, name: &Ident) -> syn::Result<BoundsDecl> {
     if n != *name {
         return Err(syn::Error::new(
             n.span(),
-            format!("the bounds of parameter `{name}` name `{n}`; write `{name}` between the bounds"),
+            format!(
+                "the bounds of parameter `{name}` name `{n}`; write `{name}` between the bounds"
+            ),
         ));
     }
     let upper = if input.peek(Token![<]) {

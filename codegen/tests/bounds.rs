@@ -38,8 +38,14 @@ fn open_interval_converts_to_si() {
     let p = compile(r#"    param a = 3.5 ft in (0 m, 10 m) "half wheelbase";"#).unwrap();
     let lo = end(&p, "a", true).unwrap();
     let hi = end(&p, "a", false).unwrap();
-    assert_eq!((lo.value, lo.inclusive, lo.text.as_str()), (0.0, false, "0 m"));
-    assert_eq!((hi.value, hi.inclusive, hi.text.as_str()), (10.0, false, "10 m"));
+    assert_eq!(
+        (lo.value, lo.inclusive, lo.text.as_str()),
+        (0.0, false, "0 m")
+    );
+    assert_eq!(
+        (hi.value, hi.inclusive, hi.text.as_str()),
+        (10.0, false, "10 m")
+    );
     let q = &p.params[0];
     assert!(q.bounds.contains(1.0668) && !q.bounds.contains(0.0) && !q.bounds.contains(10.0));
     assert_eq!(q.bounds.to_string(), "(0 m, 10 m)");
@@ -100,7 +106,10 @@ fn inch_default_before_bounds() {
 fn default_outside_bounds_is_an_error() {
     let e = error("    param m = 2 kg in 0 kg < m <= 1 kg \"mass\";");
     assert!(e.starts_with("bounds.rcm:2:15: error:"), "{e}");
-    assert!(e.contains("default 2 kg of parameter `m`") && e.contains("(0 kg, 1 kg]"), "{e}");
+    assert!(
+        e.contains("default 2 kg of parameter `m`") && e.contains("(0 kg, 1 kg]"),
+        "{e}"
+    );
     // The open end excludes the bound itself.
     let e = error("    param a = 0 m in (0 m, 10 m);");
     assert!(e.contains("outside its bounds (0 m, 10 m)"), "{e}");
@@ -110,16 +119,25 @@ fn default_outside_bounds_is_an_error() {
 #[test]
 fn bound_with_the_wrong_dimension() {
     let e = error("    param k = 800 N/m in [0 m, 1e9 N/m];");
-    assert!(e.starts_with("bounds.rcm:2:27: error: the lower bound of parameter `k` has dimension m"), "{e}");
+    assert!(
+        e.starts_with("bounds.rcm:2:27: error: the lower bound of parameter `k` has dimension m"),
+        "{e}"
+    );
 }
 
 /// An empty interval, a bound that is not a constant, and the wrong name in a chain.
 #[test]
 fn malformed_bounds() {
     let e = error("    param c = 4 N*s/m in (5 N*s/m, 1 N*s/m);");
-    assert!(e.contains("admit no value") && e.contains("swap them"), "{e}");
+    assert!(
+        e.contains("admit no value") && e.contains("swap them"),
+        "{e}"
+    );
     let e = error("    param x = 1 m;\n    param y = 1 m in (0 m, x);");
-    assert!(e.contains("upper bound of parameter `y` must be a constant"), "{e}");
+    assert!(
+        e.contains("upper bound of parameter `y` must be a constant"),
+        "{e}"
+    );
     let e = error("    param z = 6 m in 0 m < y;");
     assert!(e.contains("bounds of parameter `z` name `y`"), "{e}");
     let e = error("    param z = 6 m in (inf, 1 m);");
@@ -136,6 +154,9 @@ fn malformed_bounds() {
 #[test]
 fn mixed_brackets_say_how_to_write_a_half_open_interval() {
     let e = error("    param m = 2 kg in (0 kg, 1e6 kg];");
-    assert!(e.contains("`(` at line 2, column 23 is closed by `]` at line 2, column 36"), "{e}");
+    assert!(
+        e.contains("`(` at line 2, column 23 is closed by `]` at line 2, column 36"),
+        "{e}"
+    );
     assert!(e.contains("in 0 m < a <= 10 m"), "{e}");
 }

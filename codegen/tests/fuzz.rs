@@ -34,20 +34,56 @@ const STACK: usize = 256 << 20;
 
 /// The shipped model files: the corpus mutated below, and the include library.
 const CORPUS: &[(&str, &str)] = &[
-    ("conventional.rcm", include_str!("../../models/rcm/conventional.rcm")),
-    ("flexible_rails.rcm", include_str!("../../models/rcm/flexible_rails.rcm")),
-    ("forced_steered_i.rcm", include_str!("../../models/rcm/forced_steered_i.rcm")),
-    ("forced_steered_ii.rcm", include_str!("../../models/rcm/forced_steered_ii.rcm")),
+    (
+        "conventional.rcm",
+        include_str!("../../models/rcm/conventional.rcm"),
+    ),
+    (
+        "flexible_rails.rcm",
+        include_str!("../../models/rcm/flexible_rails.rcm"),
+    ),
+    (
+        "forced_steered_i.rcm",
+        include_str!("../../models/rcm/forced_steered_i.rcm"),
+    ),
+    (
+        "forced_steered_ii.rcm",
+        include_str!("../../models/rcm/forced_steered_ii.rcm"),
+    ),
     ("generic.rcm", include_str!("../../models/rcm/generic.rcm")),
-    ("oscillator.rcm", include_str!("../../models/rcm/oscillator.rcm")),
-    ("restrained_wheelset.rcm", include_str!("../../models/rcm/restrained_wheelset.rcm")),
-    ("self_steered.rcm", include_str!("../../models/rcm/self_steered.rcm")),
+    (
+        "oscillator.rcm",
+        include_str!("../../models/rcm/oscillator.rcm"),
+    ),
+    (
+        "restrained_wheelset.rcm",
+        include_str!("../../models/rcm/restrained_wheelset.rcm"),
+    ),
+    (
+        "self_steered.rcm",
+        include_str!("../../models/rcm/self_steered.rcm"),
+    ),
     ("trucks.rcm", include_str!("../../models/rcm/trucks.rcm")),
-    ("two_mass.rcm", include_str!("../../models/rcm/two_mass.rcm")),
-    ("vehicle_conventional.rcm", include_str!("../../models/rcm/vehicle_conventional.rcm")),
-    ("vehicle_forced_steered.rcm", include_str!("../../models/rcm/vehicle_forced_steered.rcm")),
-    ("vehicle_self_steered.rcm", include_str!("../../models/rcm/vehicle_self_steered.rcm")),
-    ("wheelset.rcm", include_str!("../../models/rcm/wheelset.rcm")),
+    (
+        "two_mass.rcm",
+        include_str!("../../models/rcm/two_mass.rcm"),
+    ),
+    (
+        "vehicle_conventional.rcm",
+        include_str!("../../models/rcm/vehicle_conventional.rcm"),
+    ),
+    (
+        "vehicle_forced_steered.rcm",
+        include_str!("../../models/rcm/vehicle_forced_steered.rcm"),
+    ),
+    (
+        "vehicle_self_steered.rcm",
+        include_str!("../../models/rcm/vehicle_self_steered.rcm"),
+    ),
+    (
+        "wheelset.rcm",
+        include_str!("../../models/rcm/wheelset.rcm"),
+    ),
 ];
 
 fn cases() -> u32 {
@@ -150,7 +186,9 @@ fn has_location(line: &str) -> bool {
     !file.is_empty()
         && l.parse::<usize>().is_ok_and(|l| l >= 1)
         && c.parse::<usize>().is_ok_and(|c| c >= 1)
-        && rest.strip_prefix(" error: ").is_some_and(|m| !m.trim().is_empty())
+        && rest
+            .strip_prefix(" error: ")
+            .is_some_and(|m| !m.trim().is_empty())
 }
 
 /// Split source text into rough tokens (words, numbers, strings, comments, punctuation and
@@ -191,15 +229,107 @@ fn tokens(src: &str) -> Vec<String> {
 /// Replacement tokens: keywords, units, numbers at the edges of `f64` and integer parsing,
 /// punctuation, and characters from outside ASCII.
 const VOCABULARY: &[&str] = &[
-    "model", "param", "input", "let", "body", "wheelset", "spring", "element", "contact",
-    "force", "for", "in", "use", "component", "between", "and", "along", "about", "on", "track",
-    "dofs", "mass", "x", "y", "yaw", "spin", "k", "c", "kappa", "cant", "V", "g", "pi", "inf",
-    "-inf", "m", "kg", "ft", "lbf/ft", "N*m/rad", "deg", "0", "1", "-1", "0.0", "1e308",
-    "1e309", "-1e309", "1e-400", "18446744073709551616", "340282366920938463463374607431768211456",
-    "9999999999999999999999999999999999999 kg", "0x10", "1_000", "1e", "2^", "^-2147483648",
-    "^2147483647", "^100", "^127", "^-128", "m^100", "m^-100", "^1000", ";", ",", ":", "=", "@", ".", "+", "-", "*", "/", "^", "<", "<=", "(", ")",
-    "[", "]", "{", "}", "\"", "\"doc\"", "//", "/*", "*/", "'", "#", "$", "\\", "é", "∂", "𝛼",
-    "\u{200b}", "\u{202e}", "\u{0}", "🚆", "ｍ", "\n",
+    "model",
+    "param",
+    "input",
+    "let",
+    "body",
+    "wheelset",
+    "spring",
+    "element",
+    "contact",
+    "force",
+    "for",
+    "in",
+    "use",
+    "component",
+    "between",
+    "and",
+    "along",
+    "about",
+    "on",
+    "track",
+    "dofs",
+    "mass",
+    "x",
+    "y",
+    "yaw",
+    "spin",
+    "k",
+    "c",
+    "kappa",
+    "cant",
+    "V",
+    "g",
+    "pi",
+    "inf",
+    "-inf",
+    "m",
+    "kg",
+    "ft",
+    "lbf/ft",
+    "N*m/rad",
+    "deg",
+    "0",
+    "1",
+    "-1",
+    "0.0",
+    "1e308",
+    "1e309",
+    "-1e309",
+    "1e-400",
+    "18446744073709551616",
+    "340282366920938463463374607431768211456",
+    "9999999999999999999999999999999999999 kg",
+    "0x10",
+    "1_000",
+    "1e",
+    "2^",
+    "^-2147483648",
+    "^2147483647",
+    "^100",
+    "^127",
+    "^-128",
+    "m^100",
+    "m^-100",
+    "^1000",
+    ";",
+    ",",
+    ":",
+    "=",
+    "@",
+    ".",
+    "+",
+    "-",
+    "*",
+    "/",
+    "^",
+    "<",
+    "<=",
+    "(",
+    ")",
+    "[",
+    "]",
+    "{",
+    "}",
+    "\"",
+    "\"doc\"",
+    "//",
+    "/*",
+    "*/",
+    "'",
+    "#",
+    "$",
+    "\\",
+    "é",
+    "∂",
+    "𝛼",
+    "\u{200b}",
+    "\u{202e}",
+    "\u{0}",
+    "🚆",
+    "ｍ",
+    "\n",
 ];
 
 #[derive(Debug, Clone)]
@@ -367,8 +497,16 @@ fn edge_inputs_compile_or_report() {
         "model m { body b { mass = 1 kg; dofs = [y]; } element e { deflection = (b.y / 1 m)^-2147483647 * 1 m; k = 1 N/m; c = 1 N*s/m; } }".into(),
     ];
     for depth in [255, 256, 257, 1000, 100_000] {
-        inputs.push(osc(&format!("{}800 N/m{}", "(".repeat(depth), ")".repeat(depth))));
-        inputs.push(format!("model m {}{}", "{".repeat(depth), "}".repeat(depth)));
+        inputs.push(osc(&format!(
+            "{}800 N/m{}",
+            "(".repeat(depth),
+            ")".repeat(depth)
+        )));
+        inputs.push(format!(
+            "model m {}{}",
+            "{".repeat(depth),
+            "}".repeat(depth)
+        ));
         inputs.push(osc(&format!("{}800 N/m", "-".repeat(depth))));
     }
     let chain = |n: usize| {
@@ -378,7 +516,10 @@ fn edge_inputs_compile_or_report() {
     inputs.push(chain(999));
     inputs.push(chain(5000));
     let cases: Vec<String> = (0..20_000).map(|i| format!("c{i} = {i}")).collect();
-    inputs.push(format!("model m {{ for i in [{}] {{ body b[i] {{ mass = 1 kg; dofs = [y]; }} }} }}", cases.join(", ")));
+    inputs.push(format!(
+        "model m {{ for i in [{}] {{ body b[i] {{ mass = 1 kg; dofs = [y]; }} }} }}",
+        cases.join(", ")
+    ));
     for src in inputs {
         let shown: String = src.chars().take(200).collect();
         if let Err(why) = check_one(src, false) {

@@ -19,7 +19,9 @@ fn row(n: usize) -> String {
 /// Below the loop limit, a loop of forces on one body compiles (one term per case).
 #[test]
 fn a_loop_just_under_the_limit_compiles() {
-    let cases: Vec<String> = (0..MAX_LOOP_ITERATIONS).map(|i| format!("c{i} = {i}")).collect();
+    let cases: Vec<String> = (0..MAX_LOOP_ITERATIONS)
+        .map(|i| format!("c{i} = {i}"))
+        .collect();
     let src = format!(
         "model m {{ body b {{ mass = 1 kg; dofs = [y]; }} for i in [{}] {{ force f[i] on b.y = i * 1 N; }} }}",
         cases.join(", ")
@@ -75,7 +77,10 @@ fn a_model_past_the_dof_limit_is_a_clean_error() {
     let e = compile_str(&row(MAX_DOFS + 1), "row.rcm").unwrap_err();
     let msg = e.to_string();
     assert_eq!(e.diagnostics.len(), 1, "{msg}");
-    assert!(msg.starts_with("row.rcm:7:14: error: model too large: body `b[c4000]`"), "{msg}");
+    assert!(
+        msg.starts_with("row.rcm:7:14: error: model too large: body `b[c4000]`"),
+        "{msg}"
+    );
     assert!(msg.contains(&format!("past {MAX_DOFS} DOFs")), "{msg}");
     assert!(compile_str(&row(MAX_DOFS), "row.rcm").is_ok());
 }
@@ -84,7 +89,9 @@ fn a_model_past_the_dof_limit_is_a_clean_error() {
 /// once (the model is one body with a force per case, so only the loop limit applies).
 #[test]
 fn a_loop_over_the_limit_is_a_clean_error() {
-    let cases: Vec<String> = (0..=MAX_LOOP_ITERATIONS).map(|i| format!("c{i} = {i}")).collect();
+    let cases: Vec<String> = (0..=MAX_LOOP_ITERATIONS)
+        .map(|i| format!("c{i} = {i}"))
+        .collect();
     let src = format!(
         "model m {{\n    body b {{ mass = 1 kg; dofs = [y]; }}\n    for i in [{}] {{\n        force f[i] on b.y = i * 1 N;\n    }}\n}}",
         cases.join(", ")
@@ -92,10 +99,15 @@ fn a_loop_over_the_limit_is_a_clean_error() {
     let t = Instant::now();
     let e = compile_str(&src, "row.rcm").unwrap_err();
     let msg = e.to_string();
-    assert!(t.elapsed() < Duration::from_secs(60), "took {:?}", t.elapsed());
+    assert!(
+        t.elapsed() < Duration::from_secs(60),
+        "took {:?}",
+        t.elapsed()
+    );
     assert_eq!(e.diagnostics.len(), 1, "{msg}");
     assert!(
-        msg.starts_with("row.rcm:3:") && msg.contains(&format!("loop too large (limit {MAX_LOOP_ITERATIONS})")),
+        msg.starts_with("row.rcm:3:")
+            && msg.contains(&format!("loop too large (limit {MAX_LOOP_ITERATIONS})")),
         "{msg}"
     );
     assert!(msg.contains("model fewer cases"), "{msg}");
