@@ -265,7 +265,7 @@ fn both_paths_carry_the_declared_bounds() {
     for m in [g.as_mut(), &mut i as &mut dyn Model] {
         let e = railcurve::setup::set_param(m, "a", 0.0).unwrap_err();
         assert!(
-            matches!(e, railcurve::setup::DeckError::OutOfBounds { ref key, .. } if key == "a"),
+            matches!(e, railcurve::setup::DeckError::OutOfBounds(ref v) if v.key == "a"),
             "{e}"
         );
         assert!(railcurve::setup::set_param(m, "a", 1.2).is_ok());

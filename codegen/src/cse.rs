@@ -87,10 +87,8 @@ impl Schedule {
         let (mut in_calls, mut in_jac) = (HashSet::new(), HashSet::new());
         for &id in &order {
             match a.node(id) {
-                Node::Ext { call, .. } => {
-                    if in_calls.insert(*call) {
-                        calls.push(*call as usize);
-                    }
+                Node::Ext { call, .. } if in_calls.insert(*call) => {
+                    calls.push(*call as usize);
                 }
                 Node::ExtJac { call, .. } => {
                     if in_calls.insert(*call) {

@@ -105,27 +105,8 @@ pub enum DeckError {
     NonPhysical(String),
     /// A value lies outside the physical bounds the model declares for the parameter
     /// (`param a = 3.5 ft in (0 m, 10 m);`).
-    #[error(
-        "{origin}: parameter `{key}` = {given} ({value} {unit} in SI) is outside its physical bounds {bounds}: it must be {requirement}; give a value inside the bounds (declared by model `{model}`, see `railcurve params {model}`)"
-    )]
-    OutOfBounds {
-        /// Where the value came from (`--set`, deck `NAME`, `parameter` for a study or sweep).
-        origin: String,
-        /// Parameter.
-        key: String,
-        /// The value as given (with its unit, if it had one).
-        given: String,
-        /// The value in SI.
-        value: f64,
-        /// The SI unit.
-        unit: String,
-        /// The bounds as declared, in interval notation (`(0 m, 10 m)`).
-        bounds: String,
-        /// The violated end as a condition (`> 0 m`, `<= 2e5 kg`).
-        requirement: String,
-        /// The model.
-        model: String,
-    },
+    #[error("{0}")]
+    OutOfBounds(Box<OutOfBounds>),
     /// A `--set` argument is not `key=value`.
     #[error("`--set {0}`: expected `key=value`, e.g. `--set k_px=5e5 lbf/ft`")]
     SetSyntax(String),
@@ -137,6 +118,31 @@ pub enum DeckError {
         /// OS message.
         message: String,
     },
+}
+
+/// A parameter value outside the physical bounds its model declares: what, where from, and the
+/// fix ([`DeckError::OutOfBounds`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "{origin}: parameter `{key}` = {given} ({value} {unit} in SI) is outside its physical bounds {bounds}: it must be {requirement}; give a value inside the bounds (declared by model `{model}`, see `railcurve params {model}`)"
+)]
+pub struct OutOfBounds {
+    /// Where the value came from (`--set`, deck `NAME`, `parameter` for a study or sweep).
+    pub origin: String,
+    /// Parameter.
+    pub key: String,
+    /// The value as given (with its unit, if it had one).
+    pub given: String,
+    /// The value in SI.
+    pub value: f64,
+    /// The SI unit.
+    pub unit: String,
+    /// The bounds as declared, in interval notation (`(0 m, 10 m)`).
+    pub bounds: String,
+    /// The violated end as a condition (`> 0 m`, `<= 2e5 kg`).
+    pub requirement: String,
+    /// The model.
+    pub model: String,
 }
 
 /// One value of a deck: its text as written and where it comes from.

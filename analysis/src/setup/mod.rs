@@ -41,7 +41,7 @@ pub use contact::{
     ContactConfig, ContactError, ContactKey, ContactSettings, ContactSetup, ProfilePair,
     CONTACT_KEYS, MAIN_PAIR,
 };
-pub use deck::{Deck, DeckError, DeckValue};
+pub use deck::{Deck, DeckError, DeckValue, OutOfBounds};
 
 use crate::contracts;
 use crate::interp::InterpretedModel;
@@ -780,7 +780,7 @@ pub fn check_bounds(
         (railcurve_runtime::BoundSide::Upper, true) => "<=",
         (railcurve_runtime::BoundSide::Upper, false) => "<",
     };
-    Err(DeckError::OutOfBounds {
+    Err(DeckError::OutOfBounds(Box::new(deck::OutOfBounds {
         origin: origin.to_string(),
         key: p.name.clone(),
         given: given.map_or_else(|| format!("{value}"), str::to_string),
@@ -789,7 +789,7 @@ pub fn check_bounds(
         bounds: p.bounds.to_string(),
         requirement: format!("{op} {}", b.text),
         model: info.name.clone(),
-    })
+    })))
 }
 
 /// Set parameter `key` of `model` to `value` (SI), checking that it exists, that it lies inside
