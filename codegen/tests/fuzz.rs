@@ -12,9 +12,10 @@
 //! model within the documented nesting limits compiles in a debug build too); a case that
 //! outlives the time limit fails the test instead of hanging it.
 //!
-//! The number of cases per property is `PROPTEST_CASES` (default [`DEFAULT_CASES`]: the whole
-//! file runs in about 20 s in a debug test build on a 2-core machine shared with other builds);
-//! `PROPTEST_CASES=5000 cargo test -p railcurve-codegen --release --test fuzz` fuzzes longer.
+//! The number of cases per property is `PROPTEST_CASES` (default [`DEFAULT_CASES`], 2,000: the
+//! whole file runs in about 3 s in a debug test build on a 2-core machine shared with other
+//! builds, 28 s with `PROPTEST_CASES=10000`); `PROPTEST_CASES=100000 cargo test -p
+//! railcurve-codegen --release --test fuzz` fuzzes longer.
 
 use proptest::prelude::*;
 use railcurve_codegen::{compile_str_with, emit, EmitOptions, Options, RailsComponent, Sources};
