@@ -135,6 +135,15 @@ fn bad_vary_is_rejected_with_the_key_named() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("--log"), "{e}");
+    // A grid reaching outside the declared bounds (`a` in (0 m, 10 m)) is refused before any
+    // point is solved, naming the end.
+    let e = Vary::parse("a=0.5 m:12 m:3", model.as_ref(), false)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("STOP: parameter `a` = 12 m") && e.contains("< 10 m"),
+        "{e}"
+    );
 }
 
 /// The parametric study reproduces the seed's profile and stiffness conclusions, covers the

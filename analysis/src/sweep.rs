@@ -112,8 +112,8 @@ impl Vary {
         }
         // The grid's ends must lie inside the parameter's declared bounds (an interval holds
         // every value between its ends), checked before any point is solved.
-        for (v, t) in [(a, parts[0]), (b, parts[1])] {
-            crate::setup::check_bounds(info, i, v, Some(t.trim()), "--vary")
+        for (v, t, end) in [(a, parts[0], "START"), (b, parts[1], "STOP")] {
+            crate::setup::check_bounds(info, i, v, Some(t.trim()), end)
                 .map_err(|e| SweepError::Vary(e.to_string()))?;
         }
         Ok(Vary {
