@@ -1049,6 +1049,7 @@ fn parse_atom(input: ParseStream) -> syn::Result<Expr> {
             .base10_digits()
             .parse()
             .map_err(|_| syn::Error::new(lit.span(), "bad number"))?;
+        finite_literal(value, lit.span())?;
         if !lit.suffix().is_empty() {
             return Err(syn::Error::new(
                 lit.span(),
@@ -1071,6 +1072,7 @@ fn parse_atom(input: ParseStream) -> syn::Result<Expr> {
             ));
         }
         let value: f64 = lit.base10_parse()?;
+        finite_literal(value, lit.span())?;
         let unit = parse_number_unit(input)?;
         return Ok(Expr::Num {
             value,
@@ -1102,4 +1104,16 @@ fn parse_atom(input: ParseStream) -> syn::Result<Expr> {
 /// A span for "whole model" errors.
 pub fn call_site() -> Span {
     Span::call_site()
+}
+
+/// A number literal beyond `f64` (`1e999`) would become infinity: refuse it where it is written.
+fn finite_literal(value: f64, span: proc_macro2::Span) -> syn::Result<()> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(syn::Error::new(
+            span,
+            "number out of range: the largest finite number is about 1.8e308",
+        ))
+    }
 }
