@@ -381,6 +381,14 @@ pub fn creep_curve(req: &CreepCurveRequest) -> Result<CreepCurveReport, CreepCur
         }
         .into());
     }
+    // The same axis-ratio bound as `creep` (its warning between 10 and 100 is `creep`'s).
+    crate::contact_tools::axis_ratio_warnings(first.a_m / first.b_m).map_err(|reason| {
+        ContactToolError::Invalid {
+            field: "a_m/b_m",
+            value: first.a_m / first.b_m,
+            reason,
+        }
+    })?;
     let coefficients =
         creep_coefficients(first.a_m, first.b_m, first.shear_modulus_pa, req.poisson).map_err(
             |e| ContactToolError::Invalid {

@@ -448,7 +448,7 @@ impl<P: Problem + ?Sized> State<'_, P> {
 /// A full Newton step is expected to converge (so its trial point is evaluated without the
 /// Jacobian) when the predicted `‖F(z + p)‖_∞ ≈ c ‖p‖₂²` is below this fraction of
 /// `residual_tol`.
-const PREDICTED_CONVERGENCE: f64 = 0.1;
+pub const PREDICTED_CONVERGENCE: f64 = 0.1;
 
 /// Solve `r(x) = 0` from `x0` with Powell's hybrid dogleg method (see the module docs).
 ///
