@@ -333,6 +333,16 @@ fn run_case(case: &Case, fixtures: &Path, root: &Path) -> Result<(), String> {
             return Err(shown(&format!("the message does not contain `{n}`")));
         }
     }
+    // A case must fail for its own reason, not because the command line is incomplete or
+    // misspelt (clap's usage text names every flag and would satisfy any needle).
+    for clap_says in [
+        "required arguments were not provided",
+        "unexpected argument",
+    ] {
+        if err.contains(clap_says) && !case.needles.iter().any(|n| clap_says.contains(n.as_str())) {
+            return Err(shown(&format!("refused by the argument parser (`{clap_says}`), not by the check the case is about")));
+        }
+    }
     if code == 2 && !err.trim_start().starts_with("error") {
         return Err(shown("exit 2 without an `error:` message"));
     }
