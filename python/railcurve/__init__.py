@@ -674,12 +674,28 @@ def geometry(wheel: str = "s1002", rail: str = "uic60", **kw: Any) -> Result:
     """Contact geometry of a profile pair (``railcurve geometry``): the table (``samples``),
     equivalent conicity, track and wheelset geometry. Lengths in mm as keywords
     (``gauge_mm``, ``flange_back_mm``, ``r0_mm``, ``y_max_mm``, ``step_mm``), the rail rotation
-    in rad (``rail_rotation_rad``; default a 1:40 track), ``roll_kinematics``."""
+    in rad (``rail_rotation_rad``; default a 1:40 track), ``roll_kinematics``; the conventions of
+    plain-text profile files and the gauge point as the ``[contact]`` keys of a deck
+    (``profile_convention``, ``wheel_mirror_y``, ``wheel_flip_z``, ``rail_mirror_y``,
+    ``rail_flip_z``, ``gauge_reference``, ``gauge_point_mm`` as ``(y, z)`` or ``"Y,Z"``)."""
     known = ("gauge_mm", "flange_back_mm", "r0_mm", "rail_rotation_rad", "roll_kinematics", "y_max_mm", "step_mm")
-    unknown = [k for k in kw if k not in known]
+    imports = ("profile_convention", "wheel_mirror_y", "wheel_flip_z", "rail_mirror_y", "rail_flip_z",
+               "gauge_reference", "gauge_point_mm")
+    unknown = [k for k in kw if k not in known and k not in imports]
     if unknown:
-        raise InputError(f"unknown geometry keyword(s) {', '.join(unknown)}; known: {', '.join(known)}")
-    args = {k: (_num(k, v) if k != "roll_kinematics" else v) for k, v in kw.items()}
+        raise InputError(f"unknown geometry keyword(s) {', '.join(unknown)}; known: {', '.join(known + imports)}")
+    args = {k: (_num(k, v) if k != "roll_kinematics" else v) for k, v in kw.items() if k in known}
+    settings = {}
+    for k in imports:
+        if k in kw:
+            v = kw[k]
+            if isinstance(v, bool):
+                v = "true" if v else "false"
+            elif k == "gauge_point_mm" and isinstance(v, (tuple, list)):
+                v = ",".join(str(float(x)) for x in v)
+            settings[k] = str(v)
+    if settings:
+        args["import_settings"] = json.dumps(settings)
     return _Geometry(json.loads(_core.geometry(wheel, rail, **args)))
 
 

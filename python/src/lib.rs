@@ -280,7 +280,7 @@ fn resolve_entry(py: Python<'_>, entry_json: &str) -> PyResult<String> {
 /// Contact geometry of a profile pair (lengths in mm as the command line takes them).
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (wheel, rail, gauge_mm=None, flange_back_mm=None, r0_mm=None, rail_rotation_rad=None, roll_kinematics="auto", y_max_mm=None, step_mm=None))]
+#[pyo3(signature = (wheel, rail, gauge_mm=None, flange_back_mm=None, r0_mm=None, rail_rotation_rad=None, roll_kinematics="auto", y_max_mm=None, step_mm=None, import_settings=None))]
 fn geometry(
     py: Python<'_>,
     wheel: &str,
@@ -292,6 +292,7 @@ fn geometry(
     roll_kinematics: &str,
     y_max_mm: Option<f64>,
     step_mm: Option<f64>,
+    import_settings: Option<String>,
 ) -> PyResult<String> {
     let (w, r, k) = (
         wheel.to_string(),
@@ -302,6 +303,20 @@ fn geometry(
         let d = GeometryRequest::default();
         let mm = |v: Option<f64>, default: f64| v.map_or(default, |v| v * 1e-3);
         let kinematics: Kinematics = k.parse().map_err(|e| format!("roll_kinematics {e}"))?;
+        // The profile-convention and gauge-point keys, resolved as the `[contact]` keys of a
+        // deck are (`profile_convention`, `wheel_mirror_y`, ..., `gauge_point_mm`).
+        let mut settings = railcurve::setup::ContactSettings::default();
+        if let Some(text) = &import_settings {
+            let keys: std::collections::BTreeMap<String, String> =
+                parse("geometry keywords", text)?;
+            for (key, value) in &keys {
+                settings
+                    .set(key, value, "keyword")
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+        let config =
+            railcurve::setup::ContactConfig::resolve(&settings, None).map_err(|e| e.to_string())?;
         let req = GeometryRequest {
             wheel: w,
             rail: r,
@@ -312,7 +327,8 @@ fn geometry(
             kinematics,
             y_max_m: mm(y_max_mm, d.y_max_m),
             step_m: mm(step_mm, d.step_m),
-            ..d
+            import: config.import,
+            gauge_reference: config.track.gauge_reference,
         };
         let g = ct::geometry(&req).map_err(|e| e.to_string())?;
         to_json(&g.document())

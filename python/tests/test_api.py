@@ -86,6 +86,19 @@ def test_model_files_geometry_and_creep(cli):
     assert eq and all(abs(x - 0.05) < 1e-6 for x in eq)
     df = g.to_pandas()
     assert len(df) == len(g.samples)
+    # The gauge point and the profile conventions are keywords, as the `[contact]` keys of a
+    # deck: 14 mm below the profile's origin moves the rails (as `railcurve geometry
+    # --gauge-reference origin` does, the same figure to the last digit).
+    top = rc.geometry(wheel="s1002", rail="worn-aar", step_mm=0.5)
+    origin = rc.geometry(wheel="s1002", rail="worn-aar", step_mm=0.5, gauge_reference="origin")
+    assert top.gauge["reference"]["kind"] == "top" and origin.gauge["reference"]["kind"] == "origin"
+    assert origin.gauge["rail_z_m"] == pytest.approx(-0.014, abs=1e-12)
+    moved = origin.gauge["left_rail_reference_y_m"] - top.gauge["left_rail_reference_y_m"]
+    assert 0.03e-3 < moved < 0.1e-3
+    with pytest.raises(rc.InputError, match="profile_convention"):
+        rc.geometry(wheel="s1002", rail="uic60", profile_convention="nosuch")
+    with pytest.raises(rc.InputError, match="gauge_point_mm"):
+        rc.geometry(wheel="s1002", rail="uic60", gauge_point_mm=(1e300, 0))
     cr = rc.creep(a_mm=6, b_mm=5, normal_n=60000, xi=1e-5, eta=0, spin_per_m=0, mu=0.4, law="linear")
     # Linear law in the seed's notation (f33 longitudinal, f11 lateral): Fx = −f33 ξ, with
     # f33 = G (ab) c11 from Kalker's table.
