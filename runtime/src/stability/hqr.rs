@@ -266,6 +266,21 @@ fn kept(a: &DMatrix<f64>, keep: &[usize]) -> Vec<f64> {
 }
 
 /// Eigenvalues of the 2×2 block `[[a, b], [c, d]]`.
+/// The eigenvalues that permutations isolate (pushed to `out`) and the balanced block that
+/// remains, shared by the QR and the Schur fallback; `None` when nothing remains.
+fn isolated_balanced(a: &DMatrix<f64>, out: &mut Vec<Complex<f64>>) -> Option<Square> {
+    let keep = isolate(a, out);
+    if keep.is_empty() {
+        return None;
+    }
+    let mut m = Square {
+        n: keep.len(),
+        a: kept(a, &keep),
+    };
+    balance(&mut m);
+    Some(m)
+}
+
 fn eig2(a: f64, b: f64, c: f64, d: f64) -> (Complex<f64>, Complex<f64>) {
     let p = 0.5 * (a - d);
     let bc = b * c;
@@ -323,16 +338,10 @@ fn qr(
         return None;
     }
     let mut out = Vec::with_capacity(n);
-    let keep = isolate(a, &mut out);
-    let n = keep.len();
-    if n == 0 {
+    let Some(mut m) = isolated_balanced(a, &mut out) else {
         return Some(out);
-    }
-    let mut m = Square {
-        n,
-        a: kept(a, &keep),
     };
-    balance(&mut m);
+    let n = m.n;
     hessenberg(&mut m);
     let norm = m.a.iter().map(|x| x.abs()).fold(0.0, f64::max);
     let small = f64::MIN_POSITIVE / f64::EPSILON;
@@ -443,17 +452,10 @@ pub(crate) fn eigenvalues_dense_schur(
         return None;
     }
     let mut out = Vec::with_capacity(n);
-    let keep = isolate(a, &mut out);
-    let n = keep.len();
-    if n == 0 {
+    let Some(m) = isolated_balanced(a, &mut out) else {
         return Some(out);
-    }
-    let mut m = Square {
-        n,
-        a: kept(a, &keep),
     };
-    balance(&mut m);
-    let b = DMatrix::from_column_slice(n, n, &m.a);
+    let b = DMatrix::from_column_slice(m.n, m.n, &m.a);
     let schur = nalgebra::Schur::try_new(b, f64::EPSILON, max_iterations.max(1))?;
     out.extend(schur.complex_eigenvalues().iter().copied());
     out.iter()
