@@ -21,6 +21,6 @@ cargo bench -p railcurve "${suites[@]}" --no-run --quiet
 since="$(date +%s)"
 RAILCURVE_BENCH_QUICK=1 RAILCURVE_BENCH_CLOCK="${RAILCURVE_BENCH_CLOCK:-cpu}" cargo bench -p railcurve "${suites[@]}" 2>&1 | tee "$log"
 python3 benches/summary.py --since "$since" | tee -a "$log"
-# The scaling suite has its own short mode (criterion's `--quick` and its own median budget).
-cargo bench -p railcurve --bench scaling -- --quick 2>&1 | tee -a "$log"
+# The scaling suite, short (criterion's `--quick` and a short median budget), on the same clock.
+RAILCURVE_BENCH_QUICK=1 RAILCURVE_BENCH_CLOCK="${RAILCURVE_BENCH_CLOCK:-cpu}" cargo bench -p railcurve --bench scaling -- --quick 2>&1 | tee -a "$log"
 echo "whole set: $(( $(date +%s) - since )) s of measurement (build excluded)" | tee -a "$log"

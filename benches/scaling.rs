@@ -26,9 +26,14 @@
 //! with the crossover: the fewest unknowns from which the sparse LU and the sparse Newton
 //! iteration are faster than the dense ones on every larger model measured.
 //!
-//! Run `cargo bench --bench scaling` (`-- --quick` for a short run; `SCALING_OPS=dense_lu,
-//! sparse_lu` restricts the medians to the quantities named).
+//! Run `cargo bench --bench scaling` (`-- --quick` or `RAILCURVE_BENCH_QUICK=1` for a short
+//! run; `SCALING_OPS=dense_lu,sparse_lu` restricts the medians to the quantities named). Like
+//! the other suites it measures on the clock `RAILCURVE_BENCH_CLOCK` names (`cpu`: the thread's
+//! CPU time; otherwise wall-clock time), the criterion groups and the medians alike.
 
+mod support;
+
+use criterion::measurement::Measurement;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use railcurve::linear::{critical_speed, Equilibrium, LinearContact, LinearSettings};
 use railcurve::runtime::solve::{
@@ -41,6 +46,7 @@ use railcurve::studies::balanced_case;
 use std::cell::RefCell;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
+use support::Clock;
 
 /// The model families and the axle counts measured.
 const FAMILIES: [(&str, &[usize]); 2] = [("rigid_frame", &[2, 4, 8, 16]), ("chain", &[4, 8, 16])];
@@ -237,8 +243,9 @@ const OPS: [(&str, Op); 11] = [
 ];
 
 /// Median times of every op on `c`, the ops interleaved (one run of each in turn, so that all
-/// see the same load of a shared machine), at least 3 runs each and about `budget` in all.
-fn medians(ops: &[(&str, Op)], c: &Case, budget: Duration) -> Vec<f64> {
+/// see the same load of a shared machine), at least 3 runs each and about `budget` of wall-clock
+/// time in all, each run timed on `clock` (s).
+fn medians(ops: &[(&str, Op)], c: &Case, budget: Duration, clock: Clock) -> Vec<f64> {
     if ops.is_empty() {
         return Vec::new();
     }
@@ -246,9 +253,9 @@ fn medians(ops: &[(&str, Op)], c: &Case, budget: Duration) -> Vec<f64> {
     let start = Instant::now();
     while times[0].len() < 3 || (start.elapsed() < budget && times[0].len() < 10_000) {
         for ((_, op), ts) in ops.iter().zip(&mut times) {
-            let t = Instant::now();
+            let t = clock.start();
             op(c);
-            ts.push(t.elapsed().as_secs_f64());
+            ts.push(clock.end(t) as f64 * 1e-9);
         }
     }
     times
@@ -287,7 +294,7 @@ fn crossover(dims: &[usize], fast: &[f64], slow: &[f64]) -> Option<usize> {
     from
 }
 
-fn bench(c: &mut Criterion) {
+fn bench(c: &mut Criterion<Clock>) {
     let cache = TableCache::new();
     let cases: Vec<Case> = FAMILIES
         .iter()
@@ -308,7 +315,8 @@ fn bench(c: &mut Criterion) {
     }
 
     // The exponent of time against axle count, from medians measured here.
-    let quick = std::env::args().any(|a| a == "--quick");
+    let quick = support::quick() || std::env::args().any(|a| a == "--quick");
+    let clock = Clock::from_env();
     let budget = Duration::from_millis(if quick { 1500 } else { 10_000 });
     // `SCALING_OPS=a,b`: only these quantities in the medians (and no crossover line unless
     // all four LU and Newton quantities are among them).
@@ -322,7 +330,9 @@ fn bench(c: &mut Criterion) {
         .collect();
     let ops = &ops[..];
     println!(
-        "\ntime against axle count N (medians; exponent p of t ∝ N^p by least squares on log-log)"
+        "\ntime against axle count N (medians, {}; exponent p of t ∝ N^p by least squares on \
+         log-log)",
+        clock.name()
     );
     // Per model: unknowns and the median of every quantity.
     let mut all: Vec<(usize, Vec<f64>)> = Vec::new();
@@ -345,8 +355,8 @@ fn bench(c: &mut Criterion) {
             .iter()
             .map(|c| {
                 let (mut l, mut h) = (
-                    medians(&light_ops, c, budget).into_iter(),
-                    medians(&heavy_ops, c, budget).into_iter(),
+                    medians(&light_ops, c, budget, clock).into_iter(),
+                    medians(&heavy_ops, c, budget, clock).into_iter(),
                 );
                 ops.iter()
                     .map(|(n, _)| if heavy(n) { h.next() } else { l.next() }.unwrap())
@@ -400,5 +410,9 @@ fn bench(c: &mut Criterion) {
     );
 }
 
-criterion_group!(benches, bench);
+criterion_group! {
+    name = benches;
+    config = support::config();
+    targets = bench
+}
 criterion_main!(benches);
