@@ -2,26 +2,10 @@
 //! binary is run and its JSON output is checked against closed forms and published tables;
 //! bad input must give exit code 2 with a message naming the offending flag.
 
+mod cli_support;
+use cli_support::{json, run};
+
 use serde_json::Value;
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_railcurve"))
-        .args(args)
-        .output()
-        .expect("the railcurve binary runs")
-}
-
-/// Run and parse the JSON printed on stdout; the command must succeed.
-fn json(args: &[&str]) -> Value {
-    let out = run(args);
-    assert!(
-        out.status.success(),
-        "railcurve {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
-}
 
 fn f(v: &Value, key: &str) -> f64 {
     v[key]

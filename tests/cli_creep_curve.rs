@@ -3,44 +3,8 @@
 //! are checked against the physics (no force at pure rolling, saturation at μN) and Kalker's
 //! table; bad input must exit with code 2 naming the flag, an unwritable `--out` with code 3.
 
-use serde_json::Value;
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_railcurve"))
-        .args(args)
-        .output()
-        .expect("the railcurve binary runs")
-}
-
-/// Run and parse the JSON printed on stdout; the command must succeed.
-fn json(args: &[&str]) -> Value {
-    let out = run(args);
-    assert!(
-        out.status.success(),
-        "railcurve {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
-}
-
-/// The command must fail with `code` and name `flag` in its message.
-fn fails(args: &[&str], code: i32, flag: &str) {
-    let out = run(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(code), "railcurve {args:?}: {err}");
-    assert!(
-        err.contains(flag),
-        "railcurve {args:?}: `{flag}` not in {err}"
-    );
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("railcurve-cc-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+mod cli_support;
+use cli_support::{fails, json, run, scratch};
 
 /// The patch of the docs' example (a/b = 0.5, 80 kN, μ = 0.3) with xi varied.
 fn curve_args<'a>(out: &'a str, vary: &'a str) -> Vec<&'a str> {
@@ -75,7 +39,7 @@ fn curve_args<'a>(out: &'a str, vary: &'a str) -> Vec<&'a str> {
 /// extrapolation of the exact law from 8 × 8 and 4 × 4 (`--richardson`).
 #[test]
 fn creep_curve_is_zero_at_rolling_and_saturates_at_mu_n() {
-    let dir = scratch("sat");
+    let dir = scratch("cc", "sat");
     let d = dir.to_string_lossy().to_string();
     let mut args = curve_args(&d, "xi=0:0.05:3");
     args.push("--richardson");
@@ -183,7 +147,7 @@ fn kalker_recomputes_the_table_at_a_over_b_one() {
 /// under a regular file) exits with code 3.
 #[test]
 fn bad_inputs_exit_2_and_unwritable_output_exits_3() {
-    let dir = scratch("bad");
+    let dir = scratch("cc", "bad");
     let d = dir.to_string_lossy().to_string();
     // The docs' patch with some flags set to other values (appended when absent).
     let with = |set: &[(&str, &str)], vary: &str| -> Vec<String> {
@@ -198,7 +162,11 @@ fn bad_inputs_exit_2_and_unwritable_output_exits_3() {
     };
     let check = |set: &[(&str, &str)], vary: &str, flag: &str| {
         let a = with(set, vary);
-        fails(&a.iter().map(String::as_str).collect::<Vec<_>>(), 2, flag);
+        fails(
+            &a.iter().map(String::as_str).collect::<Vec<_>>(),
+            2,
+            &[flag],
+        );
     };
     check(&[], "xi=0:0.005", "--vary");
     check(&[], "zeta=0:0.005:5", "--vary");
@@ -218,14 +186,14 @@ fn bad_inputs_exit_2_and_unwritable_output_exits_3() {
     fails(
         &a.iter().map(String::as_str).collect::<Vec<_>>(),
         2,
-        "--richardson",
+        &["--richardson"],
     );
     let mut a = with(&[("--grid", "7,8")], "xi=0:0.005:5");
     a.push("--richardson".into());
     fails(
         &a.iter().map(String::as_str).collect::<Vec<_>>(),
         2,
-        "--richardson",
+        &["--richardson"],
     );
     // --grid without the exact law.
     check(&[("--law", "she,polach")], "xi=0:0.005:5", "--grid");
@@ -248,10 +216,10 @@ fn bad_inputs_exit_2_and_unwritable_output_exits_3() {
     ];
     let mut c = creep.to_vec();
     c.extend(["--grid", "8,8"]);
-    fails(&c, 2, "--grid");
+    fails(&c, 2, &["--grid"]);
     let mut c = creep.to_vec();
     c.extend(["--law", "exact", "--grid", "0,8"]);
-    fails(&c, 2, "--grid");
+    fails(&c, 2, &["--grid"]);
     let mut c = creep.to_vec();
     c.extend(["--law", "exact", "--grid", "6,6", "--json"]);
     let r = json(&c);
@@ -269,7 +237,7 @@ fn bad_inputs_exit_2_and_unwritable_output_exits_3() {
         ];
         let at = k.iter().position(|x| *x == flag).unwrap();
         k[at + 1] = value;
-        fails(&k, 2, flag);
+        fails(&k, 2, &[flag]);
     }
     // An --out below a regular file cannot be created.
     std::fs::create_dir_all(&dir).unwrap();
@@ -279,7 +247,7 @@ fn bad_inputs_exit_2_and_unwritable_output_exits_3() {
     let mut a = curve_args(&blocked, "xi=0:0.005:3");
     a[2] = "she";
     a.retain(|s| *s != "--grid" && *s != "8,8");
-    fails(&a, 3, "--out");
+    fails(&a, 3, &["--out"]);
     assert!(!file.join("report").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

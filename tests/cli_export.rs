@@ -2,34 +2,16 @@
 //! documents render. (The FMU itself is checked by an independent importer in
 //! `tests/fmu/test_fmu.py`.)
 
-use std::process::Command;
-
-fn railcurve(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_railcurve"));
-    c.args(args);
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().expect("run railcurve")
-}
-
-fn scratch(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "railcurve-cli-export-{}-{name}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod cli_support;
+use cli_support::{run_env, scratch_dir};
 
 /// A missing FMU library names the build command, exits 2 and writes nothing.
 #[test]
 fn a_missing_library_is_bad_input_with_no_archive() {
-    let d = scratch("missing");
+    let d = scratch_dir("cli-export", "missing");
     let out = d.join("x.fmu");
     let missing = d.join("no-such-lib.so");
-    let r = railcurve(
+    let r = run_env(
         &[
             "export",
             "fmu",
@@ -51,7 +33,7 @@ fn a_missing_library_is_bad_input_with_no_archive() {
 /// An unknown model and a refused parameter value are bad input (exit 2), no archive.
 #[test]
 fn unknown_models_and_bad_values_are_bad_input() {
-    let d = scratch("bad");
+    let d = scratch_dir("cli-export", "bad");
     let out = d.join("x.fmu");
     let lib = d.join("fake.so");
     // A file that passes the ELF check, so the set-up is what fails.
@@ -73,7 +55,7 @@ fn unknown_models_and_bad_values_are_bad_input() {
             "--library",
             lib.to_str().unwrap(),
         ]);
-        let r = railcurve(&a, &[]);
+        let r = run_env(&a, &[]);
         assert_eq!(
             r.status.code(),
             Some(2),
@@ -87,7 +69,7 @@ fn unknown_models_and_bad_values_are_bad_input() {
 /// The Markdown document lists every force row of the truck.
 #[test]
 fn the_equations_document_has_every_force_row() {
-    let r = railcurve(
+    let r = run_env(
         &[
             "export",
             "equations",
@@ -100,7 +82,7 @@ fn the_equations_document_has_every_force_row() {
     assert_eq!(r.status.code(), Some(0));
     let doc = String::from_utf8_lossy(&r.stdout);
     assert_eq!(doc.matches("\nf[").count(), 10);
-    let r = railcurve(
+    let r = run_env(
         &["export", "equations", "conventional", "--format", "pdf"],
         &[],
     );

@@ -1,24 +1,8 @@
 //! Bad input reaches the user as a clear message naming the field and the fix, with exit code 2
 //! and no panic; good input gives the documented JSON.
 
-use std::process::{Command, Output};
-
-fn rc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_railcurve"))
-        .args(args)
-        .output()
-        .expect("run railcurve")
-}
-
-fn fails_with(args: &[&str], needles: &[&str]) {
-    let o = rc(args);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: stderr {err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: expected `{n}` in: {err}");
-    }
-    assert!(!err.contains("panicked"), "{err}");
-}
+mod cli_support;
+use cli_support::{fails_with, run, scratch};
 
 fn temp_file(name: &str, text: &str) -> std::path::PathBuf {
     let p = std::env::temp_dir().join(format!("railcurve-{}-{name}", std::process::id()));
@@ -100,7 +84,7 @@ fn values_outside_declared_bounds_are_refused() {
         fails_with(&args, &needles);
     }
     // Inside the bounds, the same command runs.
-    let o = rc(&[
+    let o = run(&[
         "steady",
         "conventional",
         "--curve-deg",
@@ -131,7 +115,7 @@ fn values_outside_declared_bounds_are_refused() {
 /// values and the ends as written.
 #[test]
 fn params_show_the_bounds() {
-    let o = rc(&["params", "conventional"]);
+    let o = run(&["params", "conventional"]);
     assert_eq!(o.status.code(), Some(0));
     let text = String::from_utf8_lossy(&o.stdout);
     let row = text
@@ -139,7 +123,7 @@ fn params_show_the_bounds() {
         .find(|l| l.starts_with("a "))
         .expect("a row for `a`");
     assert!(row.contains("(0 m, 10 m)"), "{row}");
-    let o = rc(&["params", "conventional", "--json"]);
+    let o = run(&["params", "conventional", "--json"]);
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let m_c = j["params"]
         .as_array()
@@ -320,7 +304,7 @@ fn negative_values_reach_the_validation_of_every_command() {
 /// `steady --json` gives the fields the issue lists; the seed's 10° / 6 in case balanced.
 #[test]
 fn steady_json_has_the_documented_fields() {
-    let o = rc(&[
+    let o = run(&[
         "steady",
         "conventional",
         "--curve-deg",
@@ -388,7 +372,7 @@ fn steady_json_has_the_documented_fields() {
 fn both_decks_load() {
     for deck in ["transit-baseline", "manchester-vehicle-1"] {
         for model in ["conventional", "vehicle-conventional", "wheelset"] {
-            let o = rc(&["params", model, "--deck", deck]);
+            let o = run(&["params", model, "--deck", deck]);
             assert_eq!(
                 o.status.code(),
                 Some(0),
@@ -398,12 +382,6 @@ fn both_decks_load() {
             assert!(String::from_utf8_lossy(&o.stdout).contains("provenance"));
         }
     }
-}
-
-fn temp_dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("railcurve-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
 }
 
 /// Every row of a CSV parses (RFC 4180) into as many fields as its header.
@@ -440,8 +418,8 @@ fn fields(line: &str) -> Vec<String> {
 /// plain words, never Rust debug output (`IntegrationStatistics { steps: … }`).
 #[test]
 fn simulate_output_is_plain_and_its_csv_rectangular() {
-    let out = temp_dir("sim");
-    let o = rc(&[
+    let out = scratch("cli", "sim");
+    let o = run(&[
         "simulate",
         "vehicle-conventional",
         "--tangent-m",
@@ -482,8 +460,8 @@ fn simulate_output_is_plain_and_its_csv_rectangular() {
 /// (the parametric study has one case without equilibrium); once it exited with 0.
 #[test]
 fn study_with_failed_cases_exits_with_one() {
-    let out = temp_dir("study");
-    let o = rc(&["study", "chapter3", "--out", out.to_str().unwrap()]);
+    let out = scratch("cli", "study");
+    let o = run(&["study", "chapter3", "--out", out.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("1 cases did not converge"), "{err}");
@@ -502,7 +480,7 @@ fn study_with_failed_cases_exits_with_one() {
 /// contact setting with value, unit, meaning and source.
 #[test]
 fn params_lists_contact_keys_and_json() {
-    let o = rc(&["params", "forced-steered-i", "--mu", "0.3"]);
+    let o = run(&["params", "forced-steered-i", "--mu", "0.3"]);
     assert_eq!(o.status.code(), Some(0));
     let text = String::from_utf8_lossy(&o.stdout);
     for needle in [
@@ -532,7 +510,7 @@ fn params_lists_contact_keys_and_json() {
             "misaligned: {r}"
         );
     }
-    let o = rc(&["params", "forced-steered-i", "--mu", "0.3", "--json"]);
+    let o = run(&["params", "forced-steered-i", "--mu", "0.3", "--json"]);
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let params = j["params"].as_array().unwrap();
     let k_fs = params.iter().find(|p| p["name"] == "k_fs").unwrap();
@@ -555,7 +533,7 @@ fn params_lists_contact_keys_and_json() {
 /// says so (it once gave the conventional truck's answer silently).
 #[test]
 fn idle_steering_is_reported() {
-    let o = rc(&["params", "forced-steered-i", "--deck", "transit-baseline"]);
+    let o = run(&["params", "forced-steered-i", "--deck", "transit-baseline"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("behaves as a conventional truck") && err.contains("transit-forced-steered-i"),
@@ -567,8 +545,8 @@ fn idle_steering_is_reported() {
 /// of `locus.csv` still has as many fields as the header (once 10 under a 9-field header).
 #[test]
 fn locus_csv_of_a_vehicle_is_rectangular() {
-    let out = temp_dir("locus");
-    let o = rc(&[
+    let out = scratch("cli", "locus");
+    let o = run(&[
         "root-locus",
         "vehicle-conventional",
         "--v-min-mps",
@@ -602,7 +580,7 @@ fn simulate_refuses_absurd_speeds_and_prints_no_numbers_for_a_failed_run() {
         &["--speed-fps 100000", "above 200 m/s"],
     );
     let out = std::env::temp_dir().join(format!("railcurve-{}-fast", std::process::id()));
-    let o = rc(&[
+    let o = run(&[
         "simulate",
         "conventional",
         "--speed-fps",
@@ -727,7 +705,7 @@ fn deep_and_long_expressions_are_refused_or_compiled_never_crash() {
     ];
     for (name, text, refused) in cases {
         let f = temp_file(&format!("deep-{name}.rcm"), &text);
-        let o = rc(&["check", "--model-file", &f.display().to_string()]);
+        let o = run(&["check", "--model-file", &f.display().to_string()]);
         let err = String::from_utf8_lossy(&o.stderr);
         match refused {
             Some(needle) => {
@@ -782,7 +760,7 @@ fn unwritable_out_exits_3_naming_the_path() {
             out,
         ],
     ] {
-        let o = rc(&args);
+        let o = run(&args);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(3), "{args:?}: {err}");
         assert!(err.contains(out), "{args:?}: the path is not named: {err}");
@@ -841,7 +819,7 @@ fn absurd_cases_are_refused_with_their_bound() {
 fn an_unloaded_wheel_is_said_in_words() {
     // 12 in of cant deficiency is within bounds; a carbody centre of mass 3.5 m high unloads
     // the inner wheels.
-    let o = rc(&[
+    let o = run(&[
         "steady",
         "conventional",
         "--curve-deg",

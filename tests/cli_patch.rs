@@ -2,15 +2,10 @@
 //! Hertz on a near-Hertzian pair and its report folder against its contents; bad input must give
 //! exit code 2 with a message naming the offending flag.
 
-use serde_json::Value;
-use std::process::{Command, Output};
+mod cli_support;
+use cli_support::run;
 
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_railcurve"))
-        .args(args)
-        .output()
-        .expect("the railcurve binary runs")
-}
+use serde_json::Value;
 
 /// A cone (λ = 0.05) on knife edges at y = 0 on a 21 × 21 grid: each wheel's single tread patch
 /// carries the vertical load (60 kN) to 1e-9, with the exact peak pressure within 1.5 % of the

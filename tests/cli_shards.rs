@@ -2,32 +2,10 @@
 //! with `railcurve sweep-merge` into the report of the unsharded run, byte for byte; a merge
 //! of an incomplete or mixed set of shards is refused by name (exit 2), never half-done.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod cli_support;
+use cli_support::{ok, run, scratch};
 
-fn rc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_railcurve"))
-        .args(args)
-        .output()
-        .expect("run railcurve")
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = rc(args);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("railcurve-shards-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use std::path::Path;
 
 fn read(d: &Path, f: &str) -> String {
     std::fs::read_to_string(d.join(f)).unwrap_or_else(|e| panic!("{}/{f}: {e}", d.display()))
@@ -56,8 +34,8 @@ fn sweep_args<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
 /// of another run in the folder, is refused with exit code 2 and says which.
 #[test]
 fn sharded_sweeps_merge_into_the_unsharded_table() {
-    let whole = dir("sweep-whole");
-    let parts = dir("sweep-parts");
+    let whole = scratch("shards", "sweep-whole");
+    let parts = scratch("shards", "sweep-parts");
     let (w, p) = (whole.to_str().unwrap(), parts.to_str().unwrap());
     ok(&sweep_args(w, &[]));
     for i in 0..3 {
@@ -69,7 +47,7 @@ fn sharded_sweeps_merge_into_the_unsharded_table() {
     let two = parts.join("shard-00002-of-00003.json");
     let keep = std::fs::read(&two).unwrap();
     std::fs::remove_file(&two).unwrap();
-    let o = rc(&["sweep-merge", p]);
+    let o = run(&["sweep-merge", p]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("1 of 3 shards missing: 2/3"), "{err}");
@@ -79,14 +57,14 @@ fn sharded_sweeps_merge_into_the_unsharded_table() {
     );
     std::fs::write(&two, keep).unwrap();
     // A finished shard is not recomputed.
-    let again = rc(&sweep_args(p, &["--shard", "1/3"]));
+    let again = run(&sweep_args(p, &["--shard", "1/3"]));
     assert!(String::from_utf8_lossy(&again.stderr).contains("already done"));
     let out = ok(&["sweep-merge", p]);
     assert!(out.contains("merged 3 shards: 80 points"), "{out}");
     assert_eq!(read(&whole, "sweep.csv"), read(&parts, "sweep.csv"));
     assert!(parts.join("index.html").exists() && parts.join("flanging_work.svg").exists());
     // A shard of another run (another grid) among them: refused.
-    let other = dir("sweep-other");
+    let other = scratch("shards", "sweep-other");
     let o = other.to_str().unwrap();
     let mut a = sweep_args(o, &["--shard", "0/3"]);
     a[3] = "k_px=1e4 lbf/ft:1e7 lbf/ft:41";
@@ -96,7 +74,7 @@ fn sharded_sweeps_merge_into_the_unsharded_table() {
         parts.join("shard-00000-of-00003.json"),
     )
     .unwrap();
-    let o = rc(&["sweep-merge", p]);
+    let o = run(&["sweep-merge", p]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("different runs"), "{err}");
@@ -108,14 +86,14 @@ fn sharded_sweeps_merge_into_the_unsharded_table() {
 /// Bad shard specifications name the flag and the fix.
 #[test]
 fn bad_shards_are_refused() {
-    let d = dir("bad");
+    let d = scratch("shards", "bad");
     let s = d.to_str().unwrap();
     for (spec, needle) in [
         ("3/3", "0 to N − 1 = 2"),
         ("x", "expected I/N"),
         ("0/0", "N must be"),
     ] {
-        let o = rc(&sweep_args(s, &["--shard", spec]));
+        let o = run(&sweep_args(s, &["--shard", spec]));
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{spec}: {err}");
         assert!(
@@ -123,7 +101,7 @@ fn bad_shards_are_refused() {
             "{spec}: {err}"
         );
     }
-    let o = rc(&["sweep-merge", s]);
+    let o = run(&["sweep-merge", s]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read the folder"));
 }
@@ -132,8 +110,8 @@ fn bad_shards_are_refused() {
 /// merged writes the same realisation and percentile tables as the one-process run.
 #[test]
 fn sharded_roughness_studies_merge_into_the_same_percentiles() {
-    let whole = dir("rough-whole");
-    let parts = dir("rough-parts");
+    let whole = scratch("shards", "rough-whole");
+    let parts = scratch("shards", "rough-parts");
     let common = [
         "roughness",
         "conventional",
@@ -180,7 +158,7 @@ fn sharded_roughness_studies_merge_into_the_same_percentiles() {
 /// Bad settings of the Monte Carlo study name the flag and the fix (exit 2, nothing run).
 #[test]
 fn bad_roughness_settings_are_refused() {
-    let d = dir("rough-bad");
+    let d = scratch("shards", "rough-bad");
     let s = d.to_str().unwrap();
     for (args, needle) in [
         (vec!["--realisations", "0"], "--realisations 0"),
@@ -192,7 +170,7 @@ fn bad_roughness_settings_are_refused() {
     ] {
         let mut a = vec!["roughness", "conventional", "--out", s];
         a.extend(args.iter().copied());
-        let o = rc(&a);
+        let o = run(&a);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{a:?}: {err}");
         assert!(err.contains(needle), "{a:?}: expected `{needle}` in {err}");
@@ -250,7 +228,7 @@ fn sweep_resumes_only_its_own_checkpoint() {
     let same = dir.join("same");
     seed(&same);
     let a = args(&same, &[]);
-    let o = rc(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
     assert_eq!(
         o.status.code(),
         Some(0),
@@ -267,7 +245,7 @@ fn sweep_resumes_only_its_own_checkpoint() {
     let other = dir.join("other");
     seed(&other);
     let b = args(&other, &["--set", "k_py=1e6"]);
-    let o = rc(&b.iter().map(String::as_str).collect::<Vec<_>>());
+    let o = run(&b.iter().map(String::as_str).collect::<Vec<_>>());
     let err = String::from_utf8_lossy(&o.stderr).to_string();
     assert_eq!(o.status.code(), Some(0), "{err}");
     assert!(err.contains("is not this run's"), "{err}");

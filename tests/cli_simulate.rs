@@ -1,30 +1,14 @@
 //! `railcurve simulate` end to end: a general route from a spec string or file, the JSON
 //! summary with its documented keys, and bad run settings refused with the flag named (exit 2).
 
-use std::process::{Command, Output};
-
-fn rc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_railcurve"))
-        .args(args)
-        .output()
-        .expect("run railcurve")
-}
+mod cli_support;
+use cli_support::{fails_with, run};
 
 fn out_dir(name: &str) -> String {
     std::env::temp_dir()
         .join(format!("railcurve-cli-sim-{}-{name}", std::process::id()))
         .display()
         .to_string()
-}
-
-fn fails_with(args: &[&str], needles: &[&str]) {
-    let o = rc(args);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: stderr {err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: expected `{n}` in: {err}");
-    }
-    assert!(!err.contains("panicked"), "{err}");
 }
 
 /// A route with an exit spiral and a left-hand reverse curve, from a TOML file, at 30 ft/s on
@@ -44,7 +28,7 @@ fn json_summary_of_a_reverse_curve_route_from_a_file() {
          [[segment]]\nkind = \"curve\"\nlength = \"10 m\"\ncurve = \"4deg\"\ndirection = \"left\"\n",
     )
     .unwrap();
-    let o = rc(&[
+    let o = run(&[
         "simulate",
         "conventional",
         "--track-file",
@@ -121,7 +105,7 @@ fn json_summary_of_a_reverse_curve_route_from_a_file() {
 #[test]
 fn words_not_debug_structs() {
     let dir = out_dir("words");
-    let o = rc(&[
+    let o = run(&[
         "simulate",
         "conventional",
         "--track",
@@ -218,7 +202,7 @@ fn bad_run_settings_name_the_flag() {
 fn flexible_rails_flag_selects_the_variant() {
     let dir = out_dir("rails");
     let run = |rails: &str| {
-        let o = rc(&[
+        let o = run(&[
             "simulate",
             "conventional",
             "--rails",
