@@ -116,43 +116,22 @@ pub fn nadal_limit(delta: f64, mu: f64) -> f64 {
 /// Breakaway and re-stick events of the elements `names` (demand ratios in
 /// [`Sample::breakaway_ratio`]); their `wheel_s_m` is the reference point's distance.
 pub fn breakaways(grid: &[Sample], names: &[String]) -> Vec<Event> {
-    let mut out = Vec::new();
-    let valid: Vec<&Sample> = grid
-        .iter()
-        .filter(|s| s.breakaway_ratio.len() == names.len())
-        .collect();
-    for w in valid.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        for (k, name) in names.iter().enumerate() {
-            let (g0, g1) = (a.breakaway_ratio[k] - 1.0, b.breakaway_ratio[k] - 1.0);
-            if (g0 >= 0.0) != (g1 >= 0.0) {
-                let (t, s) = crossing(a, b, g0, g1);
-                out.push(Event {
-                    t_s: t,
-                    s_m: s,
-                    wheel_s_m: s,
-                    kind: if g1 >= 0.0 {
-                        EventKind::Breakaway
-                    } else {
-                        EventKind::Restick
-                    },
-                    wheel: name.clone(),
-                    threshold: None,
-                });
-            }
-        }
+    let mut d = BreakawayEvents::new(names);
+    for s in grid {
+        d.push(s);
     }
-    out
+    d.finish()
 }
 
-/// Linear interpolation of the crossing of `g` (from `g0` to `g1`) between two samples.
-fn crossing(a: &Sample, b: &Sample, g0: f64, g1: f64) -> (f64, f64) {
+/// Linear interpolation of the crossing of `g` (from `g0` at `(t0, s0)` to `g1` at
+/// `(t1, s1)`) between two samples.
+fn crossing((t0, s0): (f64, f64), (t1, s1): (f64, f64), g0: f64, g1: f64) -> (f64, f64) {
     let f = if (g0 - g1).abs() > 0.0 {
         (g0 / (g0 - g1)).clamp(0.0, 1.0)
     } else {
         1.0
     };
-    (a.t + f * (b.t - a.t), a.s + f * (b.s - a.s))
+    (t0 + f * (t1 - t0), s0 + f * (s1 - s0))
 }
 
 /// The events of a grid of samples; `names` names the wheels in the order of
@@ -165,82 +144,194 @@ pub fn detect(
     settings: &EventSettings,
     mu: f64,
 ) -> Vec<Event> {
-    let mut out = Vec::new();
-    let Some(first) = grid.iter().find(|s| s.wheels.len() == names.len()) else {
-        return out;
-    };
-    // Static wheel load: the wheelset's mean wheel load at the start.
-    let stat: Vec<f64> = (0..names.len())
-        .map(|w| {
-            let p = w - w % 2;
-            0.5 * (first.wheels[p].vertical_n + first.wheels[p + 1].vertical_n)
-        })
-        .collect();
-    let nadal = |w: &WheelSample| nadal_limit(w.contact_angle_rad, mu);
-    let over = |w: &WheelSample| w.flange && w.l_over_v.is_some_and(|lv| lv > nadal(w));
-    let mut prev: Option<&Sample> = None;
-    for cur in grid.iter().filter(|s| s.wheels.len() == names.len()) {
-        let Some(p) = prev else {
-            prev = Some(cur);
-            continue;
-        };
-        for (w, name) in names.iter().enumerate() {
-            let (a, b) = (&p.wheels[w], &cur.wheels[w]);
-            let mut push = |(t, s): (f64, f64), kind, threshold| {
-                out.push(Event {
-                    t_s: t,
-                    s_m: s,
-                    wheel_s_m: s + offsets[w],
-                    kind,
-                    wheel: name.clone(),
-                    threshold,
-                })
-            };
-            let at_cur = (cur.t, cur.s);
-            if a.flange != b.flange {
-                let k = if b.flange {
-                    EventKind::FlangeContactOnset
-                } else {
-                    EventKind::FlangeContactLoss
-                };
-                push(at_cur, k, None);
-            }
-            if a.two_point != b.two_point {
-                let k = if b.two_point {
-                    EventKind::TwoPointOnset
-                } else {
-                    EventKind::TwoPointLoss
-                };
-                push(at_cur, k, None);
-            }
-            let lim = settings.unload_fraction * stat[w];
-            let (g0, g1) = (a.vertical_n - lim, b.vertical_n - lim);
-            if (g0 >= 0.0) != (g1 >= 0.0) {
-                let k = if g1 < 0.0 {
-                    EventKind::WheelUnloading
-                } else {
-                    EventKind::WheelReloading
-                };
-                push(crossing(p, cur, g0, g1), k, Some(lim));
-            }
-            let (o0, o1) = (over(a), over(b));
-            if o0 != o1 {
-                let k = if o1 {
-                    EventKind::NadalExceeded
-                } else {
-                    EventKind::NadalRecovered
-                };
-                let at = match (a.flange && b.flange, a.l_over_v, b.l_over_v) {
-                    (true, Some(l0), Some(l1)) => crossing(p, cur, l0 - nadal(a), l1 - nadal(b)),
-                    _ => at_cur,
-                };
-                push(at, k, Some(if o1 { nadal(b) } else { nadal(a) }));
+    let mut d = ContactEvents::new(names, offsets, settings, mu);
+    for s in grid {
+        d.push(s);
+    }
+    d.finish()
+}
+
+/// [`breakaways`] one grid point at a time: each point is compared with the last valid one
+/// (a copy of its demand ratios, in a buffer reused from point to point), so that a caller
+/// need not keep the grid. The same events, in the same order, as [`breakaways`] of the grid
+/// pushed.
+pub(crate) struct BreakawayEvents<'a> {
+    names: &'a [String],
+    prev: Option<(f64, f64)>,
+    prev_ratio: Vec<f64>,
+    out: Vec<Event>,
+}
+
+impl<'a> BreakawayEvents<'a> {
+    /// Detection for the elements `names`.
+    pub(crate) fn new(names: &'a [String]) -> Self {
+        Self {
+            names,
+            prev: None,
+            prev_ratio: Vec::with_capacity(names.len()),
+            out: Vec::new(),
+        }
+    }
+
+    /// The next grid point (a point without every element's ratio is skipped).
+    pub(crate) fn push(&mut self, b: &Sample) {
+        if b.breakaway_ratio.len() != self.names.len() {
+            return;
+        }
+        if let Some(at0) = self.prev {
+            for (k, name) in self.names.iter().enumerate() {
+                let (g0, g1) = (self.prev_ratio[k] - 1.0, b.breakaway_ratio[k] - 1.0);
+                if (g0 >= 0.0) != (g1 >= 0.0) {
+                    let (t, s) = crossing(at0, (b.t, b.s), g0, g1);
+                    self.out.push(Event {
+                        t_s: t,
+                        s_m: s,
+                        wheel_s_m: s,
+                        kind: if g1 >= 0.0 {
+                            EventKind::Breakaway
+                        } else {
+                            EventKind::Restick
+                        },
+                        wheel: name.clone(),
+                        threshold: None,
+                    });
+                }
             }
         }
-        prev = Some(cur);
+        self.prev = Some((b.t, b.s));
+        self.prev_ratio.clear();
+        self.prev_ratio.extend_from_slice(&b.breakaway_ratio);
     }
-    out.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
-    out
+
+    /// The events, in the order found.
+    pub(crate) fn finish(self) -> Vec<Event> {
+        self.out
+    }
+}
+
+/// [`detect`] one grid point at a time: each point with every wheel is compared with the last
+/// such point (a copy of its wheels, in a buffer reused from point to point), so that a caller
+/// need not keep the grid. The same events, in the same order, as [`detect`] of the grid
+/// pushed.
+pub(crate) struct ContactEvents<'a> {
+    names: &'a [String],
+    offsets: &'a [f64],
+    settings: &'a EventSettings,
+    mu: f64,
+    /// Static wheel loads (from the first point with every wheel; empty before).
+    stat: Vec<f64>,
+    prev: Option<(f64, f64)>,
+    prev_wheels: Vec<WheelSample>,
+    out: Vec<Event>,
+}
+
+impl<'a> ContactEvents<'a> {
+    /// Detection for the wheels `names` at `offsets` (as [`detect`]).
+    pub(crate) fn new(
+        names: &'a [String],
+        offsets: &'a [f64],
+        settings: &'a EventSettings,
+        mu: f64,
+    ) -> Self {
+        Self {
+            names,
+            offsets,
+            settings,
+            mu,
+            stat: Vec::new(),
+            prev: None,
+            prev_wheels: Vec::with_capacity(names.len()),
+            out: Vec::new(),
+        }
+    }
+
+    /// The next grid point (a point without every wheel is skipped).
+    pub(crate) fn push(&mut self, cur: &Sample) {
+        let names = self.names;
+        if cur.wheels.len() != names.len() {
+            return;
+        }
+        if self.prev.is_none() {
+            // Static wheel load: the wheelset's mean wheel load at the start.
+            self.stat = (0..names.len())
+                .map(|w| {
+                    let p = w - w % 2;
+                    0.5 * (cur.wheels[p].vertical_n + cur.wheels[p + 1].vertical_n)
+                })
+                .collect();
+        }
+        if let Some(at0) = self.prev {
+            let mu = self.mu;
+            let nadal = |w: &WheelSample| nadal_limit(w.contact_angle_rad, mu);
+            let over = |w: &WheelSample| w.flange && w.l_over_v.is_some_and(|lv| lv > nadal(w));
+            let at_cur = (cur.t, cur.s);
+            for (w, name) in names.iter().enumerate() {
+                let (a, b) = (&self.prev_wheels[w], &cur.wheels[w]);
+                let offset = self.offsets[w];
+                let out = &mut self.out;
+                let mut push = |(t, s): (f64, f64), kind, threshold| {
+                    out.push(Event {
+                        t_s: t,
+                        s_m: s,
+                        wheel_s_m: s + offset,
+                        kind,
+                        wheel: name.clone(),
+                        threshold,
+                    })
+                };
+                if a.flange != b.flange {
+                    let k = if b.flange {
+                        EventKind::FlangeContactOnset
+                    } else {
+                        EventKind::FlangeContactLoss
+                    };
+                    push(at_cur, k, None);
+                }
+                if a.two_point != b.two_point {
+                    let k = if b.two_point {
+                        EventKind::TwoPointOnset
+                    } else {
+                        EventKind::TwoPointLoss
+                    };
+                    push(at_cur, k, None);
+                }
+                let lim = self.settings.unload_fraction * self.stat[w];
+                let (g0, g1) = (a.vertical_n - lim, b.vertical_n - lim);
+                if (g0 >= 0.0) != (g1 >= 0.0) {
+                    let k = if g1 < 0.0 {
+                        EventKind::WheelUnloading
+                    } else {
+                        EventKind::WheelReloading
+                    };
+                    push(crossing(at0, at_cur, g0, g1), k, Some(lim));
+                }
+                let (o0, o1) = (over(a), over(b));
+                if o0 != o1 {
+                    let k = if o1 {
+                        EventKind::NadalExceeded
+                    } else {
+                        EventKind::NadalRecovered
+                    };
+                    let at = match (a.flange && b.flange, a.l_over_v, b.l_over_v) {
+                        (true, Some(l0), Some(l1)) => {
+                            crossing(at0, at_cur, l0 - nadal(a), l1 - nadal(b))
+                        }
+                        _ => at_cur,
+                    };
+                    push(at, k, Some(if o1 { nadal(b) } else { nadal(a) }));
+                }
+            }
+        }
+        self.prev = Some((cur.t, cur.s));
+        self.prev_wheels.clear();
+        self.prev_wheels.extend_from_slice(&cur.wheels);
+    }
+
+    /// The events in time order.
+    pub(crate) fn finish(mut self) -> Vec<Event> {
+        self.out.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+        self.out
+    }
 }
 
 #[cfg(test)]

@@ -921,6 +921,23 @@ pub struct Peaks {
 }
 
 impl Peaks {
+    /// Take the grid point `s` into the maxima (the same values as [`Peaks::of`] of the
+    /// points pushed).
+    fn push(&mut self, s: &Sample) {
+        fn up(m: &mut Option<f64>, v: Option<f64>) {
+            if let Some(v) = v {
+                *m = Some(m.map_or(v, |a| a.max(v)));
+            }
+        }
+        up(&mut self.lead_outer_force_n, s.lead_outer_force_n);
+        up(&mut self.lead_outer_l_over_v, s.lead_outer_l_over_v);
+        up(&mut self.flanging_work_n, s.flanging_work_n);
+        for w in &s.wheels {
+            up(&mut self.flange_force_n, w.flange.then_some(w.lateral_n));
+            up(&mut self.l_over_v, w.l_over_v);
+        }
+    }
+
     fn of(grid: &[Sample]) -> Self {
         let max = |it: &mut dyn Iterator<Item = f64>| it.reduce(f64::max);
         Self {
@@ -1406,72 +1423,6 @@ fn drive_with(
         .iter()
         .map(|&b| (dof(b, DofKind::Lateral), dof(b, DofKind::Yaw)))
         .collect();
-    let mut grid: Vec<Sample> = Vec::with_capacity(sol.t.len());
-    let mut u = vec![0.0; info.n_inputs()];
-    let mut patches = Vec::with_capacity(4);
-    for (t, x) in sol.t.iter().zip(&sol.x) {
-        let (q, qd) = x.split_at(n);
-        let s = speed * t;
-        let outer = outer_side.at(s + x_lead);
-        let mut wheels = Vec::with_capacity(2 * blocks.len());
-        let xs = track_inputs(&route, &info, &x_body, &irr, s, speed, &mut u)
-            .ok()
-            .and_then(|_| model.external_inputs(q, qd, &u).ok());
-        let mut lead = None;
-        if let Some(xs) = &xs {
-            for (k, (slot, block)) in blocks.iter().enumerate() {
-                let pair = match path {
-                    GridPath::Fast => block
-                        .outputs_and_patches(&xs[*slot], &mut patches)
-                        .map(|out| wheel_samples_of(&out, &xs[*slot], &patches)),
-                    GridPath::Reference => block
-                        .evaluate_patches(&xs[*slot])
-                        .map(|rep| wheel_samples(&rep)),
-                };
-                let Ok(pair) = pair else {
-                    wheels.clear();
-                    lead = None;
-                    break;
-                };
-                if k == 0 {
-                    let w = if outer == Side::Left {
-                        pair[0]
-                    } else {
-                        pair[1]
-                    };
-                    lead = Some((w.lateral_n, w.work_n, w.l_over_v));
-                }
-                wheels.extend(pair);
-            }
-        }
-        let breakaway_ratio = model
-            .breakaway_states(q, qd, &u)
-            .map(|v| {
-                v.iter()
-                    .map(|(d, l)| if *l > 0.0 { d.abs() / l } else { f64::INFINITY })
-                    .collect()
-            })
-            .unwrap_or_default();
-        let wsv = ws_dofs
-            .iter()
-            .map(|&(y, yaw)| {
-                (
-                    y.map(|i| q[i]).unwrap_or(0.0),
-                    yaw.map(|i| q[i]).unwrap_or(0.0),
-                )
-            })
-            .collect();
-        grid.push(Sample {
-            t: *t,
-            s,
-            wheelsets: wsv,
-            lead_outer_force_n: lead.map(|l| l.0),
-            flanging_work_n: lead.map(|l| l.1),
-            lead_outer_l_over_v: lead.and_then(|l| l.2),
-            wheels,
-            breakaway_ratio,
-        });
-    }
     let wheel_names: Vec<String> = ws
         .iter()
         .filter(|&&b| info.externals.iter().any(|e| e.body == Some(b)))
@@ -1485,17 +1436,116 @@ fn drive_with(
         .filter(|&&b| info.externals.iter().any(|e| e.body == Some(b)))
         .flat_map(|&b| [x_body[b], x_body[b]])
         .collect();
-    let mut events = events::detect(&grid, &wheel_names, &wheel_x, &drive.events, mu_flange);
-    events.extend(events::breakaways(&grid, &info.breakaways));
+    // The grid is evaluated one point at a time into one reused `Sample`; the fast path finds
+    // the events and peaks as it goes and keeps only the output samples, the reference path
+    // keeps every point and finds them over the whole grid afterwards.
+    let n_grid = sol.t.len();
+    let kept = |k: usize| k % per == 0 || k + 1 == n_grid && sol.status.is_completed();
+    let mut contact_events =
+        events::ContactEvents::new(&wheel_names, &wheel_x, &drive.events, mu_flange);
+    let mut breakaway_events = events::BreakawayEvents::new(&info.breakaways);
+    let mut peaks = Peaks::default();
+    let mut grid: Vec<Sample> = Vec::new();
+    let mut samples: Vec<Sample> = Vec::with_capacity(n_grid / per + 2);
+    let mut u = vec![0.0; info.n_inputs()];
+    let mut patches = Vec::with_capacity(4);
+    let mut cur = Sample {
+        t: 0.0,
+        s: 0.0,
+        wheelsets: Vec::with_capacity(ws_dofs.len()),
+        lead_outer_force_n: None,
+        flanging_work_n: None,
+        lead_outer_l_over_v: None,
+        wheels: Vec::with_capacity(2 * blocks.len()),
+        breakaway_ratio: Vec::with_capacity(info.breakaways.len()),
+    };
+    for (k, (t, x)) in sol.t.iter().zip(&sol.x).enumerate() {
+        let (q, qd) = x.split_at(n);
+        let s = speed * t;
+        let outer = outer_side.at(s + x_lead);
+        cur.wheels.clear();
+        let xs = track_inputs(&route, &info, &x_body, &irr, s, speed, &mut u)
+            .ok()
+            .and_then(|_| model.external_inputs(q, qd, &u).ok());
+        let mut lead = None;
+        if let Some(xs) = &xs {
+            for (b, (slot, block)) in blocks.iter().enumerate() {
+                let pair = match path {
+                    GridPath::Fast => block
+                        .outputs_and_patches(&xs[*slot], &mut patches)
+                        .map(|out| wheel_samples_of(&out, &xs[*slot], &patches)),
+                    GridPath::Reference => block
+                        .evaluate_patches(&xs[*slot])
+                        .map(|rep| wheel_samples(&rep)),
+                };
+                let Ok(pair) = pair else {
+                    cur.wheels.clear();
+                    lead = None;
+                    break;
+                };
+                if b == 0 {
+                    let w = if outer == Side::Left {
+                        pair[0]
+                    } else {
+                        pair[1]
+                    };
+                    lead = Some((w.lateral_n, w.work_n, w.l_over_v));
+                }
+                cur.wheels.extend(pair);
+            }
+        }
+        cur.breakaway_ratio.clear();
+        if let Ok(v) = model.breakaway_states(q, qd, &u) {
+            cur.breakaway_ratio.extend(
+                v.iter()
+                    .map(|(d, l)| if *l > 0.0 { d.abs() / l } else { f64::INFINITY }),
+            );
+        }
+        cur.wheelsets.clear();
+        cur.wheelsets.extend(ws_dofs.iter().map(|&(y, yaw)| {
+            (
+                y.map(|i| q[i]).unwrap_or(0.0),
+                yaw.map(|i| q[i]).unwrap_or(0.0),
+            )
+        }));
+        cur.t = *t;
+        cur.s = s;
+        cur.lead_outer_force_n = lead.map(|l| l.0);
+        cur.flanging_work_n = lead.map(|l| l.1);
+        cur.lead_outer_l_over_v = lead.and_then(|l| l.2);
+        match path {
+            GridPath::Fast => {
+                contact_events.push(&cur);
+                breakaway_events.push(&cur);
+                peaks.push(&cur);
+                if kept(k) {
+                    samples.push(cur.clone());
+                }
+            }
+            GridPath::Reference => grid.push(cur.clone()),
+        }
+    }
+    let mut events = match path {
+        GridPath::Fast => {
+            let mut events = contact_events.finish();
+            events.extend(breakaway_events.finish());
+            events
+        }
+        GridPath::Reference => {
+            let mut events =
+                events::detect(&grid, &wheel_names, &wheel_x, &drive.events, mu_flange);
+            events.extend(events::breakaways(&grid, &info.breakaways));
+            peaks = Peaks::of(&grid);
+            samples = grid
+                .into_iter()
+                .enumerate()
+                .filter(|(k, _)| kept(*k))
+                .map(|(_, s)| s)
+                .collect();
+            events
+        }
+    };
     events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
-    let peaks = Peaks::of(&grid);
-    let n_grid = grid.len();
-    let samples: Vec<Sample> = grid
-        .into_iter()
-        .enumerate()
-        .filter(|(k, _)| k % per == 0 || *k + 1 == n_grid && sol.status.is_completed())
-        .map(|(_, s)| s)
-        .collect();
 
     // The steady state of the final section, and the last state against it.
     let final_case = case_at(drive.distance_m)?;
