@@ -1496,10 +1496,13 @@ fn drive_with(
         }
         cur.breakaway_ratio.clear();
         if let Ok(v) = model.breakaway_states(q, qd, &u) {
-            cur.breakaway_ratio.extend(
-                v.iter()
-                    .map(|(d, l)| if *l > 0.0 { d.abs() / l } else { f64::INFINITY }),
-            );
+            cur.breakaway_ratio.extend(v.iter().map(|(d, l)| {
+                if *l > 0.0 {
+                    d.abs() / l
+                } else {
+                    f64::INFINITY
+                }
+            }));
         }
         cur.wheelsets.clear();
         cur.wheelsets.extend(ws_dofs.iter().map(|&(y, yaw)| {
@@ -1823,26 +1826,44 @@ mod tests {
         }
     }
 
-    /// The event grid's fast path (one reused patch buffer, `wheel_samples_of`) gives the
-    /// whole run of the straightforward path (the full contact report of every block at every
-    /// grid point, `wheel_samples`) on the seed's baseline entry, truck and full vehicle: every
-    /// sample, event, peak, the steady reference and the final check to 1e-9 relative (they
-    /// are the same arithmetic, so in fact equal); only the measured wall-clock time differs.
-    /// The runs pass through two-point contact, so the flange patches are covered.
+    /// The event grid's fast path (one reused patch buffer, `wheel_samples_of`; events and
+    /// peaks found point by point, only the output samples kept) gives the whole run of the
+    /// straightforward path (the full contact report of every block at every grid point,
+    /// `wheel_samples`, every point kept and the events and peaks found over the whole grid
+    /// afterwards) on the seed's baseline entry, truck and full vehicle, and on a reverse
+    /// curve (right, then left through a reverse spiral: flange contact taken up, left and
+    /// taken up on the other rail) with the truck: every sample, event, peak, the steady
+    /// reference and the final check to 1e-9 relative (they are the same arithmetic, so in
+    /// fact equal); only the measured wall-clock time differs. The runs pass through
+    /// two-point contact, so the flange patches are covered.
     #[test]
     fn fast_event_grid_equals_the_reference_path() {
         let entry = EntrySpec {
             speed_fps: Some(45.0),
             ..EntrySpec::default()
+        };
+        let reverse = DriveSpec {
+            entry: entry.clone(),
+            track: Some(
+                "tangent:10m,spiral:150ft,curve:10deg:30m:se=6in,spiral:150ft,curve:10deg:40m:left:se=6in"
+                    .into(),
+            ),
+            ..DriveSpec::default()
         }
         .resolve()
         .unwrap();
-        for model in ["conventional", "vehicle-conventional"] {
+        let baseline = entry.resolve().unwrap().drive();
+        let cases = [
+            ("conventional", &baseline),
+            ("vehicle-conventional", &baseline),
+            ("conventional", &reverse),
+        ];
+        for (model, drive) in cases {
             let asm = crate::setup::SetupSpec::builtin(model)
                 .build(&crate::setup::TableCache::new())
                 .unwrap();
             let (m, setup) = (asm.model.as_ref(), &asm.contact);
-            let run = |path| drive_with(m, setup, &entry.drive(), None, path).unwrap();
+            let run = |path| drive_with(m, setup, drive, None, path).unwrap();
             let (fast, reference) = (run(GridPath::Fast), run(GridPath::Reference));
             assert!(fast.completed(), "{model}: {}", fast.status);
             assert!(
@@ -1852,6 +1873,19 @@ mod tests {
                 "{model}: the entry reaches two-point contact"
             );
             assert!(!fast.events.is_empty(), "{model}: events found");
+            if std::ptr::eq(drive, &reverse) {
+                // Flange contact on both rails: onsets on a left and on a right wheel.
+                for side in ["left", "right"] {
+                    assert!(
+                        fast.events
+                            .iter()
+                            .any(|e| e.kind == EventKind::FlangeContactOnset
+                                && e.wheel.ends_with(side)),
+                        "{model}: flange contact on the {side} rail: {:?}",
+                        fast.events
+                    );
+                }
+            }
             let (a, b) = (
                 serde_json::to_value(&fast).unwrap(),
                 serde_json::to_value(&reference).unwrap(),
