@@ -1440,7 +1440,7 @@ fn drive_with(
     // the events and peaks as it goes and keeps only the output samples, the reference path
     // keeps every point and finds them over the whole grid afterwards.
     let n_grid = sol.t.len();
-    let kept = |k: usize| k % per == 0 || k + 1 == n_grid && sol.status.is_completed();
+    let kept = |k: usize| k.is_multiple_of(per) || k + 1 == n_grid && sol.status.is_completed();
     let mut contact_events =
         events::ContactEvents::new(&wheel_names, &wheel_x, &drive.events, mu_flange);
     let mut breakaway_events = events::BreakawayEvents::new(&info.breakaways);
