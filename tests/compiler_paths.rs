@@ -60,6 +60,19 @@ fn compare(a: &dyn Model, b: &dyn Model, q: &[f64], qd: &[f64], u: &[f64]) {
             assert!(close(*x, *y, 1e-12, 1e-12), "external input {x} vs {y}");
         }
     }
+    // The non-allocating variant writes the same inputs, concatenated, bit for bit; a buffer
+    // of the wrong length is a dimension error.
+    for (m, xs) in [(a, &xa), (b, &xb)] {
+        let flat: Vec<f64> = xs.iter().flatten().copied().collect();
+        let mut out = vec![f64::NAN; flat.len()];
+        m.external_inputs_into(q, qd, u, &mut out).unwrap();
+        assert_eq!(out, flat);
+        let mut long = vec![0.0; flat.len() + 1];
+        assert!(matches!(
+            m.external_inputs_into(q, qd, u, &mut long),
+            Err(railcurve::runtime::EvalError::Dimension { .. })
+        ));
+    }
     let (mut ma, mut mb) = (vec![0.0; n * n], vec![0.0; n * n]);
     a.mass_matrix(q, u, &mut ma).unwrap();
     b.mass_matrix(q, u, &mut mb).unwrap();

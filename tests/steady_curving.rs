@@ -430,3 +430,51 @@ fn contact_table_range_is_a_setting_and_the_failure_says_so() {
     let yaw = state(&m, &r, "ws.yaw");
     assert!(yaw.abs() < 1e-2 * L0 * case.curvature, "{yaw}");
 }
+
+/// The runtime's steady Newton gives bit for bit the same report in a fresh workspace, in a
+/// caller's workspace that last served models of other sizes (the single wheelset, the full
+/// conventional vehicle), and in the thread's workspace (`steady`), on the built-in models with
+/// the AAR 1:20 wheel on worn rail (two-point contact) in a 10° curve at balance speed, each
+/// from its equilibrium scaled by 1.01 (unscaled, `max |r| ≤ 1e-6`); each converges to the library's steady solution
+/// (`railcurve::steady::solve`) within 1e-6 of its largest unknown.
+#[test]
+fn newton_workspace_reuse_is_bit_identical_on_builtin_models() {
+    use railcurve::runtime::solve::{
+        steady as newton_steady, steady_with, NewtonSettings, NewtonWorkspace,
+    };
+    let cache = TableCache::new();
+    let case = railcurve::studies::balanced_case(10.0).unwrap();
+    let settings = SteadySettings::default();
+    // Unscaled, converged at max |r| <= 1e-6 N (N m), as in the CasADi peer.
+    let newton = &NewtonSettings {
+        residual_tol: 1e-6,
+        max_iterations: 50,
+        ..NewtonSettings::default()
+    };
+    let mut ws = NewtonWorkspace::new();
+    for pass in 0..2 {
+        for name in ["conventional", "wheelset", "vehicle-conventional"] {
+            let a = railcurve::setup::SetupSpec::builtin(name)
+                .contact("wheel", "aar-1in20")
+                .contact("rail", "worn-aar")
+                .build(&cache)
+                .unwrap();
+            let m = a.model.as_ref();
+            let base = solve(m, &a.contact, &case, None, &settings).unwrap();
+            assert!(base.converged, "{name}: {}", base.status);
+            let z = base.z();
+            let near: Vec<f64> = z.iter().map(|v| 1.01 * v).collect();
+            let u = railcurve::steady::inputs(m, &case).unwrap();
+            let reused = steady_with(m, &near, &u, newton, &mut ws).unwrap();
+            let fresh = steady_with(m, &near, &u, newton, &mut NewtonWorkspace::new()).unwrap();
+            let shared = newton_steady(m, &near, &u, newton).unwrap();
+            assert_eq!(reused, fresh, "pass {pass}, {name}");
+            assert_eq!(shared, fresh, "pass {pass}, {name}");
+            assert!(reused.status.is_converged(), "{name}: {}", reused.status);
+            let scale = z.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+            for (i, (x, r)) in reused.x.iter().zip(&z).enumerate() {
+                assert!((x - r).abs() <= 1e-6 * scale, "{name}: z[{i}] {x} vs {r}");
+            }
+        }
+    }
+}

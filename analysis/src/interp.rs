@@ -300,6 +300,21 @@ impl Model for InterpretedModel {
         }
         Ok(out)
     }
+    fn external_inputs_into(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        u: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), EvalError> {
+        let n = self.info.n_dof();
+        Self::check("q", q, n)?;
+        Self::check("qd", qd, n)?;
+        Self::check("u", u, self.info.n_inputs())?;
+        let total: usize = self.info.externals.iter().map(|e| e.n_inputs).sum();
+        Self::check("external inputs", out, total)?;
+        self.run(&self.tapes.external_args, q, qd, u, out)
+    }
     fn mass_matrix(&self, q: &[f64], u: &[f64], m: &mut [f64]) -> Result<(), EvalError> {
         let n = self.info.n_dof();
         Self::check("q", q, n)?;

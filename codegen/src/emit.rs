@@ -734,6 +734,13 @@ pub fn emit(prog: &Program, opts: EmitOptions) -> TokenStream {
                     for l in lens { res.push(flat[k..k + l].to_vec()); k += l; }
                     Ok(res)
                 }
+                fn external_inputs_into(&self, q: &[f64], qd: &[f64], u: &[f64], out: &mut [f64]) -> Result<(), ::railcurve_runtime::EvalError> {
+                    Self::check_len("q", q, #n)?; Self::check_len("qd", qd, #n)?; Self::check_len("u", u, #n_inputs)?; Self::check_len("external inputs", out, #n_slot_args)?;
+                    let p = &self.params;
+                    out.fill(0.0);
+                    #xa_body
+                    Ok(())
+                }
                 #breakaway_fn
                 fn mass_matrix(&self, q: &[f64], u: &[f64], out: &mut [f64]) -> Result<(), ::railcurve_runtime::EvalError> {
                     Self::check_len("q", q, #n)?; Self::check_len("u", u, #n_inputs)?; Self::check_len("mass matrix", out, #nn)?;

@@ -359,6 +359,35 @@ pub trait Model: Send + Sync {
         Ok(Vec::new())
     }
 
+    /// [`Model::external_inputs`] without allocating: every slot's input vector, concatenated
+    /// in slot order (slot `k` has [`ModelInfo::externals`]`[k].n_inputs` entries), written
+    /// into `out`, whose length must be their sum (otherwise [`EvalError::Dimension`]). The
+    /// generated models write them in place without allocating; the interpreted ones evaluate
+    /// their tape into `out` (the tape allocates its registers per evaluation, as for every
+    /// interpreted function); the default (for hand-written models) copies
+    /// [`Model::external_inputs`].
+    fn external_inputs_into(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        u: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), EvalError> {
+        let xs = self.external_inputs(q, qd, u)?;
+        let total: usize = xs.iter().map(Vec::len).sum();
+        if out.len() != total {
+            return Err(EvalError::Dimension {
+                what: "external inputs",
+                expected: total,
+                found: out.len(),
+            });
+        }
+        for (o, x) in out.iter_mut().zip(xs.iter().flatten()) {
+            *o = *x;
+        }
+        Ok(())
+    }
+
     /// The elastic demand `k δ` and the limit of each breakaway element
     /// ([`ModelInfo::breakaways`]); the element slips while `|k δ| ≥ limit`. The default (for
     /// hand-written models without such elements) returns none.

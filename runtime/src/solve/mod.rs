@@ -47,31 +47,29 @@ pub use continuation::{
     Predictor,
 };
 pub use newton::{
-    solve, LinearSolver, NewtonReport, NewtonSettings, NewtonStatus, Statistics, TrustNorm,
-    SPARSE_MAX_DENSITY, SPARSE_MIN_DIM,
+    solve, solve_with, LinearSolver, NewtonReport, NewtonSettings, NewtonStatus, NewtonWorkspace,
+    Statistics, TrustNorm, SPARSE_MAX_DENSITY, SPARSE_MIN_DIM,
 };
 pub use sparse::{CscMatrix, SparseLu};
-pub use steady::{steady, SteadyProblem};
+pub use steady::{steady, steady_with, SteadyProblem};
 
 use crate::EvalError;
-use nalgebra::{DMatrix, DVector};
 
 /// A square nonlinear system `r(x) = 0` with an exact Jacobian.
+///
+/// The solver hands the problem its own storage: `x`, `r` and the row-major Jacobian are
+/// slices of a [`NewtonWorkspace`], written in place (no copy, no allocation).
 pub trait Problem {
     /// Number of unknowns (and of equations).
     fn dim(&self) -> usize;
 
     /// Evaluate the residual `r(x)` into `r` (length [`Problem::dim`]).
-    fn residual(&mut self, x: &DVector<f64>, r: &mut DVector<f64>) -> Result<(), EvalError>;
+    fn residual(&mut self, x: &[f64], r: &mut [f64]) -> Result<(), EvalError>;
 
-    /// Evaluate the residual and its Jacobian `J_ij = ∂r_i/∂x_j` into `jac` (`dim × dim`; every
-    /// entry must be written, the matrix is reused between calls).
-    fn jacobian(
-        &mut self,
-        x: &DVector<f64>,
-        r: &mut DVector<f64>,
-        jac: &mut DMatrix<f64>,
-    ) -> Result<(), EvalError>;
+    /// Evaluate the residual and its Jacobian `J_ij = ∂r_i/∂x_j` into `jac`, row-major
+    /// (`jac[i * dim + j]`, as [`crate::Model::steady_jacobian`] writes it; every entry must
+    /// be written, the storage is reused between calls).
+    fn jacobian(&mut self, x: &[f64], r: &mut [f64], jac: &mut [f64]) -> Result<(), EvalError>;
 
     /// The structural pattern of the Jacobian, if known: `(row, col)` pairs outside which
     /// every entry of [`Problem::jacobian`] is zero at every `x` (repeats allowed). With it,
@@ -84,11 +82,12 @@ pub trait Problem {
     }
 }
 
-/// A [`Problem`] made of two closures: the residual and the residual with its Jacobian.
+/// A [`Problem`] made of two closures: the residual and the residual with its (row-major)
+/// Jacobian.
 pub struct FnProblem<R, J>
 where
-    R: FnMut(&DVector<f64>, &mut DVector<f64>) -> Result<(), EvalError>,
-    J: FnMut(&DVector<f64>, &mut DVector<f64>, &mut DMatrix<f64>) -> Result<(), EvalError>,
+    R: FnMut(&[f64], &mut [f64]) -> Result<(), EvalError>,
+    J: FnMut(&[f64], &mut [f64], &mut [f64]) -> Result<(), EvalError>,
 {
     dim: usize,
     residual: R,
@@ -98,10 +97,11 @@ where
 
 impl<R, J> FnProblem<R, J>
 where
-    R: FnMut(&DVector<f64>, &mut DVector<f64>) -> Result<(), EvalError>,
-    J: FnMut(&DVector<f64>, &mut DVector<f64>, &mut DMatrix<f64>) -> Result<(), EvalError>,
+    R: FnMut(&[f64], &mut [f64]) -> Result<(), EvalError>,
+    J: FnMut(&[f64], &mut [f64], &mut [f64]) -> Result<(), EvalError>,
 {
-    /// A problem of `dim` unknowns from a residual closure and a residual-plus-Jacobian closure.
+    /// A problem of `dim` unknowns from a residual closure and a residual-plus-Jacobian closure
+    /// (the Jacobian row-major, see [`Problem::jacobian`]).
     pub fn new(dim: usize, residual: R, jacobian: J) -> Self {
         Self {
             dim,
@@ -120,21 +120,16 @@ where
 
 impl<R, J> Problem for FnProblem<R, J>
 where
-    R: FnMut(&DVector<f64>, &mut DVector<f64>) -> Result<(), EvalError>,
-    J: FnMut(&DVector<f64>, &mut DVector<f64>, &mut DMatrix<f64>) -> Result<(), EvalError>,
+    R: FnMut(&[f64], &mut [f64]) -> Result<(), EvalError>,
+    J: FnMut(&[f64], &mut [f64], &mut [f64]) -> Result<(), EvalError>,
 {
     fn dim(&self) -> usize {
         self.dim
     }
-    fn residual(&mut self, x: &DVector<f64>, r: &mut DVector<f64>) -> Result<(), EvalError> {
+    fn residual(&mut self, x: &[f64], r: &mut [f64]) -> Result<(), EvalError> {
         (self.residual)(x, r)
     }
-    fn jacobian(
-        &mut self,
-        x: &DVector<f64>,
-        r: &mut DVector<f64>,
-        jac: &mut DMatrix<f64>,
-    ) -> Result<(), EvalError> {
+    fn jacobian(&mut self, x: &[f64], r: &mut [f64], jac: &mut [f64]) -> Result<(), EvalError> {
         (self.jacobian)(x, r, jac)
     }
     fn jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {

@@ -177,11 +177,15 @@ fn positive(name: &'static str, value: f64) -> Result<(), SolveError> {
     }
 }
 
-fn scales(what: &'static str, s: &[f64], n: usize) -> Result<DVector<f64>, SolveError> {
-    if s.is_empty() {
-        return Ok(DVector::from_element(n, 1.0));
-    }
-    if s.len() != n {
+/// Check the scale vector `s` (empty: all ones) for `n` unknowns and write it into `out`
+/// (resized only if its length differs).
+fn scales_into(
+    what: &'static str,
+    s: &[f64],
+    n: usize,
+    out: &mut DVector<f64>,
+) -> Result<(), SolveError> {
+    if !s.is_empty() && s.len() != n {
         return Err(SolveError::Dimension {
             what,
             expected: n,
@@ -193,13 +197,34 @@ fn scales(what: &'static str, s: &[f64], n: usize) -> Result<DVector<f64>, Solve
             return Err(SolveError::InvalidScale { what, index, value });
         }
     }
-    Ok(DVector::from_column_slice(s))
+    if out.len() != n {
+        *out = DVector::zeros(n);
+    }
+    if s.is_empty() {
+        out.fill(1.0);
+    } else {
+        out.copy_from_slice(s);
+    }
+    Ok(())
 }
 
 impl NewtonSettings {
     /// Check every setting; `n` is the number of unknowns (for the scale vectors). Returns the
     /// residual and unknown scale vectors.
     pub fn validate(&self, n: usize) -> Result<(DVector<f64>, DVector<f64>), SolveError> {
+        let (mut sr, mut sx) = (DVector::zeros(n), DVector::zeros(n));
+        self.validate_into(n, &mut sr, &mut sx)?;
+        Ok((sr, sx))
+    }
+
+    /// [`NewtonSettings::validate`] writing the scale vectors into `sr` and `sx` (resized if
+    /// their length is not `n`), without allocating otherwise.
+    fn validate_into(
+        &self,
+        n: usize,
+        sr: &mut DVector<f64>,
+        sx: &mut DVector<f64>,
+    ) -> Result<(), SolveError> {
         positive("residual_tol", self.residual_tol)?;
         positive("step_tol", self.step_tol)?;
         positive("initial_trust_radius", self.initial_trust_radius)?;
@@ -228,9 +253,8 @@ impl NewtonSettings {
                 reason: "must be below 1",
             });
         }
-        let sr = scales("residual_scale", &self.residual_scale, n)?;
-        let sx = scales("unknown_scale", &self.unknown_scale, n)?;
-        Ok((sr, sx))
+        scales_into("residual_scale", &self.residual_scale, n, sr)?;
+        scales_into("unknown_scale", &self.unknown_scale, n, sx)
     }
 }
 
@@ -404,6 +428,7 @@ fn dogleg(
 
 /// One point of the iteration: scaled unknowns `z`, raw residual `r`, scaled residual
 /// `F = D_r⁻¹ r` and merit `φ = ½‖F‖²`.
+#[derive(Debug, Clone)]
 struct Point {
     z: DVector<f64>,
     r: DVector<f64>,
@@ -422,19 +447,120 @@ impl Point {
     }
 }
 
-struct State<'a, P: Problem + ?Sized> {
-    problem: &'a mut P,
+/// The storage of [`solve_with`]: every vector and matrix of the iteration (the iterate and
+/// the trial point, the raw and the scaled Jacobian, the dense LU, the dogleg's Newton step,
+/// gradient, Cauchy point and trial step, the line search's direction), and the sparse LU's
+/// analysis of the last pattern solved ([`solve`], "Linear algebra").
+///
+/// A workspace is sized for one number of unknowns at a time: a solve of another size resizes
+/// it (allocating once), a solve of the same size allocates nothing but its report's two
+/// vectors. Nothing but storage is carried from one solve to the next, so a solve with a
+/// reused workspace gives bit for bit the result of one with a fresh workspace. [`solve`] and
+/// [`super::steady()`] use a workspace kept per thread; hold one yourself for
+/// [`solve_with`] when many solves run on a thread that also runs other work.
+#[derive(Debug, Clone, Default)]
+pub struct NewtonWorkspace {
+    n: usize,
+    /// The residual and unknown scales `s_r`, `s_x` of the current solve.
     sr: DVector<f64>,
     sx: DVector<f64>,
-    stats: Statistics,
     /// The unscaled point `x = D_x z` handed to the problem.
     x: DVector<f64>,
+    cur: Option<Box<(Point, Point)>>,
+    /// The raw Jacobian (row-major), as the problem writes it.
+    jac: Vec<f64>,
+    /// `s_x[j] / s_r[i]` (row-major) for the scales in `ratio_sr`, `ratio_sx`; `unit_ratio`
+    /// when every entry is 1.
+    ratio: Vec<f64>,
+    ratio_sr: DVector<f64>,
+    ratio_sx: DVector<f64>,
+    unit_ratio: bool,
+    /// The scaled Jacobian `J̃` (column-major, for the products).
+    jt: DMatrix<f64>,
+    lu: Option<crate::integrate::linalg::DenseLu>,
+    work: Vec<f64>,
+    /// The trust region's scaling `d`, the dogleg's pieces and scratch vectors.
+    vectors: Vec<DVector<f64>>,
+    sparse: Option<SparseStep>,
+}
+
+/// The number of vectors of `n` entries in [`NewtonWorkspace::vectors`].
+const WORK_VECTORS: usize = 13;
+
+impl NewtonWorkspace {
+    /// An empty workspace; the first solve sizes it.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// A workspace sized for `n` unknowns.
+    pub fn with_dim(n: usize) -> Self {
+        let mut ws = Self::new();
+        ws.resize(n);
+        ws
+    }
+
+    /// The number of unknowns the workspace is sized for.
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    /// Size every buffer for `n` unknowns (nothing happens if it already is).
+    fn resize(&mut self, n: usize) {
+        if self.n == n && self.cur.is_some() {
+            return;
+        }
+        self.n = n;
+        self.x = DVector::zeros(n);
+        self.cur = Some(Box::new((Point::new(n), Point::new(n))));
+        self.jac = vec![0.0; n * n];
+        self.ratio = vec![0.0; n * n];
+        self.ratio_sr = DVector::zeros(0);
+        self.ratio_sx = DVector::zeros(0);
+        self.unit_ratio = false;
+        self.jt = DMatrix::zeros(n, n);
+        self.lu = Some(crate::integrate::linalg::DenseLu::new(n));
+        self.work = vec![0.0; n];
+        self.vectors = vec![DVector::zeros(n); WORK_VECTORS];
+    }
+
+    /// Make `ratio` that of the current scales.
+    fn update_ratio(&mut self) {
+        if self.ratio_sr == self.sr && self.ratio_sx == self.sx {
+            return;
+        }
+        let n = self.n;
+        for i in 0..n {
+            for j in 0..n {
+                self.ratio[i * n + j] = self.sx[j] / self.sr[i];
+            }
+        }
+        self.unit_ratio = self.ratio.iter().all(|&r| r == 1.0);
+        self.ratio_sr.clone_from(&self.sr);
+        self.ratio_sx.clone_from(&self.sx);
+    }
+}
+
+thread_local! {
+    /// The workspace of [`solve`] on this thread: a sweep's, a continuation's or a study's
+    /// solves on one model reuse its storage and its sparse analysis.
+    static WORKSPACE: std::cell::RefCell<NewtonWorkspace> =
+        std::cell::RefCell::new(NewtonWorkspace::new());
+}
+
+struct State<'a, P: Problem + ?Sized> {
+    problem: &'a mut P,
+    sr: &'a DVector<f64>,
+    sx: &'a DVector<f64>,
+    stats: Statistics,
+    /// The unscaled point `x = D_x z` handed to the problem.
+    x: &'a mut DVector<f64>,
 }
 
 impl<P: Problem + ?Sized> State<'_, P> {
     fn unscale(&mut self, z: &DVector<f64>) {
         self.x.copy_from(z);
-        self.x.component_mul_assign(&self.sx);
+        self.x.component_mul_assign(self.sx);
     }
 
     /// `F` and `φ` of `p` from its residual (a non-finite residual is `NotFinite`).
@@ -446,7 +572,7 @@ impl<P: Problem + ?Sized> State<'_, P> {
             });
         }
         p.f.copy_from(&p.r);
-        p.f.component_div_assign(&self.sr);
+        p.f.component_div_assign(self.sr);
         p.phi = 0.5 * p.f.norm_squared();
         Ok(())
     }
@@ -455,23 +581,25 @@ impl<P: Problem + ?Sized> State<'_, P> {
     fn residual(&mut self, p: &mut Point) -> Result<(), EvalError> {
         self.unscale(&p.z);
         self.stats.residual_evals += 1;
-        self.problem.residual(&self.x, &mut p.r)?;
+        self.problem
+            .residual(self.x.as_slice(), p.r.as_mut_slice())?;
         self.scale_residual(p)
     }
 
-    /// The residual (into `r`) and the raw Jacobian (into `jac`) at `z`. The outer error: the
-    /// evaluation failed (nothing is usable); the inner one: the Jacobian has a non-finite
-    /// entry (the residual is usable).
+    /// The residual (into `r`) and the raw row-major Jacobian (into `jac`) at `z`. The outer
+    /// error: the evaluation failed (nothing is usable); the inner one: the Jacobian has a
+    /// non-finite entry (the residual is usable).
     fn jacobian(
         &mut self,
         z: &DVector<f64>,
         r: &mut DVector<f64>,
-        jac: &mut DMatrix<f64>,
+        jac: &mut [f64],
     ) -> Result<Result<(), EvalError>, EvalError> {
         self.unscale(z);
         self.stats.jacobian_evals += 1;
-        self.problem.jacobian(&self.x, r, jac)?;
-        Ok(match first_non_finite(jac.as_slice()) {
+        self.problem
+            .jacobian(self.x.as_slice(), r.as_mut_slice(), jac)?;
+        Ok(match first_non_finite(jac.iter()) {
             Some(index) => Err(EvalError::NotFinite {
                 what: "jacobian",
                 index,
@@ -520,6 +648,7 @@ impl Scaled<'_> {
 }
 
 /// The sparse Newton step's matrix and factors (see [`solve`], "Linear algebra").
+#[derive(Debug, Clone)]
 struct SparseStep {
     /// The problem's pattern, as it gave it.
     pattern: Vec<(usize, usize)>,
@@ -533,76 +662,51 @@ struct SparseStep {
     lu: SparseLu,
 }
 
-thread_local! {
-    /// The sparse step of the last solve on this thread, for the next solve of the same
-    /// pattern (a sweep's, a continuation's or a study's solves on one model): its symbolic
-    /// analysis and storage are reused.
-    static LAST_SPARSE: std::cell::RefCell<Option<SparseStep>> =
-        const { std::cell::RefCell::new(None) };
-}
-
-/// The sparse step of one solve; handed back to [`LAST_SPARSE`] when the solve ends.
-struct SparseSlot(Option<SparseStep>);
-
-impl Drop for SparseSlot {
-    fn drop(&mut self) {
-        if let Some(step) = self.0.take() {
-            // At thread exit the slot may be gone: then there is nothing to keep.
-            let _ = LAST_SPARSE.try_with(|last| *last.borrow_mut() = Some(step));
-        }
-    }
-}
-
-impl SparseSlot {
-    /// The sparse step for `problem` if `choice` asks for it (see [`LinearSolver`]).
-    fn new<P: Problem + ?Sized>(
-        problem: &P,
-        sr: &DVector<f64>,
-        sx: &DVector<f64>,
-        choice: LinearSolver,
-    ) -> Self {
-        SparseSlot(SparseStep::build(problem, sr, sx, choice))
-    }
-}
-
 impl SparseStep {
-    fn build<P: Problem + ?Sized>(
+    /// Make `slot` the sparse step for `problem` if `choice` asks for it (see
+    /// [`LinearSolver`]), reusing the step already there when its pattern is the problem's;
+    /// returns whether this solve uses it. A step that is not used stays in the slot for a
+    /// later solve.
+    fn prepare<P: Problem + ?Sized>(
+        slot: &mut Option<SparseStep>,
         problem: &P,
         sr: &DVector<f64>,
         sx: &DVector<f64>,
         choice: LinearSolver,
-    ) -> Option<Self> {
+    ) -> bool {
         let n = problem.dim();
         if choice == LinearSolver::Dense || (choice == LinearSolver::Auto && n < SPARSE_MIN_DIM) {
-            return None;
+            return false;
         }
-        let pattern = problem.jacobian_pattern()?;
+        let Some(pattern) = problem.jacobian_pattern() else {
+            return false;
+        };
         let too_dense = |a: &CscMatrix| a.nnz() as f64 > SPARSE_MAX_DENSITY * (n * n) as f64;
-        let cached = LAST_SPARSE
-            .try_with(|last| last.borrow_mut().take())
-            .ok()
-            .flatten()
-            .filter(|s| s.pattern == pattern && s.a.n() == n);
-        let mut step = match cached {
-            Some(step) => step,
-            None => {
-                let a = CscMatrix::from_pattern(n, &pattern)?;
-                if choice == LinearSolver::Auto && too_dense(&a) {
-                    return None;
-                }
-                let lu = SparseLu::new(&a);
-                Self {
-                    pattern,
-                    a,
-                    sr: DVector::zeros(0),
-                    sx: DVector::zeros(0),
-                    entry_scale: Vec::new(),
-                    lu,
-                }
+        let cached = slot
+            .as_ref()
+            .is_some_and(|s| s.pattern == pattern && s.a.n() == n);
+        if !cached {
+            let Some(a) = CscMatrix::from_pattern(n, &pattern) else {
+                return false;
+            };
+            if choice == LinearSolver::Auto && too_dense(&a) {
+                return false;
             }
+            let lu = SparseLu::new(&a);
+            *slot = Some(Self {
+                pattern,
+                a,
+                sr: DVector::zeros(0),
+                sx: DVector::zeros(0),
+                entry_scale: Vec::new(),
+                lu,
+            });
+        }
+        let Some(step) = slot.as_mut() else {
+            return false;
         };
         if choice == LinearSolver::Auto && too_dense(&step.a) {
-            return None;
+            return false;
         }
         if step.sr != *sr || step.sx != *sx {
             step.entry_scale.clear();
@@ -614,7 +718,7 @@ impl SparseStep {
             step.sr.clone_from(sr);
             step.sx.clone_from(sx);
         }
-        Some(step)
+        true
     }
 }
 
@@ -649,16 +753,46 @@ pub const PREDICTED_CONVERGENCE: f64 = 0.1;
 /// the iteration), or, when [`NewtonSettings::linear_solver`] allows it and the problem knows
 /// its pattern ([`Problem::jacobian_pattern`]; a model's steady problem does), by the sparse LU
 /// of [`super::sparse`]: the pattern's minimum-degree order found once (and kept, with the
-/// factors' storage, for the next solve of the same pattern on the thread), a numeric
+/// factors' storage, in the [`NewtonWorkspace`] for its next solve of the same pattern), a numeric
 /// factorisation with threshold partial pivoting per iteration; `J̃ᵀF`, `J̃g`, `J̃p` and the
 /// norms of `J̃` are then sparse products too. An iteration whose Jacobian has a nonzero
 /// outside the pattern, or whose sparse factors look singular (pivot ratio at or below
 /// `singular_tol`), is factorised densely instead, so the singularity test is the dense LU's.
 /// [`Statistics::sparse_factorisations`] counts the iterations the sparse factors served.
+///
+/// # Storage
+///
+/// The solve runs in this thread's [`NewtonWorkspace`]: after the first solve of a size on a
+/// thread, a solve allocates only its report (and, with the sparse LU, the problem's pattern
+/// to compare). A solve started from inside another one on the same thread (a problem whose
+/// evaluation solves another problem) gets a workspace of its own. [`solve_with`] takes the
+/// workspace from the caller; the result is the same bit for bit.
 pub fn solve<P: Problem + ?Sized>(
     problem: &mut P,
     x0: &[f64],
     settings: &NewtonSettings,
+) -> Result<NewtonReport, SolveError> {
+    let mut problem = Some(problem);
+    let shared = WORKSPACE.try_with(|ws| match ws.try_borrow_mut() {
+        Ok(mut ws) => problem
+            .take()
+            .map(|p| solve_with(p, x0, settings, &mut ws)),
+        Err(_) => None,
+    });
+    match (shared, problem) {
+        (Ok(Some(report)), _) => report,
+        (_, Some(p)) => solve_with(p, x0, settings, &mut NewtonWorkspace::new()),
+        // The problem was taken only by a solve that returned.
+        (_, None) => unreachable!("the shared workspace's solve returned"),
+    }
+}
+
+/// [`solve`] in the caller's workspace (see [`NewtonWorkspace`]).
+pub fn solve_with<P: Problem + ?Sized>(
+    problem: &mut P,
+    x0: &[f64],
+    settings: &NewtonSettings,
+    ws: &mut NewtonWorkspace,
 ) -> Result<NewtonReport, SolveError> {
     let n = problem.dim();
     if n == 0 {
@@ -677,19 +811,52 @@ pub fn solve<P: Problem + ?Sized>(
             value: x0[index],
         });
     }
-    let (sr, sx) = settings.validate(n)?;
+    ws.resize(n);
+    settings.validate_into(n, &mut ws.sr, &mut ws.sx)?;
+    ws.update_ratio();
+    let use_sparse_lu = SparseStep::prepare(
+        &mut ws.sparse,
+        &*problem,
+        &ws.sr,
+        &ws.sx,
+        settings.linear_solver,
+    );
+    let NewtonWorkspace {
+        sr,
+        sx,
+        x,
+        cur: points,
+        jac,
+        ratio,
+        unit_ratio,
+        jt,
+        lu,
+        work,
+        vectors,
+        sparse,
+        ..
+    } = ws;
+    let (Some(points), Some(lu)) = (points.as_mut(), lu.as_mut()) else {
+        unreachable!("resize sized the workspace");
+    };
+    let (cur, trial) = &mut **points;
+    let unit_ratio = *unit_ratio;
+    let mut sparse = sparse.as_mut().filter(|_| use_sparse_lu);
+    let [d, g, gw, pn, newton_w, jg, cauchy, w, p, lin, scratch, dir, zd] = &mut vectors[..] else {
+        unreachable!("resize made {WORK_VECTORS} vectors");
+    };
     let mut st = State {
         problem,
         sr,
         sx,
         stats: Statistics::default(),
-        x: DVector::zeros(n),
+        x,
     };
 
-    let mut cur = Point::new(n);
     cur.z.copy_from_slice(x0);
-    cur.z.component_div_assign(&st.sx);
-    let mut trial = Point::new(n);
+    cur.z.component_div_assign(st.sx);
+    cur.phi = f64::INFINITY;
+    trial.phi = f64::INFINITY;
     // `pending`: a Jacobian evaluated at the final point, which no iteration used.
     let report = |st: &State<'_, P>, status, p: &Point, evaluated: bool, pending: bool| {
         let mut statistics = st.stats;
@@ -697,9 +864,14 @@ pub fn solve<P: Problem + ?Sized>(
             statistics.jacobian_evals -= 1;
             statistics.unused_jacobians += 1;
         }
-        let x = p.z.component_mul(&st.sx);
+        let x = p.z.component_mul(st.sx);
         let (residual, scaled, raw) = if evaluated {
-            (p.r.clone(), p.r.component_div(&st.sr).amax(), p.r.amax())
+            let scaled = p
+                .r
+                .iter()
+                .zip(st.sr.iter())
+                .fold(0.0f64, |m, (r, s)| m.max((r / s).abs()));
+            (p.r.clone(), scaled, p.r.amax())
         } else {
             (
                 DVector::from_element(n, f64::NAN),
@@ -717,28 +889,27 @@ pub fn solve<P: Problem + ?Sized>(
         }
     };
 
-    // The raw Jacobian, of the current iterate when `pending` says so.
-    let mut jac = DMatrix::zeros(n, n);
+    // The raw Jacobian (`jac`), of the current iterate when `pending` says so.
     // The Jacobian evaluated at the trial point that became the current iterate (or at the
     // start), if any, and whether it was finite.
     let mut pending: Option<Result<(), EvalError>> = None;
     let start = if settings.jacobian_at_start {
-        match st.jacobian(&cur.z, &mut cur.r, &mut jac) {
+        match st.jacobian(&cur.z, &mut cur.r, jac) {
             Ok(finite) => {
                 pending = Some(finite);
-                st.scale_residual(&mut cur)
+                st.scale_residual(cur)
             }
             // Whether the residual alone can be had decides, as without the Jacobian.
-            Err(_) => st.residual(&mut cur),
+            Err(_) => st.residual(cur),
         }
     } else {
-        st.residual(&mut cur)
+        st.residual(cur)
     };
     if let Err(error) = start {
         return Ok(report(
             &st,
             NewtonStatus::EvalFailed { error },
-            &cur,
+            cur,
             false,
             pending.is_some(),
         ));
@@ -746,27 +917,21 @@ pub fn solve<P: Problem + ?Sized>(
     let mut delta = settings.initial_trust_radius;
     // The constant `c` of `‖F(z + p)‖_∞ ≈ c ‖p‖₂²` from the last full Newton step.
     let mut contraction: Option<f64> = None;
-    // Scaled Jacobian J̃ = ratio ∘ J, ratio_ij = s_x[j] / s_r[i], and its factors.
-    let ratio = DMatrix::from_fn(n, n, |i, j| st.sx[j] / st.sr[i]);
-    let mut jt = DMatrix::zeros(n, n);
-    let mut lu = crate::integrate::linalg::DenseLu::new(n);
-    let mut sparse = SparseSlot::new(&*st.problem, &st.sr, &st.sx, settings.linear_solver);
-    let mut work = vec![0.0; n];
     // The trust region's scaling `d` (ones unless adaptive; set at the first Jacobian).
-    let mut d = DVector::from_element(n, 1.0);
+    d.fill(1.0);
     let mut first = true;
-    let zeros = || DVector::<f64>::zeros(n);
-    let (mut g, mut gw, mut pn, mut newton_w, mut jg, mut cauchy) =
-        (zeros(), zeros(), zeros(), zeros(), zeros(), zeros());
-    let (mut w, mut p, mut lin, mut scratch, mut dir) =
-        (zeros(), zeros(), zeros(), zeros(), zeros());
+    // `‖D z‖` in the trust region's norm.
+    let scaled_norm = |zd: &mut DVector<f64>, z: &DVector<f64>, d: &DVector<f64>| {
+        zd.zip_zip_apply(z, d, |o, zi, di| *o = zi * di);
+        settings.trust_norm.norm(zd)
+    };
 
     loop {
         if cur.f.amax() <= settings.residual_tol {
             return Ok(report(
                 &st,
                 NewtonStatus::Converged,
-                &cur,
+                cur,
                 true,
                 pending.is_some(),
             ));
@@ -775,7 +940,7 @@ pub fn solve<P: Problem + ?Sized>(
             return Ok(report(
                 &st,
                 NewtonStatus::Diverged,
-                &cur,
+                cur,
                 true,
                 pending.is_some(),
             ));
@@ -784,7 +949,7 @@ pub fn solve<P: Problem + ?Sized>(
             return Ok(report(
                 &st,
                 NewtonStatus::MaxIterations,
-                &cur,
+                cur,
                 true,
                 pending.is_some(),
             ));
@@ -796,7 +961,7 @@ pub fn solve<P: Problem + ?Sized>(
         // known; `trial.r` takes it as scratch.
         let evaluated = match pending.take() {
             Some(finite) => finite,
-            None => match st.jacobian(&cur.z, &mut trial.r, &mut jac) {
+            None => match st.jacobian(&cur.z, &mut trial.r, jac) {
                 Ok(finite) => finite,
                 Err(error) => Err(error),
             },
@@ -805,7 +970,7 @@ pub fn solve<P: Problem + ?Sized>(
             return Ok(report(
                 &st,
                 NewtonStatus::EvalFailed { error },
-                &cur,
+                cur,
                 true,
                 false,
             ));
@@ -815,8 +980,8 @@ pub fn solve<P: Problem + ?Sized>(
         st.stats.factorisations += 1;
         let mut lu_ratio = f64::NAN;
         let mut use_sparse = false;
-        if let Some(sp) = sparse.0.as_mut() {
-            if sp.a.fill_from_dense(&jac, &sp.entry_scale) {
+        if let Some(sp) = sparse.as_deref_mut() {
+            if sp.a.fill_from_row_major(jac, &sp.entry_scale) {
                 lu_ratio = sp.lu.factor(&sp.a);
                 use_sparse = !(lu_ratio.is_nan() || lu_ratio <= settings.singular_tol);
             }
@@ -824,19 +989,26 @@ pub fn solve<P: Problem + ?Sized>(
         if use_sparse {
             st.stats.sparse_factorisations += 1;
         } else {
-            jt.zip_zip_apply(&jac, &ratio, |t, a, r| *t = a * r);
-            // Row-major for the factorisation: the transpose of the column-major storage.
+            // J̃ into the LU's row-major storage and, transposed, into the column-major `jt`
+            // of the products.
             let a = lu.matrix_mut();
-            for (j, col) in jt.as_slice().chunks_exact(n).enumerate() {
-                for (i, &v) in col.iter().enumerate() {
-                    a[i * n + j] = v;
+            if unit_ratio {
+                a.copy_from_slice(jac);
+            } else {
+                for ((a, &j), &r) in a.iter_mut().zip(jac.iter()).zip(ratio.iter()) {
+                    *a = j * r;
+                }
+            }
+            for (j, col) in jt.as_mut_slice().chunks_exact_mut(n).enumerate() {
+                for (i, t) in col.iter_mut().enumerate() {
+                    *t = a[i * n + j];
                 }
             }
             lu_ratio = lu.factor();
         }
-        let jm = match (&sparse.0, use_sparse) {
+        let jm = match (sparse.as_deref(), use_sparse) {
             (Some(sp), true) => Scaled::Sparse(&sp.a),
-            _ => Scaled::Dense(&jt),
+            _ => Scaled::Dense(jt),
         };
 
         if settings.adaptive_scaling {
@@ -846,7 +1018,7 @@ pub fn solve<P: Problem + ?Sized>(
                 d[j] = if first { c } else { d[j].max(c) };
             }
             if first {
-                let dz = settings.trust_norm.norm(&cur.z.component_mul(&d));
+                let dz = scaled_norm(zd, &cur.z, d);
                 if dz > 0.0 {
                     delta = (settings.initial_trust_radius * dz).min(settings.max_trust_radius);
                 }
@@ -854,35 +1026,35 @@ pub fn solve<P: Problem + ?Sized>(
         }
         first = false;
 
-        jm.tr_mul(&cur.f, &mut g);
+        jm.tr_mul(&cur.f, g);
         let mut singular = lu_ratio.is_nan() || lu_ratio <= settings.singular_tol;
         if !singular {
             pn.copy_from(&cur.f);
             pn.neg_mut();
-            match (&sparse.0, use_sparse) {
+            match (sparse.as_deref(), use_sparse) {
                 (Some(sp), true) => {
-                    sp.lu.solve(pn.as_mut_slice(), &mut work);
+                    sp.lu.solve(pn.as_mut_slice(), work);
                 }
-                _ => lu.solve(pn.as_mut_slice(), &mut work),
+                _ => lu.solve(pn.as_mut_slice(), work),
             }
             singular = first_non_finite(pn.iter()).is_some();
         }
-        let newton = (!singular).then_some(&pn);
+        let has_newton = !singular;
         // The dogleg in the scaled step w = D p: Newton step D p_N, gradient D⁻¹ g, Cauchy
         // point along −D⁻¹ g of the model ½‖F + J̃ D⁻¹ w‖².
-        gw.copy_from(&g);
-        gw.component_div_assign(&d);
-        if newton.is_some() {
-            newton_w.copy_from(&pn);
-            newton_w.component_mul_assign(&d);
+        gw.copy_from(g);
+        gw.component_div_assign(d);
+        if has_newton {
+            newton_w.copy_from(pn);
+            newton_w.component_mul_assign(d);
         }
-        scratch.copy_from(&gw);
-        scratch.component_div_assign(&d);
-        jm.mul(&scratch, &mut jg);
+        scratch.copy_from(gw);
+        scratch.component_div_assign(d);
+        jm.mul(scratch, jg);
         let has_cauchy = jg.norm_squared() > 0.0;
         if has_cauchy {
             let s = -gw.norm_squared() / jg.norm_squared();
-            cauchy.zip_apply(&gw, |c, gi| *c = gi * s);
+            cauchy.zip_apply(gw, |c, gi| *c = gi * s);
         }
         if g.norm() <= settings.gradient_tol * jm.norm() * cur.f.norm() {
             let status = if singular {
@@ -890,7 +1062,7 @@ pub fn solve<P: Problem + ?Sized>(
             } else {
                 NewtonStatus::Stagnated
             };
-            return Ok(report(&st, status, &cur, true, false));
+            return Ok(report(&st, status, cur, true, false));
         }
 
         // Trust-region steps with this Jacobian.
@@ -898,26 +1070,26 @@ pub fn solve<P: Problem + ?Sized>(
         let mut last_error: Option<EvalError> = None;
         for _ in 0..=settings.max_contractions {
             let full = dogleg(
-                newton.map(|_| &newton_w),
-                has_cauchy.then_some(&cauchy),
-                &gw,
+                has_newton.then_some(&*newton_w),
+                has_cauchy.then_some(&*cauchy),
+                gw,
                 delta,
                 settings.trust_norm,
-                &mut w,
-                &mut scratch,
+                w,
+                scratch,
             );
-            let pnorm = settings.trust_norm.norm(&w);
-            p.copy_from(&w);
-            p.component_div_assign(&d);
-            let znorm = settings.trust_norm.norm(&cur.z.component_mul(&d));
+            let pnorm = settings.trust_norm.norm(w);
+            p.copy_from(w);
+            p.component_div_assign(d);
+            let znorm = scaled_norm(zd, &cur.z, d);
             if pnorm.is_nan() || pnorm <= settings.step_tol * (znorm + settings.step_tol) {
                 break;
             }
-            jm.mul(&p, &mut lin);
-            lin += &cur.f;
+            jm.mul(p, lin);
+            *lin += &cur.f;
             let predicted = cur.phi - 0.5 * lin.norm_squared();
             trial.z.copy_from(&cur.z);
-            trial.z += &p;
+            trial.z += &*p;
             // Evaluate the trial point with its Jacobian when it will likely be the next
             // iterate and not the last (see the function docs).
             let p2 = p.norm_squared();
@@ -927,16 +1099,16 @@ pub fn solve<P: Problem + ?Sized>(
                 && expected_residual > PREDICTED_CONVERGENCE * settings.residual_tol;
             let mut trial_jacobian = None;
             let evaluated = if with_jacobian {
-                match st.jacobian(&trial.z, &mut trial.r, &mut jac) {
+                match st.jacobian(&trial.z, &mut trial.r, jac) {
                     Ok(finite) => {
                         trial_jacobian = Some(finite);
-                        st.scale_residual(&mut trial)
+                        st.scale_residual(trial)
                     }
                     // Whether the residual alone can be had decides, as without the Jacobian.
-                    Err(_) => st.residual(&mut trial),
+                    Err(_) => st.residual(trial),
                 }
             } else {
-                st.residual(&mut trial)
+                st.residual(trial)
             };
             let rho = match evaluated {
                 Ok(()) if predicted > 0.0 => {
@@ -956,7 +1128,7 @@ pub fn solve<P: Problem + ?Sized>(
                 if full && p2 > 0.0 {
                     contraction = Some(trial.f.amax() / p2);
                 }
-                std::mem::swap(&mut cur, &mut trial);
+                std::mem::swap(cur, trial);
                 pending = trial_jacobian;
             } else if trial_jacobian.is_some() {
                 st.stats.jacobian_evals -= 1;
@@ -981,31 +1153,28 @@ pub fn solve<P: Problem + ?Sized>(
         // direction.
         if settings.max_backtracks > 0 {
             st.stats.line_searches += 1;
-            match newton {
-                Some(pn) => dir.copy_from(pn),
-                None => {
-                    dir.copy_from(&g);
-                    dir.neg_mut();
-                }
+            if has_newton {
+                dir.copy_from(pn);
+            } else {
+                dir.copy_from(g);
+                dir.neg_mut();
             }
-            let slope = g.dot(&dir);
+            let slope = g.dot(dir);
             let mut alpha = 1.0;
             if slope < 0.0 {
                 for _ in 0..settings.max_backtracks {
                     trial.z.copy_from(&cur.z);
-                    trial.z.axpy(alpha, &dir, 1.0);
-                    match st.residual(&mut trial) {
+                    trial.z.axpy(alpha, dir, 1.0);
+                    match st.residual(trial) {
                         Ok(()) => {
                             last_error = None;
                             if trial.phi <= cur.phi + settings.armijo * alpha * slope {
-                                std::mem::swap(&mut cur, &mut trial);
+                                std::mem::swap(cur, trial);
                                 // max/min rather than clamp: the bounds may cross for huge z.
-                                delta = (alpha * settings.trust_norm.norm(&dir.component_mul(&d)))
-                                    .max(
-                                        settings.step_tol
-                                            * (settings.trust_norm.norm(&cur.z.component_mul(&d))
-                                                + settings.step_tol),
-                                    )
+                                let dir_norm = scaled_norm(zd, dir, d);
+                                let z_norm = scaled_norm(zd, &cur.z, d);
+                                delta = (alpha * dir_norm)
+                                    .max(settings.step_tol * (z_norm + settings.step_tol))
                                     .min(settings.max_trust_radius);
                                 accepted = true;
                                 break;
@@ -1025,6 +1194,6 @@ pub fn solve<P: Problem + ?Sized>(
             None if singular => NewtonStatus::Singular,
             None => NewtonStatus::Stagnated,
         };
-        return Ok(report(&st, status, &cur, true, false));
+        return Ok(report(&st, status, cur, true, false));
     }
 }

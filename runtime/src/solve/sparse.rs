@@ -136,6 +136,29 @@ impl CscMatrix {
         inside
     }
 
+    /// [`CscMatrix::fill_from_dense`] from a row-major `n × n` slice (`a[i * n + j]`, the
+    /// storage of [`super::Problem::jacobian`]): the same values, the same answer.
+    pub fn fill_from_row_major(&mut self, a: &[f64], entry_scale: &[f64]) -> bool {
+        let n = self.n;
+        debug_assert_eq!(a.len(), n * n);
+        debug_assert!(entry_scale.is_empty() || entry_scale.len() == self.values.len());
+        let mut gathered = 0usize;
+        for j in 0..n {
+            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
+                let v = a[self.row_idx[p] * n + j];
+                gathered += usize::from(v != 0.0);
+                self.values[p] = match entry_scale.get(p) {
+                    Some(s) => v * s,
+                    None => v,
+                };
+            }
+        }
+        // The gathered entries (distinct positions) are a subset of the matrix's nonzeros:
+        // every nonzero is inside the pattern iff there are no more than were gathered.
+        let nonzero = a.iter().filter(|v| **v != 0.0).count();
+        nonzero == gathered
+    }
+
     /// The matrix as a dense one (for tests and checks).
     pub fn to_dense(&self) -> DMatrix<f64> {
         let mut a = DMatrix::zeros(self.n, self.n);

@@ -7,15 +7,13 @@
 //! in [`NewtonSettings::unknown_scale`] so that the scaled tolerance means the same for every
 //! equation.
 
-use super::{newton, NewtonReport, NewtonSettings, Problem, SolveError};
+use super::{newton, NewtonReport, NewtonSettings, NewtonWorkspace, Problem, SolveError};
 use crate::{EvalError, Model};
-use nalgebra::{DMatrix, DVector};
 
 /// A [`Model`]'s steady-state equations at fixed inputs `u`, as a [`Problem`].
 pub struct SteadyProblem<'m, M: Model + ?Sized> {
     model: &'m M,
     u: Vec<f64>,
-    buf: Vec<f64>,
 }
 
 impl<'m, M: Model + ?Sized> SteadyProblem<'m, M> {
@@ -36,11 +34,9 @@ impl<'m, M: Model + ?Sized> SteadyProblem<'m, M> {
                 reason: "inputs must be finite",
             });
         }
-        let n = model.info().n_dof();
         Ok(Self {
             model,
             u: u.to_vec(),
-            buf: vec![0.0; n * n],
         })
     }
 
@@ -63,27 +59,13 @@ impl<M: Model + ?Sized> Problem for SteadyProblem<'_, M> {
         self.model.info().n_dof()
     }
 
-    fn residual(&mut self, x: &DVector<f64>, r: &mut DVector<f64>) -> Result<(), EvalError> {
-        self.model
-            .steady_residual(x.as_slice(), &self.u, r.as_mut_slice())
+    fn residual(&mut self, x: &[f64], r: &mut [f64]) -> Result<(), EvalError> {
+        self.model.steady_residual(x, &self.u, r)
     }
 
-    fn jacobian(
-        &mut self,
-        x: &DVector<f64>,
-        r: &mut DVector<f64>,
-        jac: &mut DMatrix<f64>,
-    ) -> Result<(), EvalError> {
-        let n = x.len();
-        self.model
-            .steady_jacobian(x.as_slice(), &self.u, r.as_mut_slice(), &mut self.buf)?;
-        // The model's Jacobian is row-major; nalgebra stores column-major.
-        for (j, col) in jac.as_mut_slice().chunks_exact_mut(n).enumerate() {
-            for (i, v) in col.iter_mut().enumerate() {
-                *v = self.buf[i * n + j];
-            }
-        }
-        Ok(())
+    /// The model's row-major `∂r/∂z`, written straight into the solver's storage.
+    fn jacobian(&mut self, x: &[f64], r: &mut [f64], jac: &mut [f64]) -> Result<(), EvalError> {
+        self.model.steady_jacobian(x, &self.u, r, jac)
     }
 
     /// The pattern of `∂r/∂z`: column `j` is that of `∂f/∂q̇` for a cyclic (spin) DOF, whose
@@ -103,7 +85,8 @@ impl<M: Model + ?Sized> Problem for SteadyProblem<'_, M> {
     }
 }
 
-/// Solve the steady-state equations of `model` at inputs `u` from the guess `z0`.
+/// Solve the steady-state equations of `model` at inputs `u` from the guess `z0` (in this
+/// thread's [`NewtonWorkspace`], see [`newton::solve`]).
 pub fn steady<M: Model + ?Sized>(
     model: &M,
     z0: &[f64],
@@ -112,4 +95,16 @@ pub fn steady<M: Model + ?Sized>(
 ) -> Result<NewtonReport, SolveError> {
     let mut problem = SteadyProblem::new(model, u)?;
     newton::solve(&mut problem, z0, settings)
+}
+
+/// [`steady()`] in the caller's workspace ([`newton::solve_with`]).
+pub fn steady_with<M: Model + ?Sized>(
+    model: &M,
+    z0: &[f64],
+    u: &[f64],
+    settings: &NewtonSettings,
+    ws: &mut NewtonWorkspace,
+) -> Result<NewtonReport, SolveError> {
+    let mut problem = SteadyProblem::new(model, u)?;
+    newton::solve_with(&mut problem, z0, settings, ws)
 }

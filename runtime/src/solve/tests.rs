@@ -2,25 +2,24 @@
 
 use super::*;
 use crate::integrate::test_models::LinearModel;
-use nalgebra::{DMatrix, DVector};
 
 /// Rosenbrock's function as a system (Moré, Garbow & Hillstrom 1981, problem 1):
 /// `r = (10 (x₁ − x₀²), 1 − x₀)`, start `(−1.2, 1)`, unique root `(1, 1)`.
 fn rosenbrock() -> impl Problem {
     FnProblem::new(
         2,
-        |x: &DVector<f64>, r: &mut DVector<f64>| {
+        |x: &[f64], r: &mut [f64]| {
             r[0] = 10.0 * (x[1] - x[0] * x[0]);
             r[1] = 1.0 - x[0];
             Ok(())
         },
-        |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+        |x: &[f64], r: &mut [f64], j: &mut [f64]| {
             r[0] = 10.0 * (x[1] - x[0] * x[0]);
             r[1] = 1.0 - x[0];
-            j[(0, 0)] = -20.0 * x[0];
-            j[(0, 1)] = 10.0;
-            j[(1, 0)] = -1.0;
-            j[(1, 1)] = 0.0;
+            j[0] = -20.0 * x[0];
+            j[1] = 10.0;
+            j[2] = -1.0;
+            j[3] = 0.0;
             Ok(())
         },
     )
@@ -49,22 +48,22 @@ fn rosenbrock_converges_to_unit_root() {
 /// published six-digit values to their rounding (5e-7 relative).
 #[test]
 fn powell_badly_scaled_converges() {
-    let res = |x: &DVector<f64>, r: &mut DVector<f64>| {
+    let res = |x: &[f64], r: &mut [f64]| {
         r[0] = 1e4 * x[0] * x[1] - 1.0;
         r[1] = (-x[0]).exp() + (-x[1]).exp() - 1.0001;
     };
     let mut p = FnProblem::new(
         2,
-        |x: &DVector<f64>, r: &mut DVector<f64>| {
+        |x: &[f64], r: &mut [f64]| {
             res(x, r);
             Ok(())
         },
-        |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+        |x: &[f64], r: &mut [f64], j: &mut [f64]| {
             res(x, r);
-            j[(0, 0)] = 1e4 * x[1];
-            j[(0, 1)] = 1e4 * x[0];
-            j[(1, 0)] = -(-x[0]).exp();
-            j[(1, 1)] = -(-x[1]).exp();
+            j[0] = 1e4 * x[1];
+            j[1] = 1e4 * x[0];
+            j[2] = -(-x[0]).exp();
+            j[3] = -(-x[1]).exp();
             Ok(())
         },
     );
@@ -91,19 +90,19 @@ fn powell_badly_scaled_converges() {
 /// spurious convergence).
 #[test]
 fn singular_jacobian_reports_singular() {
-    let res = |x: &DVector<f64>, r: &mut DVector<f64>| {
+    let res = |x: &[f64], r: &mut [f64]| {
         r[0] = x[0] + x[1] - 1.0;
         r[1] = 2.0 * x[0] + 2.0 * x[1] - 3.0;
     };
     let mut p = FnProblem::new(
         2,
-        |x: &DVector<f64>, r: &mut DVector<f64>| {
+        |x: &[f64], r: &mut [f64]| {
             res(x, r);
             Ok(())
         },
-        |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+        |x: &[f64], r: &mut [f64], j: &mut [f64]| {
             res(x, r);
-            j.copy_from_slice(&[1.0, 2.0, 1.0, 2.0]);
+            j.copy_from_slice(&[1.0, 1.0, 2.0, 2.0]);
             Ok(())
         },
     );
@@ -137,40 +136,40 @@ fn cardano(k: f64, beta: f64, load: f64) -> f64 {
 }
 
 /// Three hardening springs in series, `s_i(δ) = k_i (δ + β_i δ³)`, wall–node1–node2–node3, end
-/// load `P` on node 3. Equilibrium: every spring carries `P`, so the elongations solve
-/// `k_i(δ_i + β_i δ_i³) = P` in closed form (Cardano) and the node displacements are their
-/// partial sums. Residual scaled by `P` (1e-9 tolerance), displacements checked to 1e-9 relative.
-#[test]
-fn three_spring_chain_matches_cardano() {
+/// load `P` on node 3: the problem, its settings (residual scaled by `P`, unknowns by 1 cm) and
+/// the closed-form node displacements. Equilibrium: every spring carries `P`, so the
+/// elongations solve `k_i(δ_i + β_i δ_i³) = P` in closed form (Cardano) and the node
+/// displacements are their partial sums.
+fn spring_chain() -> (impl Problem, NewtonSettings, [f64; 3]) {
     let k = [2.0e5, 1.0e5, 5.0e4];
     let beta = [4.0e2, 1.0e3, 2.5e3];
     let load = 3.0e3;
     let s = move |i: usize, d: f64| k[i] * (d + beta[i] * d * d * d);
     let ds = move |i: usize, d: f64| k[i] * (1.0 + 3.0 * beta[i] * d * d);
-    let res = move |x: &DVector<f64>, r: &mut DVector<f64>| {
+    let res = move |x: &[f64], r: &mut [f64]| {
         let d = [x[0], x[1] - x[0], x[2] - x[1]];
         r[0] = s(0, d[0]) - s(1, d[1]);
         r[1] = s(1, d[1]) - s(2, d[2]);
         r[2] = s(2, d[2]) - load;
     };
-    let mut p = FnProblem::new(
+    let p = FnProblem::new(
         3,
-        move |x: &DVector<f64>, r: &mut DVector<f64>| {
+        move |x: &[f64], r: &mut [f64]| {
             res(x, r);
             Ok(())
         },
-        move |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+        move |x: &[f64], r: &mut [f64], j: &mut [f64]| {
             res(x, r);
             let d = [x[0], x[1] - x[0], x[2] - x[1]];
             let (a, b, c) = (ds(0, d[0]), ds(1, d[1]), ds(2, d[2]));
             j.fill(0.0);
-            j[(0, 0)] = a + b;
-            j[(0, 1)] = -b;
-            j[(1, 0)] = -b;
-            j[(1, 1)] = b + c;
-            j[(1, 2)] = -c;
-            j[(2, 1)] = -c;
-            j[(2, 2)] = c;
+            j[0] = a + b;
+            j[1] = -b;
+            j[3] = -b;
+            j[4] = b + c;
+            j[5] = -c;
+            j[7] = -c;
+            j[8] = c;
             Ok(())
         },
     );
@@ -179,13 +178,25 @@ fn three_spring_chain_matches_cardano() {
         unknown_scale: vec![1e-2; 3],
         ..Default::default()
     };
+    let mut expected = [0.0; 3];
+    let mut sum = 0.0;
+    for i in 0..3 {
+        sum += cardano(k[i], beta[i], load);
+        expected[i] = sum;
+    }
+    (p, settings, expected)
+}
+
+/// The spring chain's node displacements match Cardano's to 1e-9 relative (residual tolerance
+/// 1e-9 of the load).
+#[test]
+fn three_spring_chain_matches_cardano() {
+    let (mut p, settings, expected) = spring_chain();
     let rep = solve(&mut p, &[0.0; 3], &settings).unwrap();
     assert_eq!(rep.status, NewtonStatus::Converged, "{rep:?}");
-    let mut expected = 0.0;
     for i in 0..3 {
-        expected += cardano(k[i], beta[i], load);
         assert!(
-            ((rep.x[i] - expected) / expected).abs() < 1e-9,
+            ((rep.x[i] - expected[i]) / expected[i]).abs() < 1e-9,
             "node {i}: {:?}",
             rep.x
         );
@@ -203,19 +214,19 @@ fn evaluation_error_at_trial_point_shrinks_the_step() {
     };
     let mut p = FnProblem::new(
         1,
-        |x: &DVector<f64>, r: &mut DVector<f64>| {
+        |x: &[f64], r: &mut [f64]| {
             if x[0] <= 0.0 {
                 return Err(bad());
             }
             r[0] = 1.0 / x[0] - 3.0;
             Ok(())
         },
-        |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+        |x: &[f64], r: &mut [f64], j: &mut [f64]| {
             if x[0] <= 0.0 {
                 return Err(bad());
             }
             r[0] = 1.0 / x[0] - 3.0;
-            j[(0, 0)] = -1.0 / (x[0] * x[0]);
+            j[0] = -1.0 / (x[0] * x[0]);
             Ok(())
         },
     );
@@ -244,19 +255,19 @@ fn rootless_decreasing_residual_reports_diverged() {
     };
     let mut p = FnProblem::new(
         1,
-        |x: &DVector<f64>, r: &mut DVector<f64>| {
+        |x: &[f64], r: &mut [f64]| {
             if x[0] <= 0.0 {
                 return Err(bad());
             }
             r[0] = 1.0 + 1.0 / x[0];
             Ok(())
         },
-        |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+        |x: &[f64], r: &mut [f64], j: &mut [f64]| {
             if x[0] <= 0.0 {
                 return Err(bad());
             }
             r[0] = 1.0 + 1.0 / x[0];
-            j[(0, 0)] = -1.0 / (x[0] * x[0]);
+            j[0] = -1.0 / (x[0] * x[0]);
             Ok(())
         },
     );
@@ -270,13 +281,13 @@ fn rootless_decreasing_residual_reports_diverged() {
 
     let mut p = FnProblem::new(
         1,
-        |x: &DVector<f64>, r: &mut DVector<f64>| {
+        |x: &[f64], r: &mut [f64]| {
             r[0] = 1.0 + (-x[0]).exp();
             Ok(())
         },
-        |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+        |x: &[f64], r: &mut [f64], j: &mut [f64]| {
             r[0] = 1.0 + (-x[0]).exp();
-            j[(0, 0)] = -(-x[0]).exp();
+            j[0] = -(-x[0]).exp();
             Ok(())
         },
     );
@@ -362,13 +373,13 @@ fn continuation_sweeps_through_hard_region() {
     let build = |p: f64| {
         Ok(FnProblem::new(
             1,
-            move |x: &DVector<f64>, r: &mut DVector<f64>| {
+            move |x: &[f64], r: &mut [f64]| {
                 r[0] = x[0].powi(3) - p;
                 Ok(())
             },
-            move |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+            move |x: &[f64], r: &mut [f64], j: &mut [f64]| {
                 r[0] = x[0].powi(3) - p;
-                j[(0, 0)] = 3.0 * x[0] * x[0];
+                j[0] = 3.0 * x[0] * x[0];
                 Ok(())
             },
         ))
@@ -410,13 +421,13 @@ fn continuation_stops_at_a_fold() {
     let build = |p: f64| {
         Ok(FnProblem::new(
             1,
-            move |x: &DVector<f64>, r: &mut DVector<f64>| {
+            move |x: &[f64], r: &mut [f64]| {
                 r[0] = x[0] * x[0] + p - 1.0;
                 Ok(())
             },
-            move |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+            move |x: &[f64], r: &mut [f64], j: &mut [f64]| {
                 r[0] = x[0] * x[0] + p - 1.0;
-                j[(0, 0)] = 2.0 * x[0];
+                j[0] = 2.0 * x[0];
                 Ok(())
             },
         ))
@@ -451,13 +462,13 @@ fn continuation_step_limits_and_failure_budget() {
     let build = |p: f64| {
         Ok(FnProblem::new(
             1,
-            move |x: &DVector<f64>, r: &mut DVector<f64>| {
+            move |x: &[f64], r: &mut [f64]| {
                 r[0] = x[0] * x[0] + p - 1.0;
                 Ok(())
             },
-            move |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+            move |x: &[f64], r: &mut [f64], j: &mut [f64]| {
                 r[0] = x[0] * x[0] + p - 1.0;
-                j[(0, 0)] = 2.0 * x[0];
+                j[0] = 2.0 * x[0];
                 Ok(())
             },
         ))
@@ -521,22 +532,22 @@ fn trust_region_variants_converge() {
             "{norm:?} {adaptive}: {rep:?}"
         );
         assert!((rep.x[0] - 1.0).abs() < 1e-8 && (rep.x[1] - 1.0).abs() < 1e-8);
-        let res = |x: &DVector<f64>, r: &mut DVector<f64>| {
+        let res = |x: &[f64], r: &mut [f64]| {
             r[0] = 1e4 * x[0] * x[1] - 1.0;
             r[1] = (-x[0]).exp() + (-x[1]).exp() - 1.0001;
         };
         let mut p = FnProblem::new(
             2,
-            |x: &DVector<f64>, r: &mut DVector<f64>| {
+            |x: &[f64], r: &mut [f64]| {
                 res(x, r);
                 Ok(())
             },
-            |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+            |x: &[f64], r: &mut [f64], j: &mut [f64]| {
                 res(x, r);
-                j[(0, 0)] = 1e4 * x[1];
-                j[(0, 1)] = 1e4 * x[0];
-                j[(1, 0)] = -(-x[0]).exp();
-                j[(1, 1)] = -(-x[1]).exp();
+                j[0] = 1e4 * x[1];
+                j[1] = 1e4 * x[0];
+                j[2] = -(-x[0]).exp();
+                j[3] = -(-x[1]).exp();
                 Ok(())
             },
         );
@@ -577,24 +588,24 @@ fn counted_rosenbrock(
     residuals: std::rc::Rc<std::cell::Cell<usize>>,
     jacobians: std::rc::Rc<std::cell::Cell<usize>>,
 ) -> impl Problem {
-    let res = |x: &DVector<f64>, r: &mut DVector<f64>| {
+    let res = |x: &[f64], r: &mut [f64]| {
         r[0] = 10.0 * (x[1] - x[0] * x[0]);
         r[1] = 1.0 - x[0];
     };
     FnProblem::new(
         2,
-        move |x: &DVector<f64>, r: &mut DVector<f64>| {
+        move |x: &[f64], r: &mut [f64]| {
             residuals.set(residuals.get() + 1);
             res(x, r);
             Ok(())
         },
-        move |x: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>| {
+        move |x: &[f64], r: &mut [f64], j: &mut [f64]| {
             jacobians.set(jacobians.get() + 1);
             res(x, r);
-            j[(0, 0)] = -20.0 * x[0];
-            j[(0, 1)] = 10.0;
-            j[(1, 0)] = -1.0;
-            j[(1, 1)] = 0.0;
+            j[0] = -20.0 * x[0];
+            j[1] = 10.0;
+            j[2] = -1.0;
+            j[3] = 0.0;
             Ok(())
         },
     )
@@ -684,7 +695,7 @@ fn sparse_system(complete_pattern: bool) -> impl Problem {
     let (e1, b1) = (entries.clone(), b.clone());
     FnProblem::new(
         n,
-        move |x: &DVector<f64>, r: &mut DVector<f64>| {
+        move |x: &[f64], r: &mut [f64]| {
             for i in 0..n {
                 r[i] = 0.1 * x[i].powi(3) - b1[i];
             }
@@ -693,15 +704,15 @@ fn sparse_system(complete_pattern: bool) -> impl Problem {
             }
             Ok(())
         },
-        move |x: &DVector<f64>, r: &mut DVector<f64>, jac: &mut DMatrix<f64>| {
+        move |x: &[f64], r: &mut [f64], jac: &mut [f64]| {
             jac.fill(0.0);
             for i in 0..n {
                 r[i] = 0.1 * x[i].powi(3) - b[i];
-                jac[(i, i)] = 0.3 * x[i] * x[i];
+                jac[i * n + i] = 0.3 * x[i] * x[i];
             }
             for &(i, j, v) in &entries {
                 r[i] += v * x[j];
-                jac[(i, j)] += v;
+                jac[i * n + j] += v;
             }
             Ok(())
         },
@@ -741,4 +752,152 @@ fn sparse_newton_matches_dense_and_survives_a_wrong_pattern() {
         let rel = (&r.x - &dense.x).norm() / dense.x.norm();
         assert!(rel <= 1e-12, "{rel:e}");
     }
+}
+
+/// One workspace reused across problems of different sizes and settings — Rosenbrock's (2
+/// unknowns, unscaled; again with the box and adaptive scaling), the spring chain (3, scaled),
+/// the sparse system (60, by the sparse LU; again with a pattern that misses an entry, by the
+/// dense LU), and back — gives bit for bit the report of a fresh workspace for every solve, in
+/// two passes (the second finds the workspace sized for another problem and the sparse
+/// analysis of the last pattern kept); the thread's workspace of `solve` gives the same; and
+/// the solutions are right: Rosenbrock's root (1, 1) to 1e-9, the chain's Cardano
+/// displacements to 1e-9 relative, the sparse system converged on its sparse factors.
+#[test]
+fn reused_workspace_across_sizes_matches_fresh_solves() {
+    type Case = (Box<dyn Problem>, Vec<f64>, NewtonSettings);
+    let box_adaptive = NewtonSettings {
+        trust_norm: TrustNorm::Max,
+        adaptive_scaling: true,
+        residual_tol: 1e-12,
+        ..Default::default()
+    };
+    let cases = || -> Vec<(&'static str, Case)> {
+        let (chain, chain_settings, _) = spring_chain();
+        vec![
+            (
+                "rosenbrock",
+                (Box::new(rosenbrock()), vec![-1.2, 1.0], NewtonSettings::default()),
+            ),
+            ("chain", (Box::new(chain), vec![0.0; 3], chain_settings)),
+            (
+                "sparse",
+                (Box::new(sparse_system(true)), vec![0.0; 60], NewtonSettings::default()),
+            ),
+            (
+                "rosenbrock box",
+                (Box::new(rosenbrock()), vec![-1.2, 1.0], box_adaptive.clone()),
+            ),
+            (
+                "sparse, wrong pattern",
+                (
+                    Box::new(sparse_system(false)),
+                    vec![0.0; 60],
+                    NewtonSettings {
+                        linear_solver: LinearSolver::Sparse,
+                        ..Default::default()
+                    },
+                ),
+            ),
+        ]
+    };
+    let mut ws = NewtonWorkspace::new();
+    for pass in 0..2 {
+        for ((name, (mut p, x0, settings)), (_, (mut q, _, _))) in cases().into_iter().zip(cases()) {
+            let reused = solve_with(&mut *p, &x0, &settings, &mut ws).unwrap();
+            assert_eq!(ws.dim(), x0.len());
+            let fresh = solve_with(&mut *q, &x0, &settings, &mut NewtonWorkspace::new()).unwrap();
+            assert_eq!(reused, fresh, "pass {pass}, {name}");
+            let shared = solve(&mut *q, &x0, &settings).unwrap();
+            assert_eq!(shared, fresh, "pass {pass}, {name}");
+            assert_eq!(reused.status, NewtonStatus::Converged, "{name}: {reused:?}");
+            match name {
+                "rosenbrock" | "rosenbrock box" => assert!(
+                    (reused.x[0] - 1.0).abs() < 1e-9 && (reused.x[1] - 1.0).abs() < 1e-9,
+                    "{name}: {:?}",
+                    reused.x
+                ),
+                "chain" => {
+                    let (_, _, expected) = spring_chain();
+                    for i in 0..3 {
+                        let rel = ((reused.x[i] - expected[i]) / expected[i]).abs();
+                        assert!(rel < 1e-9, "node {i}: {rel:e}");
+                    }
+                }
+                "sparse" => {
+                    let s = reused.statistics;
+                    assert!(s.sparse_factorisations >= 2, "{s:?}");
+                    assert_eq!(s.sparse_factorisations, s.factorisations, "{s:?}");
+                }
+                _ => assert_eq!(reused.statistics.sparse_factorisations, 0),
+            }
+        }
+    }
+    // Invalid input leaves the workspace usable.
+    let mut p = rosenbrock();
+    assert!(solve_with(&mut p, &[f64::NAN, 1.0], &NewtonSettings::default(), &mut ws).is_err());
+    let rep = solve_with(&mut p, &[-1.2, 1.0], &NewtonSettings::default(), &mut ws).unwrap();
+    assert_eq!(rep.status, NewtonStatus::Converged);
+}
+
+/// A problem whose residual runs a solve of its own on the same thread (the inner solve gets a
+/// workspace of its own while the thread's is in use): `r(x) = y(x)² − 2` with `y(x)` the root
+/// of `y³ = x`, solved by an inner Newton, has the root `x = 2^{3/2}`; found to 1e-9 relative
+/// without a panic, and with as many inner solves as residual and Jacobian calls.
+#[test]
+fn nested_solves_get_their_own_workspace() {
+    use std::cell::Cell;
+    let inner_solves = Cell::new(0usize);
+    let cube_root = |x: f64| -> Result<f64, EvalError> {
+        inner_solves.set(inner_solves.get() + 1);
+        let mut p = FnProblem::new(
+            1,
+            move |y: &[f64], r: &mut [f64]| {
+                r[0] = y[0].powi(3) - x;
+                Ok(())
+            },
+            move |y: &[f64], r: &mut [f64], j: &mut [f64]| {
+                r[0] = y[0].powi(3) - x;
+                j[0] = 3.0 * y[0] * y[0];
+                Ok(())
+            },
+        );
+        let settings = NewtonSettings {
+            residual_tol: 1e-14,
+            ..Default::default()
+        };
+        let rep = solve(&mut p, &[1.0], &settings).map_err(|_| EvalError::NotFinite {
+            what: "inner",
+            index: 0,
+        })?;
+        if rep.status.is_converged() {
+            Ok(rep.x[0])
+        } else {
+            Err(EvalError::NotFinite {
+                what: "inner",
+                index: 0,
+            })
+        }
+    };
+    let mut outer = FnProblem::new(
+        1,
+        |x: &[f64], r: &mut [f64]| {
+            r[0] = cube_root(x[0])?.powi(2) - 2.0;
+            Ok(())
+        },
+        |x: &[f64], r: &mut [f64], j: &mut [f64]| {
+            let y = cube_root(x[0])?;
+            r[0] = y * y - 2.0;
+            j[0] = 2.0 / (3.0 * y);
+            Ok(())
+        },
+    );
+    let rep = solve(&mut outer, &[1.0], &NewtonSettings::default()).unwrap();
+    assert_eq!(rep.status, NewtonStatus::Converged, "{rep:?}");
+    let exact = 2f64.powf(1.5);
+    assert!(((rep.x[0] - exact) / exact).abs() < 1e-9, "{}", rep.x[0]);
+    let s = rep.statistics;
+    assert_eq!(
+        inner_solves.get(),
+        s.residual_evals + s.jacobian_evals + s.unused_jacobians
+    );
 }
