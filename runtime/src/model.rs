@@ -440,13 +440,14 @@ pub trait Model: Send + Sync {
         let info = self.info();
         let n = info.n_dof();
         let (q, qd) = self.split_steady(z);
-        let mut dfdq = vec![0.0; n * n];
+        // ∂f/∂q straight into `drdz`; the cyclic DOFs' columns are then those of ∂f/∂q̇.
         let mut dfdqd = vec![0.0; n * n];
-        self.jacobians(&q, &qd, u, r, &mut dfdq, &mut dfdqd)?;
+        self.jacobians(&q, &qd, u, r, drdz, &mut dfdqd)?;
         for (j, dof) in info.dofs.iter().enumerate() {
-            let src = if dof.kind.is_cyclic() { &dfdqd } else { &dfdq };
-            for i in 0..n {
-                drdz[i * n + j] = src[i * n + j];
+            if dof.kind.is_cyclic() {
+                for i in 0..n {
+                    drdz[i * n + j] = dfdqd[i * n + j];
+                }
             }
         }
         Ok(())

@@ -48,7 +48,7 @@ pub use continuation::{
 };
 pub use newton::{
     solve, solve_with, LinearSolver, NewtonReport, NewtonSettings, NewtonStatus, NewtonWorkspace,
-    Statistics, TrustNorm, SPARSE_MAX_DENSITY, SPARSE_MIN_DIM,
+    Statistics, TrustNorm, SHARED_MAX_DIM, SPARSE_MAX_DENSITY, SPARSE_MIN_DIM,
 };
 pub use sparse::{CscMatrix, SparseLu};
 pub use steady::{steady, steady_with, SteadyProblem};

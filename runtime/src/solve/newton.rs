@@ -466,7 +466,8 @@ pub struct NewtonWorkspace {
     sx: DVector<f64>,
     /// The unscaled point `x = D_x z` handed to the problem.
     x: DVector<f64>,
-    cur: Option<Box<(Point, Point)>>,
+    /// The iterate and the trial point.
+    points: Option<Box<(Point, Point)>>,
     /// The raw Jacobian (row-major), as the problem writes it.
     jac: Vec<f64>,
     /// `s_x[j] / s_r[i]` (row-major) for the scales in `ratio_sr`, `ratio_sx`; `unit_ratio`
@@ -486,6 +487,11 @@ pub struct NewtonWorkspace {
 
 /// The number of vectors of `n` entries in [`NewtonWorkspace::vectors`].
 const WORK_VECTORS: usize = 13;
+
+/// The largest problem whose dense storage (four `n × n` matrices: 2 MB at 256 unknowns) the
+/// thread's workspace of [`solve`] keeps between solves; a larger one's is allocated per solve,
+/// as its factorisation's `O(n³)` work dwarfs the allocation.
+pub const SHARED_MAX_DIM: usize = 256;
 
 impl NewtonWorkspace {
     /// An empty workspace; the first solve sizes it.
@@ -507,12 +513,12 @@ impl NewtonWorkspace {
 
     /// Size every buffer for `n` unknowns (nothing happens if it already is).
     fn resize(&mut self, n: usize) {
-        if self.n == n && self.cur.is_some() {
+        if self.n == n && self.points.is_some() {
             return;
         }
         self.n = n;
         self.x = DVector::zeros(n);
-        self.cur = Some(Box::new((Point::new(n), Point::new(n))));
+        self.points = Some(Box::new((Point::new(n), Point::new(n))));
         self.jac = vec![0.0; n * n];
         self.ratio = vec![0.0; n * n];
         self.ratio_sr = DVector::zeros(0);
@@ -522,6 +528,16 @@ impl NewtonWorkspace {
         self.lu = Some(crate::integrate::linalg::DenseLu::new(n));
         self.work = vec![0.0; n];
         self.vectors = vec![DVector::zeros(n); WORK_VECTORS];
+    }
+
+    /// Drop the dense storage (the `n × n` matrices and the vectors), keeping the sparse
+    /// analysis; the next solve sizes the workspace again.
+    fn release_dense(&mut self) {
+        let sparse = self.sparse.take();
+        *self = Self {
+            sparse,
+            ..Self::default()
+        };
     }
 
     /// Make `ratio` that of the current scales.
@@ -764,7 +780,8 @@ pub const PREDICTED_CONVERGENCE: f64 = 0.1;
 ///
 /// The solve runs in this thread's [`NewtonWorkspace`]: after the first solve of a size on a
 /// thread, a solve allocates only its report (and, with the sparse LU, the problem's pattern
-/// to compare). A solve started from inside another one on the same thread (a problem whose
+/// to compare); beyond [`SHARED_MAX_DIM`] unknowns the dense storage is allocated per solve
+/// (the sparse analysis is kept). A solve started from inside another one on the same thread (a problem whose
 /// evaluation solves another problem) gets a workspace of its own. [`solve_with`] takes the
 /// workspace from the caller; the result is the same bit for bit.
 pub fn solve<P: Problem + ?Sized>(
@@ -774,10 +791,16 @@ pub fn solve<P: Problem + ?Sized>(
 ) -> Result<NewtonReport, SolveError> {
     let mut problem = Some(problem);
     let shared = WORKSPACE.try_with(|ws| match ws.try_borrow_mut() {
-        Ok(mut ws) => problem
-            .take()
-            .map(|p| solve_with(p, x0, settings, &mut ws)),
+        Ok(mut ws) => problem.take().map(|p| solve_with(p, x0, settings, &mut ws)),
         Err(_) => None,
+    });
+    // A large problem's dense storage is not kept for the thread (its sparse analysis is).
+    let _ = WORKSPACE.try_with(|ws| {
+        if let Ok(mut ws) = ws.try_borrow_mut() {
+            if ws.n > SHARED_MAX_DIM {
+                ws.release_dense();
+            }
+        }
     });
     match (shared, problem) {
         (Ok(Some(report)), _) => report,
@@ -825,7 +848,7 @@ pub fn solve_with<P: Problem + ?Sized>(
         sr,
         sx,
         x,
-        cur: points,
+        points,
         jac,
         ratio,
         unit_ratio,
@@ -866,11 +889,10 @@ pub fn solve_with<P: Problem + ?Sized>(
         }
         let x = p.z.component_mul(st.sx);
         let (residual, scaled, raw) = if evaluated {
-            let scaled = p
-                .r
-                .iter()
-                .zip(st.sr.iter())
-                .fold(0.0f64, |m, (r, s)| m.max((r / s).abs()));
+            let scaled =
+                p.r.iter()
+                    .zip(st.sr.iter())
+                    .fold(0.0f64, |m, (r, s)| m.max((r / s).abs()));
             (p.r.clone(), scaled, p.r.amax())
         } else {
             (

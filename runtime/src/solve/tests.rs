@@ -776,16 +776,28 @@ fn reused_workspace_across_sizes_matches_fresh_solves() {
         vec![
             (
                 "rosenbrock",
-                (Box::new(rosenbrock()), vec![-1.2, 1.0], NewtonSettings::default()),
+                (
+                    Box::new(rosenbrock()),
+                    vec![-1.2, 1.0],
+                    NewtonSettings::default(),
+                ),
             ),
             ("chain", (Box::new(chain), vec![0.0; 3], chain_settings)),
             (
                 "sparse",
-                (Box::new(sparse_system(true)), vec![0.0; 60], NewtonSettings::default()),
+                (
+                    Box::new(sparse_system(true)),
+                    vec![0.0; 60],
+                    NewtonSettings::default(),
+                ),
             ),
             (
                 "rosenbrock box",
-                (Box::new(rosenbrock()), vec![-1.2, 1.0], box_adaptive.clone()),
+                (
+                    Box::new(rosenbrock()),
+                    vec![-1.2, 1.0],
+                    box_adaptive.clone(),
+                ),
             ),
             (
                 "sparse, wrong pattern",
@@ -802,7 +814,8 @@ fn reused_workspace_across_sizes_matches_fresh_solves() {
     };
     let mut ws = NewtonWorkspace::new();
     for pass in 0..2 {
-        for ((name, (mut p, x0, settings)), (_, (mut q, _, _))) in cases().into_iter().zip(cases()) {
+        for ((name, (mut p, x0, settings)), (_, (mut q, _, _))) in cases().into_iter().zip(cases())
+        {
             let reused = solve_with(&mut *p, &x0, &settings, &mut ws).unwrap();
             assert_eq!(ws.dim(), x0.len());
             let fresh = solve_with(&mut *q, &x0, &settings, &mut NewtonWorkspace::new()).unwrap();
@@ -834,7 +847,13 @@ fn reused_workspace_across_sizes_matches_fresh_solves() {
     }
     // Invalid input leaves the workspace usable.
     let mut p = rosenbrock();
-    assert!(solve_with(&mut p, &[f64::NAN, 1.0], &NewtonSettings::default(), &mut ws).is_err());
+    assert!(solve_with(
+        &mut p,
+        &[f64::NAN, 1.0],
+        &NewtonSettings::default(),
+        &mut ws
+    )
+    .is_err());
     let rep = solve_with(&mut p, &[-1.2, 1.0], &NewtonSettings::default(), &mut ws).unwrap();
     assert_eq!(rep.status, NewtonStatus::Converged);
 }
@@ -900,4 +919,60 @@ fn nested_solves_get_their_own_workspace() {
         inner_solves.get(),
         s.residual_evals + s.jacobian_evals + s.unused_jacobians
     );
+}
+
+/// A problem larger than `SHARED_MAX_DIM` through `solve` (whose thread workspace then drops
+/// its dense storage) gives the fresh workspace's report bit for bit, solves its tridiagonal
+/// linear system `2x_i − x_{i−1} − x_{i+1} = 1` (with `x_0 = x_{n+1} = 0`) to its closed form
+/// `x_i = i (n + 1 − i) / 2` within 1e-9 relative, and the next, small solve is right too.
+#[test]
+fn large_problems_do_not_keep_dense_storage_and_stay_right() {
+    let n = SHARED_MAX_DIM + 44;
+    let res = move |x: &[f64], r: &mut [f64]| {
+        for i in 0..n {
+            let left = if i > 0 { x[i - 1] } else { 0.0 };
+            let right = if i + 1 < n { x[i + 1] } else { 0.0 };
+            r[i] = 2.0 * x[i] - left - right - 1.0;
+        }
+    };
+    let make = move || {
+        FnProblem::new(
+            n,
+            move |x: &[f64], r: &mut [f64]| {
+                res(x, r);
+                Ok(())
+            },
+            move |x: &[f64], r: &mut [f64], j: &mut [f64]| {
+                res(x, r);
+                j.fill(0.0);
+                for i in 0..n {
+                    j[i * n + i] = 2.0;
+                    if i > 0 {
+                        j[i * n + i - 1] = -1.0;
+                    }
+                    if i + 1 < n {
+                        j[i * n + i + 1] = -1.0;
+                    }
+                }
+                Ok(())
+            },
+        )
+    };
+    let settings = NewtonSettings::default();
+    let x0 = vec![0.0; n];
+    let shared = solve(&mut make(), &x0, &settings).unwrap();
+    let fresh = solve_with(&mut make(), &x0, &settings, &mut NewtonWorkspace::new()).unwrap();
+    assert_eq!(shared, fresh);
+    assert_eq!(shared.status, NewtonStatus::Converged);
+    for (i, x) in shared.x.iter().enumerate() {
+        let k = (i + 1) as f64;
+        let exact = k * ((n + 1) as f64 - k) / 2.0;
+        assert!(
+            ((x - exact) / exact).abs() < 1e-9,
+            "x[{i}] = {x}, exact {exact}"
+        );
+    }
+    let rep = solve(&mut rosenbrock(), &[-1.2, 1.0], &settings).unwrap();
+    assert_eq!(rep.status, NewtonStatus::Converged);
+    assert!((rep.x[0] - 1.0).abs() < 1e-9 && (rep.x[1] - 1.0).abs() < 1e-9);
 }
