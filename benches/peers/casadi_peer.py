@@ -370,14 +370,18 @@ def summary(out, rounds):
             for k in range(len(rounds)):
                 rc = sides[k][m]["railcurve"]
                 st = rc["newton"][label]
+                # Every Jacobian call, also those the iterations did not use (the last trial
+                # point's, evaluated with its Jacobian).
+                jacobians = st["jacobian_evals"] + st.get("unused_jacobians", 0)
                 model_ns = (
                     st["residual_evals"] * rc["ns"]["steady_residual"]
-                    + st["jacobian_evals"] * rc["ns"]["steady_jacobian"]
+                    + jacobians * rc["ns"]["steady_jacobian"]
                 )
                 ev.append((model_ns, st["ns"]))
             st = s0["railcurve"]["newton"][label]
+            jacobians = st["jacobian_evals"] + st.get("unused_jacobians", 0)
             nw.append(
-                f"{label}: {st['residual_evals']} residuals + {st['jacobian_evals']} Jacobians = "
+                f"{label}: {st['residual_evals']} residuals + {jacobians} Jacobians = "
                 f"{med([x for x, _ in ev]):.0f} ns of {med([y for _, y in ev]):.0f} ns"
             )
         worst = max(max(per[k][i]["errors"].values()) for k in range(len(rounds)))

@@ -359,6 +359,7 @@ fn run(model: &str, dir: &str, reps: usize) -> Value {
                 "iterations": s.iterations,
                 "residual_evals": s.residual_evals,
                 "jacobian_evals": s.jacobian_evals,
+                "unused_jacobians": s.unused_jacobians,
                 "residual_norm": rep.residual_norm,
                 "ns": t,
             }),

@@ -1070,14 +1070,9 @@ pub fn solve_with<P: Problem + ?Sized>(
             newton_w.copy_from(pn);
             newton_w.component_mul_assign(d);
         }
-        scratch.copy_from(gw);
-        scratch.component_div_assign(d);
-        jm.mul(scratch, jg);
-        let has_cauchy = jg.norm_squared() > 0.0;
-        if has_cauchy {
-            let s = -gw.norm_squared() / jg.norm_squared();
-            cauchy.zip_apply(gw, |c, gi| *c = gi * s);
-        }
+        // The Cauchy point, `Some(exists)` once computed: only when the dogleg needs it (the
+        // Newton step is missing or outside the region), as it is the same at every radius.
+        let mut has_cauchy: Option<bool> = None;
         if g.norm() <= settings.gradient_tol * jm.norm() * cur.f.norm() {
             let status = if singular {
                 NewtonStatus::Singular
@@ -1091,9 +1086,21 @@ pub fn solve_with<P: Problem + ?Sized>(
         let mut accepted = false;
         let mut last_error: Option<EvalError> = None;
         for _ in 0..=settings.max_contractions {
+            let inside = has_newton && settings.trust_norm.norm(newton_w) <= delta;
+            if !inside && has_cauchy.is_none() {
+                scratch.copy_from(gw);
+                scratch.component_div_assign(d);
+                jm.mul(scratch, jg);
+                let exists = jg.norm_squared() > 0.0;
+                if exists {
+                    let s = -gw.norm_squared() / jg.norm_squared();
+                    cauchy.zip_apply(gw, |c, gi| *c = gi * s);
+                }
+                has_cauchy = Some(exists);
+            }
             let full = dogleg(
                 has_newton.then_some(&*newton_w),
-                has_cauchy.then_some(&*cauchy),
+                (has_cauchy == Some(true)).then_some(&*cauchy),
                 gw,
                 delta,
                 settings.trust_norm,
