@@ -194,12 +194,8 @@ fn three_spring_chain_matches_cardano() {
     let (mut p, settings, expected) = spring_chain();
     let rep = solve(&mut p, &[0.0; 3], &settings).unwrap();
     assert_eq!(rep.status, NewtonStatus::Converged, "{rep:?}");
-    for i in 0..3 {
-        assert!(
-            ((rep.x[i] - expected[i]) / expected[i]).abs() < 1e-9,
-            "node {i}: {:?}",
-            rep.x
-        );
+    for (i, e) in expected.iter().enumerate() {
+        assert!(((rep.x[i] - e) / e).abs() < 1e-9, "node {i}: {:?}", rep.x);
     }
 }
 
@@ -831,8 +827,8 @@ fn reused_workspace_across_sizes_matches_fresh_solves() {
                 ),
                 "chain" => {
                     let (_, _, expected) = spring_chain();
-                    for i in 0..3 {
-                        let rel = ((reused.x[i] - expected[i]) / expected[i]).abs();
+                    for (i, e) in expected.iter().enumerate() {
+                        let rel = ((reused.x[i] - e) / e).abs();
                         assert!(rel < 1e-9, "node {i}: {rel:e}");
                     }
                 }
