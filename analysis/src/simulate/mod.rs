@@ -1448,6 +1448,13 @@ fn drive_with(
     let mut grid: Vec<Sample> = Vec::new();
     let mut samples: Vec<Sample> = Vec::with_capacity(n_grid / per + 2);
     let mut u = vec![0.0; info.n_inputs()];
+    // Every slot's block inputs, flat (`Model::external_inputs_into`: no allocation per point),
+    // slot `k` at `offsets[k]..offsets[k + 1]`.
+    let mut offsets = vec![0usize];
+    for e in &info.externals {
+        offsets.push(offsets.last().copied().unwrap_or(0) + e.n_inputs);
+    }
+    let mut xs = vec![0.0; offsets.last().copied().unwrap_or(0)];
     let mut patches = Vec::with_capacity(4);
     let mut cur = Sample {
         t: 0.0,
@@ -1464,19 +1471,17 @@ fn drive_with(
         let s = speed * t;
         let outer = outer_side.at(s + x_lead);
         cur.wheels.clear();
-        let xs = track_inputs(&route, &info, &x_body, &irr, s, speed, &mut u)
-            .ok()
-            .and_then(|_| model.external_inputs(q, qd, &u).ok());
+        let inputs_ok = track_inputs(&route, &info, &x_body, &irr, s, speed, &mut u).is_ok()
+            && model.external_inputs_into(q, qd, &u, &mut xs).is_ok();
         let mut lead = None;
-        if let Some(xs) = &xs {
+        if inputs_ok {
             for (b, (slot, block)) in blocks.iter().enumerate() {
+                let x = &xs[offsets[*slot]..offsets[*slot + 1]];
                 let pair = match path {
                     GridPath::Fast => block
-                        .outputs_and_patches(&xs[*slot], &mut patches)
-                        .map(|out| wheel_samples_of(&out, &xs[*slot], &patches)),
-                    GridPath::Reference => block
-                        .evaluate_patches(&xs[*slot])
-                        .map(|rep| wheel_samples(&rep)),
+                        .outputs_and_patches(x, &mut patches)
+                        .map(|out| wheel_samples_of(&out, x, &patches)),
+                    GridPath::Reference => block.evaluate_patches(x).map(|rep| wheel_samples(&rep)),
                 };
                 let Ok(pair) = pair else {
                     cur.wheels.clear();
