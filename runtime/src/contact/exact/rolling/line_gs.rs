@@ -62,7 +62,7 @@ pub const SETTLE: f64 = 0.03;
 
 /// The slip is recomputed from the tractions every this many sweeps (against the drift of the
 /// incremental updates).
-pub const REFRESH: usize = 25;
+pub const REFRESH: usize = 50;
 
 /// The steady-operator coefficients `D(di, dj)` for `di ∈ [−(nx − 1), nx − 1]`,
 /// `dj ∈ [−(ny − 1), ny − 1]`, row `dj` contiguous in `di`.
@@ -115,50 +115,73 @@ impl DTable {
 
 /// The element's own traction with everything else fixed: `s = s0 + diag(dxx, dyy) q`,
 /// `|q| ≤ g`, Coulomb (module docs). Returns the traction and whether it slips.
-fn local(s0x: f64, s0y: f64, dxx: f64, dyy: f64, g: f64, lam: &mut f64) -> (f64, f64, bool) {
-    let (qx, qy) = (-s0x / dxx, -s0y / dyy);
+///
+/// In slip the multiplier `λ ≥ 0` solves `|u(λ)| = 1`, `u = s0/(g D⁰ + λ)` componentwise, the
+/// secular equation of a trust-region step with a diagonal matrix. It is solved by Newton's
+/// method on `h(λ) = 1 − 1/|u(λ)|` rather than on `|u|² − 1` (Moré & Sorensen, *SIAM J. Sci.
+/// Stat. Comput.* 4, 1983, 553–572): `1/|u|` is concave and increasing in `λ`, and linear when
+/// `D⁰_xx = D⁰_yy`, so Newton from below the root stays below it and converges in one to three
+/// steps (`D⁰_xx`, `D⁰_yy` differ by the Poisson terms only), where the squared form, convex
+/// with a pole, took many.
+#[inline(always)]
+fn local(s0x: f64, s0y: f64, d: &Diag, g: f64, lam: &mut f64) -> (f64, f64, bool) {
+    let (qx, qy) = (-s0x * d.inv_xx, -s0y * d.inv_yy);
     // (No `hypot`: libm's is the slowest part of the sweep; the squares cannot overflow for
     // tractions of physical size, and an infinite bound admits everything.)
     if qx * qx + qy * qy <= g * g {
         return (qx, qy, false);
     }
-    // f(λ) = (s0x/(g dxx + λ))² + (s0y/(g dyy + λ))² − 1 is positive at λ = 0 (the adhesion
-    // traction exceeds the bound), decreasing and convex: Newton from below converges
-    // monotonically.
-    let (ax, ay) = (g * dxx, g * dyy);
-    // u(λ) = s0/(g D⁰ + λ) componentwise, f = |u|² − 1.
-    let u = |l: f64| (s0x / (ax + l), s0y / (ay + l));
-    // From below the root: the previous sweep's multiplier if f is still positive there, else
-    // the lower bound |s0| − g max(D⁰).
-    let mut l: f64 = ((s0x * s0x + s0y * s0y).sqrt() - ax.max(ay)).max(0.0);
-    if *lam > l {
-        let (ux, uy) = u(*lam);
-        if ux * ux + uy * uy > 1.0 {
-            l = *lam;
-        }
-    }
-    let (mut ux, mut uy) = u(l);
+    let (ax, ay) = (g * d.xx, g * d.yy);
+    // From below the root (h < 0, |u| > 1): the previous sweep's multiplier if it is still
+    // below, else the lower bound |s0| − max(g D⁰) (there |u| ≥ 1), else 0 (where the adhesion
+    // traction exceeds the bound, |u| > 1).
+    let s0 = (s0x * s0x + s0y * s0y).sqrt();
+    let lo = (s0 - ax.max(ay)).max(0.0);
+    // u = s0/(a + λ) and 1/(a + λ), componentwise, and |u|².
+    let at = |l: f64| {
+        let (rx, ry) = (1.0 / (ax + l), 1.0 / (ay + l));
+        let (ux, uy) = (s0x * rx, s0y * ry);
+        (ux, uy, rx, ry, ux * ux + uy * uy)
+    };
+    // From the previous sweep's multiplier (or the lower bound): a Newton step from above the
+    // root lands below it too (the tangent of a concave function lies above it), and none
+    // is taken below `lo`, where h ≤ 0 still.
+    let mut l = lo.max(*lam);
+    let (mut ux, mut uy, mut rx, mut ry, mut m2) = at(l);
     for _ in 0..60 {
-        let v = ux * ux + uy * uy - 1.0;
-        // |t| = 1 to 1e-14: the direction is normalised below, so this is ample.
-        if v <= 1e-14 {
+        // |u| = 1 to 1e-14: the direction is normalised below, so this is ample.
+        if (m2 - 1.0).abs() <= 1e-14 {
             break;
         }
-        let dv = -2.0 * (ux * ux / (ax + l) + uy * uy / (ay + l));
-        l = (l - v / dv).max(0.0);
-        (ux, uy) = u(l);
+        // h = 1 − 1/|u|, h′ = (Σ u_i²/(a_i + λ))/|u|³: the step −h/h′ = |u|²(|u| − 1)/Σ.
+        let w = ux * ux * rx + uy * uy * ry;
+        let next = (l + m2 * (m2.sqrt() - 1.0) / w).max(lo);
+        if !(next != l && next.is_finite()) {
+            break;
+        }
+        l = next;
+        (ux, uy, rx, ry, m2) = at(l);
     }
     *lam = l;
     let (tx, ty) = (-ux, -uy);
-    let tn = (tx * tx + ty * ty).sqrt();
+    let tn = m2.sqrt();
     if tn > 0.0 && tn.is_finite() {
-        (g * tx / tn, g * ty / tn, true)
+        let f = g / tn;
+        (f * tx, f * ty, true)
     } else {
         // No slip direction (s0 = 0 cannot exceed the bound); keep the bound's magnitude along
         // the adhesion traction.
         let qn = (qx * qx + qy * qy).sqrt();
         (g * qx / qn, g * qy / qn, true)
     }
+}
+
+/// The diagonal `D⁰ = D(0, 0)` of the steady operator and its inverse.
+struct Diag {
+    xx: f64,
+    yy: f64,
+    inv_xx: f64,
+    inv_yy: f64,
 }
 
 /// `s[lo..=hi] += D(i − il, dj) · δq` for one source element at `il` of a line `dj` away, on
@@ -196,6 +219,123 @@ fn add_source(
     }
 }
 
+/// `s[i] += Σ_l D(i − l, dj) q[l]` over the sources `l ∈ [slo, shi]` of one line for the
+/// targets `i ∈ [lo, hi]` of a line `dj` away (`q`, `s` the full-grid rows of the two lines):
+/// one Toeplitz block of the influence product. The targets are taken in blocks of [`BLOCK`],
+/// whose sums stay in registers while the sources stream past (per source: three table loads and
+/// two broadcasts for `2 BLOCK` products; the per-source update of [`add_source`] reads and writes
+/// the targets' slip for each source).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn add_line(
+    t: &DTable,
+    dj: isize,
+    qx: &[f64],
+    qy: &[f64],
+    (slo, shi): (usize, usize),
+    (lo, hi): (usize, usize),
+    sx: &mut [f64],
+    sy: &mut [f64],
+) {
+    let r = t.row(dj);
+    let w = 2 * t.nx - 1;
+    let (xx, xy, yy) = (&t.xx[r..r + w], &t.xy[r..r + w], &t.yy[r..r + w]);
+    let (qx, qy) = (&qx[slo..=shi], &qy[slo..=shi]);
+    let nx1 = t.nx - 1;
+    let mut i = lo;
+    while i + BLOCK <= hi + 1 {
+        block::<BLOCK>(
+            xx,
+            xy,
+            yy,
+            qx,
+            qy,
+            nx1 + i - slo,
+            &mut sx[i..],
+            &mut sy[i..],
+        );
+        i += BLOCK;
+    }
+    while i + 8 <= hi + 1 {
+        block::<8>(
+            xx,
+            xy,
+            yy,
+            qx,
+            qy,
+            nx1 + i - slo,
+            &mut sx[i..],
+            &mut sy[i..],
+        );
+        i += 8;
+    }
+    while i + 4 <= hi + 1 {
+        block::<4>(
+            xx,
+            xy,
+            yy,
+            qx,
+            qy,
+            nx1 + i - slo,
+            &mut sx[i..],
+            &mut sy[i..],
+        );
+        i += 4;
+    }
+    while i <= hi {
+        block::<1>(
+            xx,
+            xy,
+            yy,
+            qx,
+            qy,
+            nx1 + i - slo,
+            &mut sx[i..],
+            &mut sy[i..],
+        );
+        i += 1;
+    }
+}
+
+/// Targets per block of [`add_line`].
+const BLOCK: usize = 16;
+
+/// `N` targets of [`add_line`]: the first target's table index for the first source is `b0`
+/// (it falls by one per source).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn block<const N: usize>(
+    xx: &[f64],
+    xy: &[f64],
+    yy: &[f64],
+    qx: &[f64],
+    qy: &[f64],
+    b0: usize,
+    sx: &mut [f64],
+    sy: &mut [f64],
+) {
+    let (mut ax, mut ay) = ([0.0f64; N], [0.0f64; N]);
+    for (l, (px, py)) in qx.iter().zip(qy).enumerate() {
+        let b = b0 - l;
+        let (a, c, e): (&[f64; N], &[f64; N], &[f64; N]) = match (
+            xx[b..b + N].try_into(),
+            xy[b..b + N].try_into(),
+            yy[b..b + N].try_into(),
+        ) {
+            (Ok(a), Ok(c), Ok(e)) => (a, c, e),
+            _ => unreachable!("slices of length N"),
+        };
+        for k in 0..N {
+            ax[k] += a[k] * px + c[k] * py;
+            ay[k] += c[k] * px + e[k] * py;
+        }
+    }
+    for k in 0..N {
+        sx[k] += ax[k];
+        sy[k] += ay[k];
+    }
+}
+
 /// The loaded elements of one line `y = const`: `i` from `lo` to `hi` (unloaded ones inside
 /// that range are skipped by `loaded`).
 struct Line {
@@ -207,6 +347,43 @@ struct Line {
 /// Solve the steady problem by the line Gauss–Seidel iteration (module docs).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn solve(
+    influence: &TangentialInfluence,
+    grid: &Grid,
+    pressure: &[f64],
+    c: &Creepages,
+    friction: f64,
+    settings: &RollingSettings,
+    start: Option<&RollingSolution>,
+) -> Result<RollingSolution, ExactError> {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: `solve_avx2` only needs AVX2, which this processor has (checked above).
+        return unsafe { solve_avx2(influence, grid, pressure, c, friction, settings, start) };
+    }
+    solve_impl(influence, grid, pressure, c, friction, settings, start)
+}
+
+/// [`solve_impl`] compiled for processors with AVX2: the same operations in the same order
+/// (no fused multiply–add), four lanes wide instead of two, so the results are identical.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+fn solve_avx2(
+    influence: &TangentialInfluence,
+    grid: &Grid,
+    pressure: &[f64],
+    c: &Creepages,
+    friction: f64,
+    settings: &RollingSettings,
+    start: Option<&RollingSolution>,
+) -> Result<RollingSolution, ExactError> {
+    solve_impl(influence, grid, pressure, c, friction, settings, start)
+}
+
+/// The iteration (module docs); inlined into [`solve`] and its AVX2 variant.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn solve_impl(
     influence: &TangentialInfluence,
     grid: &Grid,
     pressure: &[f64],
@@ -245,6 +422,12 @@ pub(super) fn solve(
     }
     let t = DTable::new(influence);
     let (d0x, d0xy, d0y) = t.at(0, 0);
+    let diag = Diag {
+        xx: d0x,
+        yy: d0y,
+        inv_xx: 1.0 / d0x,
+        inv_yy: 1.0 / d0y,
+    };
     let (wx, wy): (Vec<f64>, Vec<f64>) = (0..n)
         .map(|k| {
             if loaded[k] {
@@ -271,30 +454,26 @@ pub(super) fn solve(
         sx.copy_from_slice(&wx);
         sy.copy_from_slice(&wy);
         for src in &lines {
-            for il in src.lo..=src.hi {
-                let l = src.j * nx + il;
-                if !loaded[l] || (qx[l] == 0.0 && qy[l] == 0.0) {
-                    continue;
-                }
-                for dst in &lines {
-                    let r = dst.j * nx;
-                    add_source(
-                        &t,
-                        dst.j as isize - src.j as isize,
-                        il,
-                        qx[l],
-                        qy[l],
-                        dst.lo,
-                        dst.hi,
-                        &mut sx[r..r + nx],
-                        &mut sy[r..r + nx],
-                    );
-                }
+            let rs = src.j * nx;
+            for dst in &lines {
+                let r = dst.j * nx;
+                add_line(
+                    &t,
+                    dst.j as isize - src.j as isize,
+                    &qx[rs..rs + nx],
+                    &qy[rs..rs + nx],
+                    (src.lo, src.hi),
+                    (dst.lo, dst.hi),
+                    &mut sx[r..r + nx],
+                    &mut sy[r..r + nx],
+                );
             }
         }
     };
-    let (mut sx, mut sy) = (vec![0.0; n], vec![0.0; n]);
-    slip_from_scratch(&qx, &qy, &mut sx, &mut sy);
+    let (mut sx, mut sy) = (wx.clone(), wy.clone());
+    if qx.iter().chain(&qy).any(|v| *v != 0.0) {
+        slip_from_scratch(&qx, &qy, &mut sx, &mut sy);
+    }
     let mut slipping = vec![false; n];
     let mut lam = vec![0.0; n];
     let mut last_change = f64::INFINITY;
@@ -311,6 +490,8 @@ pub(super) fn solve(
     loop {
         sweeps += 1;
         let mut change = 0.0f64;
+        // The largest change in the last pass of a line (the line's own residual).
+        let mut unsettled = 0.0f64;
         for line in &lines {
             let r = line.j * nx;
             dqx[line.lo..=line.hi].copy_from_slice(&qx[r + line.lo..=r + line.hi]);
@@ -328,7 +509,7 @@ pub(super) fn solve(
                     }
                     let s0x = sx[k] - d0x * qx[k] - d0xy * qy[k];
                     let s0y = sy[k] - d0xy * qx[k] - d0y * qy[k];
-                    let (ax, ay, sl) = local(s0x, s0y, d0x, d0y, bound[k], &mut lam[k]);
+                    let (ax, ay, sl) = local(s0x, s0y, &diag, bound[k], &mut lam[k]);
                     let (ex, ey) = (ax - qx[k], ay - qy[k]);
                     slipping[k] = sl;
                     if ex == 0.0 && ey == 0.0 {
@@ -356,30 +537,25 @@ pub(super) fn solve(
                     break;
                 }
             }
+            unsettled = unsettled.max(line_change);
             // The line's change, spread to the other lines.
             for i in line.lo..=line.hi {
                 dqx[i] = qx[r + i] - dqx[i];
                 dqy[i] = qy[r + i] - dqy[i];
                 change = change.max(dqx[i].abs().max(dqy[i].abs()));
             }
-            for i in line.lo..=line.hi {
-                if !loaded[r + i] || (dqx[i] == 0.0 && dqy[i] == 0.0) {
-                    continue;
-                }
-                for dst in lines.iter().filter(|d| d.j != line.j) {
-                    let rd = dst.j * nx;
-                    add_source(
-                        &t,
-                        dst.j as isize - line.j as isize,
-                        i,
-                        dqx[i],
-                        dqy[i],
-                        dst.lo,
-                        dst.hi,
-                        &mut sx[rd..rd + nx],
-                        &mut sy[rd..rd + nx],
-                    );
-                }
+            for dst in lines.iter().filter(|d| d.j != line.j) {
+                let rd = dst.j * nx;
+                add_line(
+                    &t,
+                    dst.j as isize - line.j as isize,
+                    &dqx,
+                    &dqy,
+                    (line.lo, line.hi),
+                    (dst.lo, dst.hi),
+                    &mut sx[rd..rd + nx],
+                    &mut sy[rd..rd + nx],
+                );
             }
         }
         let scale = if friction.is_finite() {
@@ -393,7 +569,7 @@ pub(super) fn solve(
                 change: f64::INFINITY,
             });
         }
-        if change <= settings.tolerance * scale {
+        if change <= settings.tolerance * scale && unsettled <= settings.tolerance * scale {
             break;
         }
         settle_scale = scale;
