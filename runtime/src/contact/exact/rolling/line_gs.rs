@@ -146,16 +146,28 @@ fn local(s0x: f64, s0y: f64, d: &Diag, g: f64, lam: &mut f64) -> (f64, f64, bool
     // From the previous sweep's multiplier (or the lower bound): a Newton step from above the
     // root lands below it too (the tangent of a concave function lies above it), and none
     // is taken below `lo`, where h ≤ 0 still.
-    let mut l = lo.max(*lam);
+    let mut l = if *lam > lo { *lam } else { lo };
     let (mut ux, mut uy, mut rx, mut ry, mut m2) = at(l);
+    let mut converged = false;
     for _ in 0..60 {
+        let e = m2 - 1.0;
         // |u| = 1 to 1e-14: the direction is normalised below, so this is ample.
-        if (m2 - 1.0).abs() <= 1e-14 {
+        if e.abs() <= 1e-14 {
+            converged = true;
             break;
         }
-        // h = 1 − 1/|u|, h′ = (Σ u_i²/(a_i + λ))/|u|³: the step −h/h′ = |u|²(|u| − 1)/Σ.
+        // h = 1 − 1/|u|, h′ = (Σ u_i²/(a_i + λ))/|u|³: the step −h/h′ = |u|²(|u| − 1)/Σ,
+        // with |u| − 1 = √(1 + e) − 1 by its series near the root (relative error below e⁴).
+        let root_m1 = if e.abs() < 1e-4 {
+            e * (0.5 - e * (0.125 - 0.0625 * e))
+        } else {
+            m2.sqrt() - 1.0
+        };
         let w = ux * ux * rx + uy * uy * ry;
-        let next = (l + m2 * (m2.sqrt() - 1.0) / w).max(lo);
+        let mut next = l + m2 * root_m1 / w;
+        if next < lo {
+            next = lo;
+        }
         if !(next != l && next.is_finite()) {
             break;
         }
@@ -164,6 +176,11 @@ fn local(s0x: f64, s0y: f64, d: &Diag, g: f64, lam: &mut f64) -> (f64, f64, bool
     }
     *lam = l;
     let (tx, ty) = (-ux, -uy);
+    if converged {
+        // 1/|u| = 1 − e/2 to e² (|e| ≤ 1e-14): on the bound to rounding.
+        let f = g * (1.0 - 0.5 * (m2 - 1.0));
+        return (f * tx, f * ty, true);
+    }
     let tn = m2.sqrt();
     if tn > 0.0 && tn.is_finite() {
         let f = g / tn;
@@ -207,15 +224,10 @@ fn add_source(
         &t.xy[base..base + len],
         &t.yy[base..base + len],
     );
-    for ((((sx, sy), a), b), c) in sx[lo..=hi]
-        .iter_mut()
-        .zip(sy[lo..=hi].iter_mut())
-        .zip(xx)
-        .zip(xy)
-        .zip(yy)
-    {
-        *sx += a * dqx + b * dqy;
-        *sy += b * dqx + c * dqy;
+    let (sx, sy) = (&mut sx[lo..lo + len], &mut sy[lo..lo + len]);
+    for k in 0..len {
+        sx[k] += xx[k] * dqx + xy[k] * dqy;
+        sy[k] += xy[k] * dqx + yy[k] * dqy;
     }
 }
 
@@ -577,7 +589,7 @@ fn solve_impl(
         if sweeps >= settings.max_iterations {
             return Err(ExactError::NotConverged {
                 iterations: sweeps,
-                change: change / scale.max(f64::MIN_POSITIVE),
+                change: change.max(unsettled) / scale.max(f64::MIN_POSITIVE),
             });
         }
         if sweeps % REFRESH == 0 {
@@ -596,4 +608,70 @@ fn solve_impl(
         }
     }
     Ok(assemble(grid, pressure, friction, qx, qy, sx, sy, sweeps))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::exact::rolling::hertz_pressure;
+    use crate::contact::hertz::Material;
+
+    /// The blocked product [`add_line`] against the per-source update [`add_source`] (the
+    /// straightforward sum), for every pair of lines of a grid with ragged lines and all
+    /// block remainders (lines of 1 to 21 elements).
+    #[test]
+    fn blocked_product_matches_per_source_updates() {
+        let grid = Grid::around(6e-3, 4e-3, 23, 9, 1.0).unwrap();
+        let inf = TangentialInfluence::new(&grid, &Material::default());
+        let t = DTable::new(&inf);
+        let nx = grid.nx;
+        let q: Vec<f64> = (0..nx).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
+        let qy: Vec<f64> = (0..nx).map(|i| ((i * 104729) % 11) as f64 - 5.0).collect();
+        // The sums' scale: the largest coefficient times the sources' size and count.
+        let scale = t.xx.iter().fold(0.0f64, |m, v| m.max(v.abs())) * 6.0 * nx as f64;
+        let mut worst = 0.0f64;
+        for dj in -(grid.ny as isize - 1)..grid.ny as isize {
+            for (slo, shi, lo, hi) in [(0, 22, 0, 22), (3, 19, 1, 21), (5, 5, 0, 22), (2, 9, 7, 7)]
+            {
+                let (mut ax, mut ay) = (vec![0.5 * scale; nx], vec![-0.5 * scale; nx]);
+                let (mut bx, mut by) = (ax.clone(), ay.clone());
+                add_line(&t, dj, &q, &qy, (slo, shi), (lo, hi), &mut ax, &mut ay);
+                for il in slo..=shi {
+                    add_source(&t, dj, il, q[il], qy[il], lo, hi, &mut bx, &mut by);
+                }
+                for k in 0..nx {
+                    let d = (ax[k] - bx[k]).abs().max((ay[k] - by[k]).abs()) / scale;
+                    worst = worst.max(d);
+                    if k < lo || k > hi {
+                        assert_eq!((ax[k], ay[k]), (0.5 * scale, -0.5 * scale), "outside: {k}");
+                    }
+                }
+            }
+        }
+        assert!(
+            worst < 1e-14,
+            "largest difference {worst:e} of the sum's scale"
+        );
+    }
+
+    /// The AVX2 variant of the sweep performs the same operations in the same order as the
+    /// portable one, so both give the same solution bit for bit (where the processor has AVX2;
+    /// elsewhere both calls take the portable path).
+    #[test]
+    fn avx2_variant_equals_the_portable_sweep() {
+        let (a, b, load, mu) = (6e-3, 4e-3, 80e3, 0.3);
+        let grid = Grid::around(a, b, 14, 12, 1.0).unwrap();
+        let p = hertz_pressure(&grid, a, b, load);
+        let inf = TangentialInfluence::new(&grid, &Material::default());
+        let c = Creepages {
+            xi: 1e-3,
+            eta: 5e-4,
+            phi: 0.3,
+        };
+        let s = RollingSettings::default();
+        let dispatched = solve(&inf, &grid, &p, &c, mu, &s, None).unwrap();
+        let portable = solve_impl(&inf, &grid, &p, &c, mu, &s, None).unwrap();
+        assert!(dispatched.slip_elements > 0 && dispatched.adhesion_elements > 0);
+        assert_eq!(dispatched, portable);
+    }
 }
