@@ -20,16 +20,31 @@
 //!    ascending `x` (from the trailing to the leading edge), each element solved exactly for its
 //!    own traction with everything else fixed: with `s = s₀ + diag(D_xx⁰, D_yy⁰) q_i` it is in
 //!    adhesion if `q_i = −s₀/D⁰` lies inside the bound `μ p_i`, else in slip with
-//!    `q_i = −μ p_i t`, `t = s₀/(μ p_i D⁰ + λ)`, `|t| = 1`, `λ ≥ 0` found by Newton's method on
-//!    the monotone `Σ s₀²/(μ p_i D⁰ + λ)² = 1` (the slip antiparallel to the traction);
+//!    `q_i = −μ p_i t`, `t = s₀/(μ p_i D⁰ + λ)`, `|t| = 1`, `λ ≥ 0` (the slip antiparallel to
+//!    the traction), the secular equation of a trust-region step, solved by Newton's method on
+//!    `1 − 1/|t(λ)|` (Moré & Sorensen 1983), which is concave and nearly linear in `λ`: from
+//!    the element's multiplier of the previous pass, one or two steps;
 //! 3. adds the line's change to the slip of every other line (the influence product, as a
 //!    one-dimensional Toeplitz convolution along `x` per pair of lines, from the tabulated
-//!    offsets; the table fits in the first-level cache).
+//!    offsets; the table fits in the first-level cache). The convolution is blocked: the sums
+//!    of 16 (then 8, 4, 1) targets stay in registers while the sources stream past.
 //!
 //! The slip `s = w + Dq` is carried along incrementally and recomputed from scratch at the end
 //! (and every [`REFRESH`] sweeps), so the returned slips and states are those of the returned
 //! tractions. Converged when no traction changes by more than the tolerance times `μ p_max` in
-//! a sweep (for `μ = ∞`: times the largest traction).
+//! a sweep (for `μ = ∞`: times the largest traction) **and** every line's last pass changed it
+//! by no more than that: a line that uses up its [`LINE_SWEEPS`] passes without settling may
+//! cycle, and a cycle whose period divides the passes shows no net change over the sweep (seen
+//! with the elements visited from the leading edge and with over-relaxed element updates,
+//! which then "converged" to wrong tractions; they now report [`ExactError::NotConverged`]).
+//!
+//! On x86-64 processors with AVX2 the sweep runs in a copy compiled for AVX2 (chosen at run
+//! time): the same operations in the same order, four lanes wide instead of two and without
+//! fused multiply–adds, so the results are identical bit for bit (a test holds them so).
+//!
+//! Anderson acceleration of the sweep map was tried again (the slip of a mixed iterate is the
+//! same combination of the sweeps' slips, so mixing needs no product): depth 2 to 5 took the
+//! 20 × 20 case of the bench from 42 to 38–39 sweeps and saved no time; it is not kept.
 //!
 //! # Why lines, and why this order
 //!
