@@ -35,8 +35,8 @@
 //! a sweep (for `μ = ∞`: times the largest traction) **and** every line's last pass changed it
 //! by no more than that: a line that uses up its [`LINE_SWEEPS`] passes without settling may
 //! cycle, and a cycle whose period divides the passes shows no net change over the sweep (seen
-//! with the elements visited from the leading edge and with over-relaxed element updates,
-//! which then "converged" to wrong tractions; they now report [`ExactError::NotConverged`]).
+//! with the elements of a line visited from the leading edge, which then "converged" to wrong
+//! tractions and now reports [`ExactError::NotConverged`]).
 //!
 //! On x86-64 processors with AVX2 the sweep runs in a copy compiled for AVX2 (chosen at run
 //! time): the same operations in the same order, four lanes wide instead of two and without
