@@ -622,6 +622,62 @@ fn critical_speed_equilibria_are_exact_on_tangent_track() {
     );
 }
 
+/// Without a warm start the tangent-track equilibrium starts from the centred state with the
+/// spin rates of zero longitudinal creepage, `β̇ = V (1/r(0) − 1/r0)` from the contact table
+/// (`linear::equilibrium`'s prediction). The reference is the steady solve started from the
+/// centred state with zero spin rates (an explicit zero warm start, the start before the
+/// prediction), with the residual tolerance tightened to 1e-13. The conventional truck (AAR 1:20
+/// on worn AAR rail, symmetric, no drive torque) at 1, 37 and 150 m/s: the prediction is the
+/// equilibrium (no Newton iteration, against 3 from zero spin rates), every unknown within
+/// 1e-12 of the reference's (spin rates in rad/s, about 5e-4 V); with a drive torque of
+/// 2 kN·m on the leading axle the prediction is only a start, and the solve from it takes
+/// Newton iterations and converges to the reference within 1e-8 (the default tolerance).
+#[test]
+fn tangent_equilibrium_start_is_the_zero_creepage_spin() {
+    for (overrides, exact) in [(&[][..], true), (&["t_lead=2000 N*m"][..], false)] {
+        let (m, lc) = on_deck(
+            "conventional",
+            overrides,
+            &[("wheel", "aar-1in20"), ("rail", "worn-aar")],
+        );
+        let settings = LinearSettings::default();
+        let mut tight = settings.steady.clone();
+        tight.newton.residual_tol = 1e-13;
+        let n = m.info().n_dof();
+        for v in [1.0, 37.0, 150.0] {
+            let at = |warm: Option<&[f64]>, s: &railcurve::steady::SteadySettings| {
+                linear::equilibrium(m.as_ref(), &lc.setup, Equilibrium::Tangent, v, warm, s)
+                    .unwrap()
+            };
+            let reference = at(Some(&vec![0.0; n]), &tight);
+            let from_zero = at(Some(&vec![0.0; n]), &settings.steady);
+            let predicted = at(None, &settings.steady);
+            // The solve from a mere start stops at the default residual tolerance (1e-9 of the
+            // wheel load), which leaves the spin rates up to ~1e-10 V off the tight solve.
+            let tol = if exact { 1e-12 } else { 1e-8 };
+            for (a, b) in predicted.z.iter().zip(&reference.z) {
+                assert!(
+                    (a - b).abs() <= tol,
+                    "{overrides:?} at {v} m/s: {:?} vs {:?}",
+                    predicted.z,
+                    reference.z
+                );
+            }
+            if exact {
+                assert_eq!(predicted.iterations, 0, "at {v} m/s");
+                assert!(
+                    from_zero.iterations >= 2,
+                    "at {v} m/s: {}",
+                    from_zero.iterations
+                );
+                assert!(reference.z.iter().any(|&x| x != 0.0));
+            } else {
+                assert!(predicted.iterations >= 1, "at {v} m/s");
+            }
+        }
+    }
+}
+
 fn cli(args: &[&str]) -> (i32, String, String) {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_railcurve"))
         .args(args)

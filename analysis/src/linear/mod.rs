@@ -8,8 +8,11 @@
 //!
 //! * [`Equilibrium::Tangent`] (the default): tangent track, `κ = 0`, no superelevation. The
 //!   equilibrium is found by the steady solver ([`crate::steady::solve`], without its contact
-//!   report) started at the centred state `z = 0`; for a left/right symmetric vehicle and profile pair `z = 0` is the root
-//!   itself (zero Newton iterations), for an asymmetric one the solver moves to the true root.
+//!   report) started at the centred state with each wheelset's spin perturbation set to the
+//!   rate of zero longitudinal creepage on its tread, `β̇ = V (1/r(0) − 1/r0)` (`r(0)` the
+//!   centred rolling radius of the contact table, `r0` its nominal radius); for a left/right
+//!   symmetric vehicle and profile pair without drive torques that is the root itself (zero
+//!   Newton iterations), otherwise the solver moves to the true root.
 //!   Spin (cyclic) DOFs enter through their steady *rate* (the steady unknown), their angle is
 //!   arbitrary (it does not appear in `f`), which makes one zero eigenvalue per spin DOF.
 //! * [`Equilibrium::Curve`]: steady curving on a constant curve; the equilibrium moves with
@@ -370,7 +373,15 @@ pub fn equilibrium(
 ) -> Result<EquilibriumState, SystemFailure> {
     let case = case_at(eq, speed)?;
     let n = model.info().n_dof();
-    let warm = warm.filter(|z| z.len() == n);
+    let predicted;
+    let warm = match warm.filter(|z| z.len() == n) {
+        Some(z) => Some(z),
+        None if matches!(eq, Equilibrium::Tangent) => {
+            predicted = tangent_start(model, setup, speed);
+            predicted.as_deref()
+        }
+        None => None,
+    };
     // The equilibrium alone: the linearisation needs no contact report.
     let r = steady::equilibrium(model, setup, &case, warm, settings)
         .map_err(|e| SystemFailure::Input(e.into()))?;
@@ -506,6 +517,17 @@ pub fn system_at(
     // moves with the cant deficiency and is solved.
     let n = model.info().n_dof();
     let tangent = matches!(eq, Equilibrium::Tangent);
+    // Without a warm start, tangent track starts from the centred state with the spin rates of
+    // zero longitudinal creepage ([`tangent_start`]), usually the equilibrium itself.
+    let predicted;
+    let warm = match warm.filter(|z| z.len() == n) {
+        Some(z) => Some(z),
+        None if tangent && speed.is_finite() && speed > 0.0 => {
+            predicted = tangent_start(model, &contact.setup, speed);
+            predicted.as_deref()
+        }
+        None => None,
+    };
     if let Some(z) = warm.filter(|z| tangent && z.len() == n) {
         let case = case_at(eq, speed)?;
         let u = steady::inputs(model, &case).map_err(|e| SystemFailure::Input(e.into()))?;
@@ -531,6 +553,66 @@ pub fn system_at(
         SystemFailure::Failed(Box::new(EquilibriumFailure::Linearisation { error }))
     })?;
     Ok((sys, st))
+}
+
+/// The start of a tangent-track equilibrium solve without a warm start: the centred state
+/// (every position zero) with each wheelset's spin perturbation `β̇ = V (1/r(0) − 1/r0)`, which
+/// makes the longitudinal creepage `ξ = 1 − r (β̇/V + 1/r0)` of its tread patches vanish
+/// (`railcurve_runtime::contact::creep::creepages`; `r(0)` the tread rolling radius of the
+/// centred wheelset, `r0` the nominal radius of the block's spin reference `V/r0`, both from the
+/// contact table of the wheelset's profile pair). For a left/right symmetric vehicle and
+/// profile pair without drive torques this is the equilibrium to rounding, so the steady solve
+/// (or the critical-speed search's check of the start) takes no Newton iteration; otherwise it
+/// is only a start, and the solver moves to the root. A spin DOF keeps the rate 0 where the
+/// prediction does not apply: not exactly one wheel/rail contact on its body, a table that
+/// cannot be had or evaluated at `y = 0`, left and right rolling radii that differ, or a
+/// flange patch in contact at the centred position. `None` if the model has no spin DOF to
+/// predict (the centred state is then the start).
+pub(crate) fn tangent_start(
+    model: &dyn Model,
+    setup: &ContactSetup,
+    speed: f64,
+) -> Option<Vec<f64>> {
+    use railcurve_runtime::contact::block::KIND;
+    let info = model.info();
+    let mut z = vec![0.0; info.n_dof()];
+    let mut any = false;
+    for (i, dof) in info.dofs.iter().enumerate() {
+        if dof.kind != railcurve_runtime::DofKind::Spin {
+            continue;
+        }
+        let mut slots = info
+            .externals
+            .iter()
+            .filter(|e| e.kind == KIND && e.body == Some(dof.body));
+        let (Some(slot), None) = (slots.next(), slots.next()) else {
+            continue;
+        };
+        let pair = slot
+            .profile
+            .as_deref()
+            .unwrap_or(crate::setup::contact::MAIN_PAIR);
+        let Some(Ok(table)) = setup.pair_table(pair) else {
+            continue;
+        };
+        let Ok(g) = table.evaluate(0.0) else {
+            continue;
+        };
+        let (r, r_right) = (g.left.tread.rolling_radius, g.right.tread.rolling_radius);
+        let flange = [&g.left, &g.right]
+            .iter()
+            .any(|w| w.flange.as_ref().is_some_and(|f| f.gap <= 0.0));
+        let r0 = table.wheelset().nominal_radius;
+        if r != r_right || flange || !(r > 0.0 && r0 > 0.0) {
+            continue;
+        }
+        let rate = speed * (1.0 / r - 1.0 / r0);
+        if rate.is_finite() {
+            z[i] = rate;
+            any = true;
+        }
+    }
+    any.then_some(z)
 }
 
 /// Warm start for the equilibrium at speed `v` from those solved at other speeds: the linear

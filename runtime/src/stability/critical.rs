@@ -16,14 +16,25 @@
 //!    eigenvalue, moving at its last rate `|Δλ/ΔV|`, could reach the imaginary axis (lightly
 //!    damped modes whose frequency changes quickly can cross and re-stabilise within a few
 //!    m/s: the FSR trucks of `study chapter4` have such 0.5 Hz bands, 3 m/s wide); no step is
-//!    shorter than `h_max/8`; the first step is `h_max/4`, and steps grow by at most 2× per
+//!    shorter than `h_max/8`; the first step is `h_max/2`, and steps grow by at most 2× per
 //!    point; a mode without a close predecessor stops the step from growing. Without
 //!    `adaptive_scan` the scan visits exactly
 //!    `scan_points` equally spaced speeds.
 //! 2. **Bracket.** The first scan interval `[V_a, V_b]` with `g(V_a) < 0 ≤ g(V_b)` brackets the
 //!    lowest crossing resolved by the scan. A mode that becomes unstable and re-stabilises
 //!    between two scan speeds without its damping falling at the earlier ones is not seen:
-//!    raise `scan_points` if modes interact strongly.
+//!    raise `scan_points` if modes interact strongly. What the adaptive scan detects, then:
+//!    every crossing whose band (the speeds at which the mode is unstable) contains a scan
+//!    speed; from the second step on, a band that the matched eigenvalues approach at their
+//!    last rate is met by a step shortened to its predicted edge (a band as narrow as the
+//!    3 m/s of the FSR trucks, with steps of 14.5 m/s, in `tests/stability.rs`); a band lying
+//!    wholly inside the first step `[v_min, v_min + h_max/2]`, where no trend is known yet, or
+//!    opening and closing within one later step without the mode's damping falling at the
+//!    speeds before it, is missed. (The first step was `h_max/4` before; at `h_max/2` the
+//!    trucks of the stability suite need two scan points fewer — their low-speed kinematic
+//!    modes change frequency by more than half per step, which keeps the early steps from
+//!    growing — and a band inside the first quarter-to-half of `h_max` above `v_min` that the
+//!    shorter step would have caught is now missed.)
 //! 3. **Track.** Each oscillatory mode that is unstable at `V_b` is followed back to `V_a` by
 //!    continuity: among the (at most four) eigenvalues at `V_a` nearest it, the one maximising
 //!    `MAC(φ_ref, φ) − |λ − λ_pred| / (|λ| + |λ_pred|)` is taken, with `φ` the position part of
@@ -243,6 +254,9 @@ impl Sample {
             .max_by(|a, b| a.re.total_cmp(&b.re))
     }
 }
+
+/// The adaptive scan's first step, as a fraction of `h_max` (module docs).
+const FIRST_STEP: f64 = 0.5;
 
 /// Accept a refined eigenpair as the tracked mode if its shape has at least this MAC with the
 /// reference shape (otherwise the full spectrum is computed and the mode picked from it).
@@ -596,9 +610,9 @@ where
     let h_min = h_max / 8.0;
     let mut prev: Option<Sample> = None;
     let mut bracket = None;
-    // The adaptive scan starts with a short step, so that the trends are known early.
+    // The adaptive scan starts with a shorter step, so that the trends are known early.
     let h0 = if settings.adaptive_scan {
-        0.25 * h_max
+        FIRST_STEP * h_max
     } else {
         h_max
     };
