@@ -143,14 +143,15 @@ fn check_matrix(what: &'static str, m: &DMatrix<f64>, n: usize) -> Result<(), St
             found,
         });
     }
-    for col in 0..n {
-        for row in 0..n {
-            if !m[(row, col)].is_finite() {
-                return Err(StabilityError::NonFinite { what, row, col });
-            }
-        }
+    // Column-major storage: the first non-finite entry by column, then row.
+    match m.as_slice().iter().position(|x| !x.is_finite()) {
+        Some(k) => Err(StabilityError::NonFinite {
+            what,
+            row: k % n,
+            col: k / n,
+        }),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 impl LinearSystem {
@@ -325,16 +326,21 @@ pub fn linearise_with_forces<M: Model + ?Sized>(
             });
         }
     }
-    let mut m = vec![0.0; n * n];
+    // The model writes row-major into the matrices' own storage; an in-place transpose then
+    // makes them the column-major matrices (no second buffer).
+    let mut m = DMatrix::zeros(n, n);
     let mut f = vec![0.0; n];
-    let mut dfdq = vec![0.0; n * n];
-    let mut dfdqd = vec![0.0; n * n];
-    model.mass_matrix(q, u, &mut m)?;
-    model.jacobians(q, qd, u, &mut f, &mut dfdq, &mut dfdqd)?;
+    let mut dfdq = DMatrix::zeros(n, n);
+    let mut dfdqd = DMatrix::zeros(n, n);
+    model.mass_matrix(q, u, m.as_mut_slice())?;
+    model.jacobians(q, qd, u, &mut f, dfdq.as_mut_slice(), dfdqd.as_mut_slice())?;
+    for a in [&mut m, &mut dfdq, &mut dfdqd] {
+        a.transpose_mut();
+    }
     let sys = LinearSystem::new(
-        DMatrix::from_row_slice(n, n, &m),
-        DMatrix::from_row_slice(n, n, &dfdq),
-        DMatrix::from_row_slice(n, n, &dfdqd),
+        m,
+        dfdq,
+        dfdqd,
         info.dofs.iter().map(|d| d.name.clone()).collect(),
     )?;
     Ok((sys, f))

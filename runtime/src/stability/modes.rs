@@ -338,13 +338,15 @@ pub(crate) fn refine_quadratic(
     let mut phi = c.clone();
     let mut best: Option<(Complex<f64>, DVector<Complex<f64>>, f64)> = None;
     let mut factorisations = 0;
+    // The three matrices as column-major slices (the same entries as `(i, j)` indexing).
+    let (ms, cs, ks) = (
+        sys.mass.as_slice(),
+        sys.dfdqd.as_slice(),
+        sys.dfdq.as_slice(),
+    );
     loop {
-        for j in 0..n {
-            for i in 0..n {
-                q[i + j * n] = sys.mass[(i, j)] * lambda * lambda
-                    - sys.dfdqd[(i, j)] * lambda
-                    - sys.dfdq[(i, j)];
-            }
+        for (((qe, &m), &c), &k) in q.iter_mut().zip(ms).zip(cs).zip(ks) {
+            *qe = m * lambda * lambda - c * lambda - k;
         }
         let scale = (lambda.norm_sqr() * mn + lambda.norm() * cn + kn).max(f64::MIN_POSITIVE);
         // ‖Q(λ) φ‖.
@@ -375,7 +377,7 @@ pub(crate) fn refine_quadratic(
         for i in 0..n {
             let mut s = Complex::new(0.0, 0.0);
             for j in 0..n {
-                s += (sys.mass[(i, j)] * two_l - sys.dfdqd[(i, j)]) * phi[j];
+                s += (ms[i + j * n] * two_l - cs[i + j * n]) * phi[j];
             }
             u[i] = s;
         }
@@ -383,7 +385,7 @@ pub(crate) fn refine_quadratic(
             break; // Q(λ) exactly singular: λ is an eigenvalue to working precision.
         }
         let cu = c.dotc(&u);
-        if cu.norm() == 0.0 || !cu.re.is_finite() || !cu.im.is_finite() {
+        if (cu.re == 0.0 && cu.im == 0.0) || !cu.re.is_finite() || !cu.im.is_finite() {
             break;
         }
         lambda -= cu.inv();
