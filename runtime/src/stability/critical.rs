@@ -65,6 +65,7 @@ use super::tracking::{similarity, ModeTrack};
 use super::{LinearSystem, StabilityError};
 use nalgebra::{Complex, DVector};
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Largest `scan_points` of a critical-speed search (each point is an equilibrium, a
 /// linearisation and an eigen analysis; 10,000 of them take seconds to minutes).
@@ -272,7 +273,7 @@ struct Analyser<'s, F> {
     build: F,
     settings: &'s CriticalSpeedSettings,
     stats: StabilityStatistics,
-    names: Vec<String>,
+    names: Arc<[String]>,
 }
 
 impl<F, E> Analyser<'_, F>
@@ -432,11 +433,13 @@ fn adaptive_step(prev: &Sample, cur: &Sample, h: f64, h_min: f64, h_max: f64) ->
     let mut next = (2.0 * h).min(h_max);
     let dv = cur.v - prev.v;
     for &mu in &cur.osc {
+        // Nearest by squared distance (the same order as the distance, without a `hypot` per
+        // comparison).
         let nearest = prev
             .osc
             .iter()
             .copied()
-            .min_by(|a, b| (a - mu).norm().total_cmp(&(b - mu).norm()));
+            .min_by(|a, b| (a - mu).norm_sqr().total_cmp(&(b - mu).norm_sqr()));
         match nearest {
             Some(l) if (l - mu).norm() <= 0.5 * mu.norm() => {
                 if mu.re >= 0.0 {
@@ -584,7 +587,7 @@ where
         build: system_at,
         settings,
         stats: StabilityStatistics::default(),
-        names: Vec::new(),
+        names: Arc::from(Vec::new()),
     };
     let mut report = CriticalSpeedReport {
         status: CriticalSpeedStatus::StableThroughout,

@@ -55,8 +55,10 @@ pub use modes::{
     ModeComponent, Spectrum, NORMWISE_TOLERANCES,
 };
 
-use crate::{EvalError, InputSlot, Model};
+use crate::{EvalError, InputSlot, Model, ModelInfo};
 use nalgebra::DMatrix;
+use std::cell::RefCell;
+use std::sync::Arc;
 
 /// Invalid input to the stability analysis.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -130,8 +132,8 @@ pub struct LinearSystem {
     pub dfdq: DMatrix<f64>,
     /// Damping Jacobian `∂f/∂q̇`, `n × n` (the negative of the damping matrix).
     pub dfdqd: DMatrix<f64>,
-    /// DOF names (length `n`).
-    pub dof_names: Vec<String>,
+    /// DOF names (length `n`), shared by the systems [`linearise`] builds for one model.
+    pub dof_names: Arc<[String]>,
 }
 
 fn check_matrix(what: &'static str, m: &DMatrix<f64>, n: usize) -> Result<(), StabilityError> {
@@ -163,23 +165,35 @@ impl LinearSystem {
         dof_names: Vec<String>,
     ) -> Result<Self, StabilityError> {
         let n = mass.nrows();
+        let dof_names: Arc<[String]> = if dof_names.is_empty() {
+            (0..n).map(|i| format!("q{i}")).collect()
+        } else {
+            dof_names.into()
+        };
+        Self::with_names(mass, dfdq, dfdqd, dof_names)
+    }
+
+    /// [`Self::new`] with shared names (checked like the matrices: `n` of them).
+    fn with_names(
+        mass: DMatrix<f64>,
+        dfdq: DMatrix<f64>,
+        dfdqd: DMatrix<f64>,
+        dof_names: Arc<[String]>,
+    ) -> Result<Self, StabilityError> {
+        let n = mass.nrows();
         if n == 0 {
             return Err(StabilityError::Empty);
         }
         check_matrix("mass", &mass, n)?;
         check_matrix("dfdq", &dfdq, n)?;
         check_matrix("dfdqd", &dfdqd, n)?;
-        let dof_names = if dof_names.is_empty() {
-            (0..n).map(|i| format!("q{i}")).collect()
-        } else if dof_names.len() != n {
+        if dof_names.len() != n {
             return Err(StabilityError::Dimension {
                 what: "dof_names",
                 expected: n,
                 found: dof_names.len(),
             });
-        } else {
-            dof_names
-        };
+        }
         Ok(Self {
             mass,
             dfdq,
@@ -337,13 +351,33 @@ pub fn linearise_with_forces<M: Model + ?Sized>(
     for a in [&mut m, &mut dfdq, &mut dfdqd] {
         a.transpose_mut();
     }
-    let sys = LinearSystem::new(
-        m,
-        dfdq,
-        dfdqd,
-        info.dofs.iter().map(|d| d.name.clone()).collect(),
-    )?;
+    let sys = LinearSystem::with_names(m, dfdq, dfdqd, shared_dof_names(info))?;
     Ok((sys, f))
+}
+
+thread_local! {
+    /// The DOF names of the model linearised last on this thread.
+    static DOF_NAMES: RefCell<Option<Arc<[String]>>> = const { RefCell::new(None) };
+}
+
+/// The DOF names of `info`, shared between linearisations: the names of the last model
+/// linearised on this thread if they are the same names (compared by content), else a new
+/// shared copy (a scan linearises one model at many speeds; copying its names each time
+/// costs one allocation per DOF).
+fn shared_dof_names(info: &ModelInfo) -> Arc<[String]> {
+    DOF_NAMES.with(|cell| {
+        let mut cell = cell.borrow_mut();
+        if let Some(names) = cell.as_ref() {
+            if names.len() == info.dofs.len()
+                && names.iter().zip(&info.dofs).all(|(a, d)| *a == d.name)
+            {
+                return names.clone();
+            }
+        }
+        let names: Arc<[String]> = info.dofs.iter().map(|d| d.name.clone()).collect();
+        *cell = Some(names.clone());
+        names
+    })
 }
 
 /// A closure `V ↦ LinearSystem` for [`critical_speed`]: linearises `model` about the fixed
