@@ -276,6 +276,8 @@ impl LinearSystem {
             }
         }
         let diag: Vec<f64> = (0..n).map(|k| lu[k + k * n]).collect();
+        // No row was exchanged (always so for a diagonal mass matrix): `P b = b`.
+        let unpermuted = perm.iter().enumerate().all(|(k, &p)| p == k);
         let dim = 2 * n;
         let mut a = DMatrix::zeros(dim, dim);
         let out = a.as_mut_slice();
@@ -286,8 +288,10 @@ impl LinearSystem {
             for j in 0..n {
                 let x = &mut out[(block + j) * dim + n..(block + j + 1) * dim];
                 x.copy_from_slice(rhs.column(j).as_slice());
-                for (k, &p) in perm.iter().enumerate() {
-                    x.swap(k, p);
+                if !unpermuted {
+                    for (k, &p) in perm.iter().enumerate() {
+                        x.swap(k, p);
+                    }
                 }
                 // L y = P b (unit diagonal), column by column.
                 for &(k, i, l) in &lower {
