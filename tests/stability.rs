@@ -553,7 +553,9 @@ fn adaptive_scan_finds_a_narrow_band_of_the_fsr_truck() {
 }
 
 /// The critical-speed search linearises about exact equilibria. On tangent track the search
-/// solves the equilibrium once, at the first speed, and predicts the others: with one speed
+/// solves the equilibrium once, at the first speed (from the start `linear::equilibrium`
+/// predicts, which for this symmetric truck is the root: no Newton iteration), and predicts the
+/// others: with one speed
 /// solved, by scaling the spin rates with speed (they are the only part of the equilibrium that
 /// moves with speed there), then by the secant through the two nearest; a prediction that meets
 /// the steady tolerance is linearised without a solve. The conventional truck with the AAR 1:20
