@@ -26,15 +26,19 @@
 //!    raise `scan_points` if modes interact strongly. What the adaptive scan detects, then:
 //!    every crossing whose band (the speeds at which the mode is unstable) contains a scan
 //!    speed; from the second step on, a band that the matched eigenvalues approach at their
-//!    last rate is met by a step shortened to its predicted edge (a band as narrow as the
-//!    3 m/s of the FSR trucks, with steps of 14.5 m/s, in `tests/stability.rs`); a band lying
+//!    last rate is met by a step shortened to its predicted edge; a band lying
 //!    wholly inside the first step `[v_min, v_min + h_max/2]`, where no trend is known yet, or
 //!    opening and closing within one later step without the mode's damping falling at the
-//!    speeds before it, is missed. (The first step was `h_max/4` before; at `h_max/2` the
-//!    trucks of the stability suite need two scan points fewer — their low-speed kinematic
-//!    modes change frequency by more than half per step, which keeps the early steps from
-//!    growing — and a band inside the first quarter-to-half of `h_max` above `v_min` that the
-//!    shorter step would have caught is now missed.)
+//!    speeds before it, is missed. (The first step was `h_max/4` before, and the second
+//!    equally long: the trucks' low-speed kinematic modes change frequency by more than half
+//!    between the first speeds, which keeps the second step from growing. At `h_max/2` the
+//!    trucks of the stability suite need two scan points fewer. What is lost is a band that
+//!    contains `v_min + h_max/4` but closes before `v_min + h_max/2`, which the old scan point
+//!    hit and the new first step passes over. The FSR band of `tests/stability.rs`, scanned
+//!    over 5…150 m/s, lies in the first step: it is found because the first step's end,
+//!    12.25 m/s, falls inside it — with `h_max/4` the shortened steps 8.6, 10.4, 13.9 m/s
+//!    found it, with a first step of `h_max` it would be missed, the first point after
+//!    `v_min` being 19.5 m/s.)
 //! 3. **Track.** Each oscillatory mode that is unstable at `V_b` is followed back to `V_a` by
 //!    continuity: among the (at most four) eigenvalues at `V_a` nearest it, the one maximising
 //!    `MAC(φ_ref, φ) − |λ − λ_pred| / (|λ| + |λ_pred|)` is taken, with `φ` the position part of
