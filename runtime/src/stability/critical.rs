@@ -16,14 +16,29 @@
 //!    eigenvalue, moving at its last rate `|Δλ/ΔV|`, could reach the imaginary axis (lightly
 //!    damped modes whose frequency changes quickly can cross and re-stabilise within a few
 //!    m/s: the FSR trucks of `study chapter4` have such 0.5 Hz bands, 3 m/s wide); no step is
-//!    shorter than `h_max/8`; the first step is `h_max/4`, and steps grow by at most 2× per
+//!    shorter than `h_max/8`; the first step is `h_max/2`, and steps grow by at most 2× per
 //!    point; a mode without a close predecessor stops the step from growing. Without
 //!    `adaptive_scan` the scan visits exactly
 //!    `scan_points` equally spaced speeds.
 //! 2. **Bracket.** The first scan interval `[V_a, V_b]` with `g(V_a) < 0 ≤ g(V_b)` brackets the
 //!    lowest crossing resolved by the scan. A mode that becomes unstable and re-stabilises
 //!    between two scan speeds without its damping falling at the earlier ones is not seen:
-//!    raise `scan_points` if modes interact strongly.
+//!    raise `scan_points` if modes interact strongly. What the adaptive scan detects, then:
+//!    every crossing whose band (the speeds at which the mode is unstable) contains a scan
+//!    speed; from the second step on, a band that the matched eigenvalues approach at their
+//!    last rate is met by a step shortened to its predicted edge; a band lying
+//!    wholly inside the first step `[v_min, v_min + h_max/2]`, where no trend is known yet, or
+//!    opening and closing within one later step without the mode's damping falling at the
+//!    speeds before it, is missed. (The first step was `h_max/4` before, and the second
+//!    equally long: the trucks' low-speed kinematic modes change frequency by more than half
+//!    between the first speeds, which keeps the second step from growing. At `h_max/2` the
+//!    trucks of the stability suite need two scan points fewer. What is lost is a band that
+//!    contains `v_min + h_max/4` but closes before `v_min + h_max/2`, which the old scan point
+//!    hit and the new first step passes over. The FSR band of `tests/stability.rs`, scanned
+//!    over 5…150 m/s, lies in the first step: it is found because the first step's end,
+//!    12.25 m/s, falls inside it — with `h_max/4` the shortened steps 8.6, 10.4, 13.9 m/s
+//!    found it, with a first step of `h_max` it would be missed, the first point after
+//!    `v_min` being 19.5 m/s.)
 //! 3. **Track.** Each oscillatory mode that is unstable at `V_b` is followed back to `V_a` by
 //!    continuity: among the (at most four) eigenvalues at `V_a` nearest it, the one maximising
 //!    `MAC(φ_ref, φ) − |λ − λ_pred| / (|λ| + |λ_pred|)` is taken, with `φ` the position part of
@@ -54,6 +69,7 @@ use super::tracking::{similarity, ModeTrack};
 use super::{LinearSystem, StabilityError};
 use nalgebra::{Complex, DVector};
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Largest `scan_points` of a critical-speed search (each point is an equilibrium, a
 /// linearisation and an eigen analysis; 10,000 of them take seconds to minutes).
@@ -244,6 +260,9 @@ impl Sample {
     }
 }
 
+/// The adaptive scan's first step, as a fraction of `h_max` (module docs).
+const FIRST_STEP: f64 = 0.5;
+
 /// Accept a refined eigenpair as the tracked mode if its shape has at least this MAC with the
 /// reference shape (otherwise the full spectrum is computed and the mode picked from it).
 const TRACK_MAC: f64 = 0.9;
@@ -258,7 +277,7 @@ struct Analyser<'s, F> {
     build: F,
     settings: &'s CriticalSpeedSettings,
     stats: StabilityStatistics,
-    names: Vec<String>,
+    names: Arc<[String]>,
 }
 
 impl<F, E> Analyser<'_, F>
@@ -418,11 +437,13 @@ fn adaptive_step(prev: &Sample, cur: &Sample, h: f64, h_min: f64, h_max: f64) ->
     let mut next = (2.0 * h).min(h_max);
     let dv = cur.v - prev.v;
     for &mu in &cur.osc {
+        // Nearest by squared distance (the same order as the distance, without a `hypot` per
+        // comparison).
         let nearest = prev
             .osc
             .iter()
             .copied()
-            .min_by(|a, b| (a - mu).norm().total_cmp(&(b - mu).norm()));
+            .min_by(|a, b| (a - mu).norm_sqr().total_cmp(&(b - mu).norm_sqr()));
         match nearest {
             Some(l) if (l - mu).norm() <= 0.5 * mu.norm() => {
                 if mu.re >= 0.0 {
@@ -570,7 +591,7 @@ where
         build: system_at,
         settings,
         stats: StabilityStatistics::default(),
-        names: Vec::new(),
+        names: Arc::from(Vec::new()),
     };
     let mut report = CriticalSpeedReport {
         status: CriticalSpeedStatus::StableThroughout,
@@ -596,9 +617,9 @@ where
     let h_min = h_max / 8.0;
     let mut prev: Option<Sample> = None;
     let mut bracket = None;
-    // The adaptive scan starts with a short step, so that the trends are known early.
+    // The adaptive scan starts with a shorter step, so that the trends are known early.
     let h0 = if settings.adaptive_scan {
-        0.25 * h_max
+        FIRST_STEP * h_max
     } else {
         h_max
     };

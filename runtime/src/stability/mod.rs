@@ -55,8 +55,10 @@ pub use modes::{
     ModeComponent, Spectrum, NORMWISE_TOLERANCES,
 };
 
-use crate::{EvalError, InputSlot, Model};
+use crate::{EvalError, InputSlot, Model, ModelInfo};
 use nalgebra::DMatrix;
+use std::cell::RefCell;
+use std::sync::Arc;
 
 /// Invalid input to the stability analysis.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -130,8 +132,8 @@ pub struct LinearSystem {
     pub dfdq: DMatrix<f64>,
     /// Damping Jacobian `∂f/∂q̇`, `n × n` (the negative of the damping matrix).
     pub dfdqd: DMatrix<f64>,
-    /// DOF names (length `n`).
-    pub dof_names: Vec<String>,
+    /// DOF names (length `n`), shared by the systems [`linearise`] builds for one model.
+    pub dof_names: Arc<[String]>,
 }
 
 fn check_matrix(what: &'static str, m: &DMatrix<f64>, n: usize) -> Result<(), StabilityError> {
@@ -143,14 +145,15 @@ fn check_matrix(what: &'static str, m: &DMatrix<f64>, n: usize) -> Result<(), St
             found,
         });
     }
-    for col in 0..n {
-        for row in 0..n {
-            if !m[(row, col)].is_finite() {
-                return Err(StabilityError::NonFinite { what, row, col });
-            }
-        }
+    // Column-major storage: the first non-finite entry by column, then row.
+    match m.as_slice().iter().position(|x| !x.is_finite()) {
+        Some(k) => Err(StabilityError::NonFinite {
+            what,
+            row: k % n,
+            col: k / n,
+        }),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 impl LinearSystem {
@@ -162,23 +165,35 @@ impl LinearSystem {
         dof_names: Vec<String>,
     ) -> Result<Self, StabilityError> {
         let n = mass.nrows();
+        let dof_names: Arc<[String]> = if dof_names.is_empty() {
+            (0..n).map(|i| format!("q{i}")).collect()
+        } else {
+            dof_names.into()
+        };
+        Self::with_names(mass, dfdq, dfdqd, dof_names)
+    }
+
+    /// [`Self::new`] with shared names (checked like the matrices: `n` of them).
+    fn with_names(
+        mass: DMatrix<f64>,
+        dfdq: DMatrix<f64>,
+        dfdqd: DMatrix<f64>,
+        dof_names: Arc<[String]>,
+    ) -> Result<Self, StabilityError> {
+        let n = mass.nrows();
         if n == 0 {
             return Err(StabilityError::Empty);
         }
         check_matrix("mass", &mass, n)?;
         check_matrix("dfdq", &dfdq, n)?;
         check_matrix("dfdqd", &dfdqd, n)?;
-        let dof_names = if dof_names.is_empty() {
-            (0..n).map(|i| format!("q{i}")).collect()
-        } else if dof_names.len() != n {
+        if dof_names.len() != n {
             return Err(StabilityError::Dimension {
                 what: "dof_names",
                 expected: n,
                 found: dof_names.len(),
             });
-        } else {
-            dof_names
-        };
+        }
         Ok(Self {
             mass,
             dfdq,
@@ -261,6 +276,8 @@ impl LinearSystem {
             }
         }
         let diag: Vec<f64> = (0..n).map(|k| lu[k + k * n]).collect();
+        // No row was exchanged (always so for a diagonal mass matrix): `P b = b`.
+        let unpermuted = perm.iter().enumerate().all(|(k, &p)| p == k);
         let dim = 2 * n;
         let mut a = DMatrix::zeros(dim, dim);
         let out = a.as_mut_slice();
@@ -271,8 +288,10 @@ impl LinearSystem {
             for j in 0..n {
                 let x = &mut out[(block + j) * dim + n..(block + j + 1) * dim];
                 x.copy_from_slice(rhs.column(j).as_slice());
-                for (k, &p) in perm.iter().enumerate() {
-                    x.swap(k, p);
+                if !unpermuted {
+                    for (k, &p) in perm.iter().enumerate() {
+                        x.swap(k, p);
+                    }
                 }
                 // L y = P b (unit diagonal), column by column.
                 for &(k, i, l) in &lower {
@@ -325,19 +344,44 @@ pub fn linearise_with_forces<M: Model + ?Sized>(
             });
         }
     }
-    let mut m = vec![0.0; n * n];
+    // The model writes row-major into the matrices' own storage; an in-place transpose then
+    // makes them the column-major matrices (no second buffer).
+    let mut m = DMatrix::zeros(n, n);
     let mut f = vec![0.0; n];
-    let mut dfdq = vec![0.0; n * n];
-    let mut dfdqd = vec![0.0; n * n];
-    model.mass_matrix(q, u, &mut m)?;
-    model.jacobians(q, qd, u, &mut f, &mut dfdq, &mut dfdqd)?;
-    let sys = LinearSystem::new(
-        DMatrix::from_row_slice(n, n, &m),
-        DMatrix::from_row_slice(n, n, &dfdq),
-        DMatrix::from_row_slice(n, n, &dfdqd),
-        info.dofs.iter().map(|d| d.name.clone()).collect(),
-    )?;
+    let mut dfdq = DMatrix::zeros(n, n);
+    let mut dfdqd = DMatrix::zeros(n, n);
+    model.mass_matrix(q, u, m.as_mut_slice())?;
+    model.jacobians(q, qd, u, &mut f, dfdq.as_mut_slice(), dfdqd.as_mut_slice())?;
+    for a in [&mut m, &mut dfdq, &mut dfdqd] {
+        a.transpose_mut();
+    }
+    let sys = LinearSystem::with_names(m, dfdq, dfdqd, shared_dof_names(info))?;
     Ok((sys, f))
+}
+
+thread_local! {
+    /// The DOF names of the model linearised last on this thread.
+    static DOF_NAMES: RefCell<Option<Arc<[String]>>> = const { RefCell::new(None) };
+}
+
+/// The DOF names of `info`, shared between linearisations: the names of the last model
+/// linearised on this thread if they are the same names (compared by content), else a new
+/// shared copy (a scan linearises one model at many speeds; copying its names each time
+/// costs one allocation per DOF).
+fn shared_dof_names(info: &ModelInfo) -> Arc<[String]> {
+    DOF_NAMES.with(|cell| {
+        let mut cell = cell.borrow_mut();
+        if let Some(names) = cell.as_ref() {
+            if names.len() == info.dofs.len()
+                && names.iter().zip(&info.dofs).all(|(a, d)| *a == d.name)
+            {
+                return names.clone();
+            }
+        }
+        let names: Arc<[String]> = info.dofs.iter().map(|d| d.name.clone()).collect();
+        *cell = Some(names.clone());
+        names
+    })
 }
 
 /// A closure `V ↦ LinearSystem` for [`critical_speed`]: linearises `model` about the fixed
