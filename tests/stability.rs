@@ -1060,3 +1060,49 @@ fn root_locus_brackets_the_routh_hurwitz_speed() {
     assert!(stderr.contains("--points"), "{stderr}");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Experiment (not part of the suite): the adaptive scan's first step against the FSR II
+/// truck's narrow band of `adaptive_scan_finds_a_narrow_band_of_the_fsr_truck`, over 40 scan
+/// ranges (`v_min` 1…10 m/s × `v_max` 100…200 m/s, 11 points): which find the dense scan's
+/// crossing (to 1e-6) with `first_step` 0.25 (the default) and 0.5. Measured 2026-12-17: 10
+/// and 20 misses of 40 (`runtime/src/stability/critical.rs` docs).
+/// `cargo test --release -p railcurve-cli --test stability experiment_first -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn experiment_first_step_against_a_narrow_band() {
+    let (m, lc) = on_deck(
+        "forced-steered-ii",
+        &[
+            "k_px=5e4 lbf/ft",
+            "k_s2=5e5 lbf/ft",
+            "g_b=0.14",
+            "k_b2=3.727594e7",
+        ],
+        &[("wheel", "heumann"), ("rail", "worn-aar")],
+    );
+    let run = |v_min: f64, v_max: f64, points: usize, adaptive: bool, first: f64| {
+        let mut s = LinearSettings::default();
+        s.critical.scan_points = points;
+        s.critical.adaptive_scan = adaptive;
+        s.critical.first_step = first;
+        linear::critical_speed(m.as_ref(), &lc, Equilibrium::Tangent, v_min, v_max, &s).unwrap()
+    };
+    let vd = run(5.0, 40.0, 281, false, 0.25).critical_speed_mps.unwrap();
+    for first in [0.25, 0.5] {
+        let mut misses = 0;
+        println!("first_step {first}:");
+        for v_min in 1..=10 {
+            let mut line = format!("  v_min {v_min:>2}:");
+            for v_max in [100.0, 120.0, 150.0, 200.0] {
+                let r = run(v_min as f64, v_max, 11, true, first);
+                let hit = r
+                    .critical_speed_mps
+                    .is_some_and(|v| (v / vd - 1.0).abs() < 1e-6);
+                misses += usize::from(!hit);
+                line += &format!(" {v_max}:{}", if hit { "found" } else { "MISSED" });
+            }
+            println!("{line}");
+        }
+        println!("  {misses} of 40 missed");
+    }
+}

@@ -16,10 +16,10 @@
 //!    eigenvalue, moving at its last rate `|Δλ/ΔV|`, could reach the imaginary axis (lightly
 //!    damped modes whose frequency changes quickly can cross and re-stabilise within a few
 //!    m/s: the FSR trucks of `study chapter4` have such 0.5 Hz bands, 3 m/s wide); no step is
-//!    shorter than `h_max/8`; the first step is `h_max/2`, and steps grow by at most 2× per
-//!    point; a mode without a close predecessor stops the step from growing. Without
-//!    `adaptive_scan` the scan visits exactly
-//!    `scan_points` equally spaced speeds.
+//!    shorter than `h_max/8`; the first step is `first_step · h_max` (default `h_max/4`),
+//!    and steps grow by at most 2× per point; a mode without a close predecessor stops the
+//!    step from growing. Without `adaptive_scan` the scan visits exactly `scan_points` equally
+//!    spaced speeds.
 //! 2. **Bracket.** The first scan interval `[V_a, V_b]` with `g(V_a) < 0 ≤ g(V_b)` brackets the
 //!    lowest crossing resolved by the scan. A mode that becomes unstable and re-stabilises
 //!    between two scan speeds without its damping falling at the earlier ones is not seen:
@@ -27,18 +27,17 @@
 //!    every crossing whose band (the speeds at which the mode is unstable) contains a scan
 //!    speed; from the second step on, a band that the matched eigenvalues approach at their
 //!    last rate is met by a step shortened to its predicted edge; a band lying
-//!    wholly inside the first step `[v_min, v_min + h_max/2]`, where no trend is known yet, or
-//!    opening and closing within one later step without the mode's damping falling at the
-//!    speeds before it, is missed. (The first step was `h_max/4` before, and the second
-//!    equally long: the trucks' low-speed kinematic modes change frequency by more than half
-//!    between the first speeds, which keeps the second step from growing. At `h_max/2` the
-//!    trucks of the stability suite need two scan points fewer. What is lost is a band that
-//!    contains `v_min + h_max/4` but closes before `v_min + h_max/2`, which the old scan point
-//!    hit and the new first step passes over. The FSR band of `tests/stability.rs`, scanned
-//!    over 5…150 m/s, lies in the first step: it is found because the first step's end,
-//!    12.25 m/s, falls inside it — with `h_max/4` the shortened steps 8.6, 10.4, 13.9 m/s
-//!    found it, with a first step of `h_max` it would be missed, the first point after
-//!    `v_min` being 19.5 m/s.)
+//!    wholly inside the first step `[v_min, v_min + first_step · h_max]`, where no trend is
+//!    known yet, or opening and closing within one later step without the mode's damping
+//!    falling at the speeds before it, is missed.
+//!
+//!    The first step trades speed for detection. A first step of `h_max/2` saves the trucks of
+//!    the stability suite two of their eleven spectra (about 15 % of a search), but on the FSR
+//!    II truck's 0.5 Hz band of `tests/stability.rs` (3.4 m/s wide, near 12–15 m/s) it missed
+//!    the band on 20 of 40 scan ranges (`v_min` 1…10 m/s × `v_max` 100, 120, 150, 200 m/s)
+//!    against 10 of 40 at `h_max/4` (`tests/stability.rs::experiment_first_step_against_a_narrow_band`,
+//!    ignored, prints the table), so the default stays `h_max/4`; neither is a guarantee:
+//!    raise `scan_points` where narrow bands are expected.
 //! 3. **Track.** Each oscillatory mode that is unstable at `V_b` is followed back to `V_a` by
 //!    continuity: among the (at most four) eigenvalues at `V_a` nearest it, the one maximising
 //!    `MAC(φ_ref, φ) − |λ − λ_pred| / (|λ| + |λ_pred|)` is taken, with `φ` the position part of
@@ -84,6 +83,10 @@ pub struct CriticalSpeedSettings {
     pub scan_points: usize,
     /// Shorten scan steps ahead of predicted crossings (see the module docs). Default `true`.
     pub adaptive_scan: bool,
+    /// The adaptive scan's first step as a fraction of the largest step, in (0, 1]. Larger is
+    /// faster and misses more narrow instability bands at low speed (module docs). Default
+    /// `0.25`.
+    pub first_step: f64,
     /// Modes with damped frequency at or below this are not oscillatory, Hz. Default `1e-3`
     /// (hunting of rail vehicles lies between about 0.5 and 20 Hz).
     pub min_frequency_hz: f64,
@@ -100,6 +103,7 @@ impl Default for CriticalSpeedSettings {
         Self {
             scan_points: 11,
             adaptive_scan: true,
+            first_step: 0.25,
             min_frequency_hz: 1e-3,
             speed_tol: 1e-9,
             max_brent_iterations: 200,
@@ -259,9 +263,6 @@ impl Sample {
             .max_by(|a, b| a.re.total_cmp(&b.re))
     }
 }
-
-/// The adaptive scan's first step, as a fraction of `h_max` (module docs).
-const FIRST_STEP: f64 = 0.5;
 
 /// Accept a refined eigenpair as the tracked mode if its shape has at least this MAC with the
 /// reference shape (otherwise the full spectrum is computed and the mode picked from it).
@@ -585,6 +586,13 @@ where
             });
         }
     }
+    if !(settings.first_step > 0.0 && settings.first_step <= 1.0) {
+        return Err(StabilityError::InvalidSetting {
+            name: "first_step",
+            value: settings.first_step,
+            reason: "the first scan step is a fraction of the largest step, in (0, 1]",
+        });
+    }
     settings.eigen.validate()?;
 
     let mut an = Analyser {
@@ -619,7 +627,7 @@ where
     let mut bracket = None;
     // The adaptive scan starts with a shorter step, so that the trends are known early.
     let h0 = if settings.adaptive_scan {
-        FIRST_STEP * h_max
+        settings.first_step * h_max
     } else {
         h_max
     };

@@ -556,3 +556,20 @@ fn state_matrix_matches_nalgebra_lu() {
         Err(StabilityError::SingularMass { ratio }) if (ratio - 0.5e-15).abs() < 1e-30
     ));
 }
+
+/// `first_step` outside (0, 1] (or NaN) is a setting error naming the field, not a scan.
+#[test]
+fn first_step_outside_its_range_is_refused() {
+    let model = LinearModel::wheelset(WS_M, WS_I, 1.0e7, L0, R0, LAMBDA, KY, KPSI);
+    for bad in [0.0, -0.5, 1.5, f64::NAN] {
+        let at = speed_closure(&model, &[0.0; 2], &[0.0; 2], &[0.0]).unwrap();
+        let settings = CriticalSpeedSettings {
+            first_step: bad,
+            ..Default::default()
+        };
+        match critical_speed(at, 1.0, 100.0, &settings) {
+            Err(StabilityError::InvalidSetting { name, .. }) => assert_eq!(name, "first_step"),
+            other => panic!("first_step {bad}: {other:?}"),
+        }
+    }
+}
