@@ -82,6 +82,10 @@ pub struct CriticalSpeedArgs {
     /// Scan exactly --scan-points equally spaced speeds (no adaptive step shortening).
     #[arg(long)]
     pub uniform_scan: bool,
+    /// The adaptive scan's first step as a fraction of the largest step, in (0, 1]: larger is
+    /// faster and misses more narrow instability bands at low speed.
+    #[arg(long, value_name = "FRACTION", default_value_t = LinearSettings::default().critical.first_step)]
+    pub first_step: f64,
     /// Also estimate the nonlinear critical speed by a ramp-down simulation on tangent track,
     /// from 1.2 × the linear critical speed (or --v-max-mps) down to --v-min-mps.
     #[arg(long)]
@@ -301,10 +305,18 @@ pub fn critical_speed(a: &CriticalSpeedArgs, out: &mut Out) -> Result<i32, CliEr
             a.scan_points
         )));
     }
+    if !(a.first_step > 0.0 && a.first_step <= 1.0) {
+        return Err(CliError::input(format!(
+            "--first-step {}: give a fraction of the largest scan step in (0, 1] (default {})",
+            a.first_step,
+            LinearSettings::default().critical.first_step
+        )));
+    }
     let (eq, lin) = a.equilibrium.resolve()?;
     let (model, lc) = prepare(&a.model, &a.contact, lin)?;
     let mut settings = LinearSettings::default();
     settings.critical.scan_points = a.scan_points;
+    settings.critical.first_step = a.first_step;
     settings.critical.adaptive_scan = !a.uniform_scan;
     let res = linear::critical_speed(model.as_ref(), &lc, eq, v_min, v_max, &settings)?;
     let nonlinear = if a.nonlinear {
