@@ -493,6 +493,20 @@ fn primary_lateral_stiffness_raises_conventional_critical_speed() {
     }
 }
 
+/// The FSR II truck with the narrow 0.5 Hz instability band (see the next test's docs).
+fn fsr_narrow_band_truck() -> (Box<dyn Model>, LinearContact) {
+    on_deck(
+        "forced-steered-ii",
+        &[
+            "k_px=5e4 lbf/ft",
+            "k_s2=5e5 lbf/ft",
+            "g_b=0.14",
+            "k_b2=3.727594e7",
+        ],
+        &[("wheel", "heumann"), ("rail", "worn-aar")],
+    )
+}
+
 /// A narrow instability band on a real model. The FSR II truck of `study chapter4` with the
 /// Heumann-style wheel on worn AAR rail and a stiff steering linkage (k_px = 5e4 lbf/ft,
 /// k_s2 = 5e5 lbf/ft, g_b = 0.14, k_b2 = 3.727594e7 N/m) has a lightly damped 0.5 Hz mode
@@ -506,16 +520,7 @@ fn primary_lateral_stiffness_raises_conventional_critical_speed() {
 /// edges quoted here were measured with `railcurve eigen`; they are not asserted).
 #[test]
 fn adaptive_scan_finds_a_narrow_band_of_the_fsr_truck() {
-    let (m, lc) = on_deck(
-        "forced-steered-ii",
-        &[
-            "k_px=5e4 lbf/ft",
-            "k_s2=5e5 lbf/ft",
-            "g_b=0.14",
-            "k_b2=3.727594e7",
-        ],
-        &[("wheel", "heumann"), ("rail", "worn-aar")],
-    );
+    let (m, lc) = fsr_narrow_band_truck();
     let run = |v_max: f64, points: usize, adaptive: bool| {
         let mut s = LinearSettings::default();
         s.critical.scan_points = points;
@@ -1070,16 +1075,7 @@ fn root_locus_brackets_the_routh_hurwitz_speed() {
 #[test]
 #[ignore]
 fn experiment_first_step_against_a_narrow_band() {
-    let (m, lc) = on_deck(
-        "forced-steered-ii",
-        &[
-            "k_px=5e4 lbf/ft",
-            "k_s2=5e5 lbf/ft",
-            "g_b=0.14",
-            "k_b2=3.727594e7",
-        ],
-        &[("wheel", "heumann"), ("rail", "worn-aar")],
-    );
+    let (m, lc) = fsr_narrow_band_truck();
     let run = |v_min: f64, v_max: f64, points: usize, adaptive: bool, first: f64| {
         let mut s = LinearSettings::default();
         s.critical.scan_points = points;

@@ -348,16 +348,22 @@ fn scales(model: &dyn Model, u: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let info = model.info();
     let n = info.n_dof();
     let z = vec![0.0; n];
+    // Every slot's inputs, flat (`Model::external_inputs_into`), slot after slot.
+    let mut xs = vec![0.0; info.externals.iter().map(|e| e.n_inputs).sum()];
     let load = model
-        .external_inputs(&z, &z, u)
+        .external_inputs_into(&z, &z, u, &mut xs)
         .ok()
-        .and_then(|xs| {
-            xs.iter()
-                .zip(&info.externals)
-                .filter(|(_, e)| e.kind == KIND)
-                .map(|(x, _)| {
-                    x.get(LOAD_LEFT).copied().unwrap_or(0.0)
-                        + x.get(LOAD_RIGHT).copied().unwrap_or(0.0)
+        .and_then(|()| {
+            let mut at = 0;
+            info.externals
+                .iter()
+                .filter_map(|e| {
+                    let x = &xs[at..at + e.n_inputs];
+                    at += e.n_inputs;
+                    (e.kind == KIND).then(|| {
+                        x.get(LOAD_LEFT).copied().unwrap_or(0.0)
+                            + x.get(LOAD_RIGHT).copied().unwrap_or(0.0)
+                    })
                 })
                 .reduce(f64::max)
         })

@@ -253,7 +253,8 @@ fn add_source(
 /// two broadcasts for `2 BLOCK` products; the per-source update of [`add_source`] reads and writes
 /// the targets' slip for each source).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
+// `i + n <= hi + 1` reads as "n more targets fit", also for n = 1.
+#[allow(clippy::too_many_arguments, clippy::int_plus_one)]
 fn add_line(
     t: &DTable,
     dj: isize,
@@ -270,58 +271,16 @@ fn add_line(
     let (qx, qy) = (&qx[slo..=shi], &qy[slo..=shi]);
     let nx1 = t.nx - 1;
     let mut i = lo;
-    while i + BLOCK <= hi + 1 {
-        block::<BLOCK>(
-            xx,
-            xy,
-            yy,
-            qx,
-            qy,
-            nx1 + i - slo,
-            &mut sx[i..],
-            &mut sy[i..],
-        );
-        i += BLOCK;
+    // Blocks of BLOCK targets, then the rest in blocks of 8, 4 and 1.
+    macro_rules! blocks_of {
+        ($($n:expr),*) => {$(
+            while i + $n <= hi + 1 {
+                block::<$n>(xx, xy, yy, qx, qy, nx1 + i - slo, &mut sx[i..], &mut sy[i..]);
+                i += $n;
+            }
+        )*};
     }
-    while i + 8 <= hi + 1 {
-        block::<8>(
-            xx,
-            xy,
-            yy,
-            qx,
-            qy,
-            nx1 + i - slo,
-            &mut sx[i..],
-            &mut sy[i..],
-        );
-        i += 8;
-    }
-    while i + 4 <= hi + 1 {
-        block::<4>(
-            xx,
-            xy,
-            yy,
-            qx,
-            qy,
-            nx1 + i - slo,
-            &mut sx[i..],
-            &mut sy[i..],
-        );
-        i += 4;
-    }
-    while i <= hi {
-        block::<1>(
-            xx,
-            xy,
-            yy,
-            qx,
-            qy,
-            nx1 + i - slo,
-            &mut sx[i..],
-            &mut sy[i..],
-        );
-        i += 1;
-    }
+    blocks_of!(BLOCK, 8, 4, 1);
 }
 
 /// Targets per block of [`add_line`].
