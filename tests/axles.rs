@@ -349,6 +349,14 @@ fn experiment_models(default: &str) -> Vec<String> {
         .collect()
 }
 
+/// The curve an experiment runs, in degrees: `DEG` if set, else 1°.
+fn experiment_deg() -> f64 {
+    std::env::var("DEG")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1.0)
+}
+
 /// Experiment (not part of the suite): steady iterations against N for trust-region variants.
 /// `cargo test --release -p railcurve --test axles experiment -- --ignored --nocapture`.
 #[test]
@@ -356,11 +364,7 @@ fn experiment_models(default: &str) -> Vec<String> {
 fn experiment_steady_variants() {
     use railcurve::runtime::solve::TrustNorm;
     let cache = TableCache::new();
-    let deg: f64 = std::env::var("DEG")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1.0);
-    let case = balanced_case(deg).unwrap();
+    let case = balanced_case(experiment_deg()).unwrap();
     let models = experiment_models("rigid_frame_2 rigid_frame_4 rigid_frame_8 rigid_frame_16");
     for name in &models {
         let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -511,11 +515,7 @@ fn experiment_cold_start_continuation() {
 fn experiment_cold_start_displaced() {
     use railcurve::runtime::DofKind;
     let cache = TableCache::new();
-    let deg: f64 = std::env::var("DEG")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1.0);
-    let case = balanced_case(deg).unwrap();
+    let case = balanced_case(experiment_deg()).unwrap();
     let models = experiment_models(
         "rigid_frame_2 rigid_frame_4 rigid_frame_8 rigid_frame_16 chain_4 chain_8 chain_16",
     );

@@ -801,13 +801,7 @@ mod tests {
     /// attained, to its 1e-12 margin, by the reference shape itself.
     #[test]
     fn similarity_bound_bounds_similarity() {
-        let mut seed = 9u64;
-        let mut rnd = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        };
+        let mut rnd = crate::stability::tests::uniform(9);
         for case in 0..2000 {
             let n = 1 + case % 9;
             let mut shape = || {

@@ -531,21 +531,14 @@ mod tests {
         }
     }
 
-    fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((*seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-    }
-
     /// Random dense matrices of sizes 1–45 and state-matrix-like `[[0, I], [K, C]]` ones with
     /// entries spread over twelve decades: eigenvalues agree with nalgebra's Schur form to
     /// 1e-10 ‖A‖ (both are backward stable; the matrices are well conditioned on average).
     #[test]
     fn matches_nalgebra_schur() {
-        let mut seed = 7u64;
+        let mut rnd = crate::stability::tests::uniform(7);
         for n in 1..=45 {
-            let a = DMatrix::from_fn(n, n, |_, _| lcg(&mut seed));
+            let a = DMatrix::from_fn(n, n, |_, _| rnd());
             let ours = eigenvalues(&a, f64::EPSILON, 10_000).unwrap();
             let reference: Vec<_> = Schur::new(a.clone())
                 .complex_eigenvalues()
@@ -563,7 +556,7 @@ mod tests {
             for i in h..n {
                 for j in 0..n {
                     let scale = 10f64.powi(((i * 7 + j * 3) % 13) as i32 - 2);
-                    a[(i, j)] = lcg(&mut seed) * scale;
+                    a[(i, j)] = rnd() * scale;
                 }
             }
             let ours = eigenvalues(&a, f64::EPSILON, 10_000).unwrap();
@@ -595,7 +588,7 @@ mod tests {
     /// nalgebra's Schur form (1e-10 ‖A‖), and a diagonal matrix returns its diagonal exactly.
     #[test]
     fn isolated_eigenvalues() {
-        let mut seed = 11u64;
+        let mut rnd = crate::stability::tests::uniform(11);
         let h = 8;
         let n = 2 * h;
         let mut a = DMatrix::zeros(n, n);
@@ -605,7 +598,7 @@ mod tests {
         for i in h..n {
             for j in 0..n {
                 if j != 2 && j != 5 {
-                    a[(i, j)] = lcg(&mut seed) * 100.0;
+                    a[(i, j)] = rnd() * 100.0;
                 }
             }
         }
@@ -627,7 +620,7 @@ mod tests {
             ev.iter().map(|z| z.re).collect::<Vec<_>>(),
             vec![-1.0, 2.5, 3.0]
         );
-        let mut t = DMatrix::from_fn(5, 5, |_, _| lcg(&mut seed));
+        let mut t = DMatrix::from_fn(5, 5, |_, _| rnd());
         for j in 0..5 {
             for i in j + 1..5 {
                 t[(i, j)] = 0.0;
@@ -689,8 +682,8 @@ mod tests {
         let mut bad = DMatrix::zeros(3, 3);
         bad[(1, 1)] = f64::NAN;
         assert!(eigenvalues(&bad, f64::EPSILON, 100).is_none());
-        let mut seed = 3u64;
-        let a = DMatrix::from_fn(20, 20, |_, _| lcg(&mut seed));
+        let mut rnd = crate::stability::tests::uniform(3);
+        let a = DMatrix::from_fn(20, 20, |_, _| rnd());
         assert!(eigenvalues(&a, f64::EPSILON, 1).is_none());
     }
 }

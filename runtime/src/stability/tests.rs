@@ -27,6 +27,17 @@ fn oscillator(zeta: f64) -> (LinearModel, f64) {
     )
 }
 
+/// Uniform pseudo-random numbers in [−0.5, 0.5) from `seed` (a 64-bit linear congruential
+/// generator, Knuth's MMIX constants): reproducible test matrices for the stability tests.
+pub(super) fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    }
+}
+
 /// The eigenvalues of `m ẍ + c ẋ + k x = 0` are the roots of `m s² + c s + k`:
 /// `λ = −ζω ± iω√(1−ζ²)` with `ω = √(k/m)`, `ζ = c/(2√(km))`. Checked to 1e-10 relative, with
 /// `ζ = −Re λ/|λ|` and `f = Im λ/2π` to the same tolerance.
@@ -450,13 +461,7 @@ fn closure_errors_keep_their_type() {
 #[test]
 fn complex_lu_matches_nalgebra() {
     use nalgebra::{DMatrix, DVector};
-    let mut seed = 5u64;
-    let mut next = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-    };
+    let mut next = uniform(5);
     for n in 1..=12 {
         let mut a = DMatrix::from_fn(n, n, |_, _| Complex::new(next(), next()));
         if n > 1 {
@@ -496,13 +501,7 @@ fn complex_lu_matches_nalgebra() {
 /// exact; a mass matrix whose pivots span more than 10¹⁴ is refused as singular.
 #[test]
 fn state_matrix_matches_nalgebra_lu() {
-    let mut seed = 5u64;
-    let mut rnd = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-    };
+    let mut rnd = uniform(5);
     let n = 7;
     let k = DMatrix::from_fn(n, n, |_, _| 1e6 * rnd());
     let c = DMatrix::from_fn(n, n, |_, _| 1e3 * rnd());
