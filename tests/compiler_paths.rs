@@ -246,6 +246,42 @@ fn every_builtin_generated_equals_interpreted_and_fd() {
     }
 }
 
+/// Generated code asks a block only for the Jacobian columns of the inputs that depend on what
+/// it differentiates by (`ExternalBlock::eval_columns`), and reads no other: with blocks that
+/// return NaN in every column not asked for, every built-in's generated forces, Jacobians and
+/// steady residual and Jacobian still equal the interpreter's (which asks for whole Jacobians)
+/// to 1e-12, and the masks do leave columns out (the truck's linearisation needs 7 of the 13
+/// contact inputs, its steady Jacobian 5).
+#[test]
+fn generated_code_reads_only_the_block_columns_it_asks_for() {
+    let seed = builtin_seed();
+    for b in railcurve_models::BUILTINS {
+        let mut g = (b.build)();
+        for s in 0..g.info().externals.len() {
+            g.set_external(s, Box::new(common::NanOutsideColumns(common::test_block())))
+                .unwrap();
+        }
+        let i = with_blocks(InterpretedModel::from_program(b.program().unwrap()));
+        let n = g.info().n_dof();
+        let (q, qd) = state(n, &seed);
+        let u = inputs(g.as_ref(), &seed);
+        compare(g.as_ref(), &i, &q, &qd, &u);
+    }
+    let conventional = railcurve_models::BUILTINS
+        .iter()
+        .find(|b| b.name == "conventional")
+        .unwrap();
+    let code = railcurve::codegen::emit(
+        &conventional.program().unwrap(),
+        railcurve::codegen::EmitOptions::default(),
+    )
+    .to_string();
+    let dynamic = "true , true , true , true , false , false , false , false , false , false , true , true , true";
+    let steady = "true , true , false , false , false , false , false , false , false , false , true , true , true";
+    assert!(code.contains(dynamic), "linearisation mask");
+    assert!(code.contains(steady), "steady mask");
+}
+
 /// Both paths see the physical bounds declared in the DSL: generated code and the interpreter
 /// of the same source give every parameter the same bounds, every built-in declares bounds for
 /// every parameter, and every default lies inside them. A set-up refuses a value outside them

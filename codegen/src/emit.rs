@@ -248,6 +248,19 @@ fn function_body(
         .unwrap_or(0)
         .max(1);
     let (nc, nj) = (full.calls.len(), full.jac_calls.len());
+    // The Jacobian columns of each call that the outputs read.
+    let mut columns: HashMap<usize, Vec<bool>> = full
+        .jac_calls
+        .iter()
+        .map(|&c| (c, vec![false; prog.externals[c].args.len()]))
+        .collect();
+    for &id in &full.order {
+        if let Node::ExtJac { call, arg, .. } = prog.arena.node(id) {
+            if let Some(read) = columns.get_mut(&(*call as usize)) {
+                read[*arg as usize] = true;
+            }
+        }
+    }
     let mut stmts = Vec::new();
     let mut helpers = Vec::new();
     // External calls: evaluate their arguments, call the blocks.
@@ -281,12 +294,24 @@ fn function_body(
             let n_jac = e.n_outputs * e.args.len();
             let row = ey_row[&c];
             if let Some(&jrow) = ej_row.get(&c) {
-                stmts.push(quote! {
-                    {
-                        let x = [#(#argv),*];
-                        self.call(#slot, &x, &mut ey[#row][..#n_out], Some(&mut ej[#jrow][..#n_jac]))?;
-                    }
-                });
+                let read = &columns[&c];
+                if read.iter().all(|&r| r) {
+                    stmts.push(quote! {
+                        {
+                            let x = [#(#argv),*];
+                            self.call(#slot, &x, &mut ey[#row][..#n_out], Some(&mut ej[#jrow][..#n_jac]))?;
+                        }
+                    });
+                } else {
+                    // Only the Jacobian columns this function reads (the arguments that depend
+                    // on what it differentiates by) are asked for.
+                    stmts.push(quote! {
+                        {
+                            let x = [#(#argv),*];
+                            self.call_columns(#slot, &x, &mut ey[#row][..#n_out], &mut ej[#jrow][..#n_jac], &[#(#read),*])?;
+                        }
+                    });
+                }
             } else {
                 stmts.push(quote! {
                     {
@@ -681,6 +706,15 @@ pub fn emit(prog: &Program, opts: EmitOptions) -> TokenStream {
                 fn call(&self, slot: usize, x: &[f64], y: &mut [f64], jac: Option<&mut [f64]>) -> Result<(), ::railcurve_runtime::EvalError> {
                     match self.blocks.get(slot).and_then(|b| b.as_ref()) {
                         Some(b) => b.eval(x, y, jac).map_err(::railcurve_runtime::EvalError::from),
+                        None => Err(::railcurve_runtime::EvalError::MissingBlock { slot: self.info.externals[slot].name.clone() }),
+                    }
+                }
+
+                #[inline]
+                #[allow(dead_code)]
+                fn call_columns(&self, slot: usize, x: &[f64], y: &mut [f64], jac: &mut [f64], columns: &[bool]) -> Result<(), ::railcurve_runtime::EvalError> {
+                    match self.blocks.get(slot).and_then(|b| b.as_ref()) {
+                        Some(b) => b.eval_columns(x, y, jac, columns).map_err(::railcurve_runtime::EvalError::from),
                         None => Err(::railcurve_runtime::EvalError::MissingBlock { slot: self.info.externals[slot].name.clone() }),
                     }
                 }

@@ -76,6 +76,23 @@ pub trait ExternalBlock: Send + Sync {
     /// Evaluate the outputs `y` (length `n_outputs`) at the inputs `x` (length `n_inputs`), and,
     /// when `jac` is given, the Jacobian `∂y_k/∂x_j` stored row-major at `jac[k * n_inputs + j]`.
     fn eval(&self, x: &[f64], y: &mut [f64], jac: Option<&mut [f64]>) -> Result<(), BlockError>;
+
+    /// As [`ExternalBlock::eval`] with the Jacobian, for a caller that reads only the Jacobian
+    /// columns `j` with `columns[j]` set (`columns.len() == n_inputs`): generated code passes the
+    /// inputs whose derivatives its chain rule uses (those that depend on the unknowns being
+    /// differentiated), so a block can skip the others' derivatives. The outputs and the
+    /// requested columns must equal those of `eval`; the other columns may hold anything (the
+    /// wheel/rail block writes zeros). The default computes the whole Jacobian.
+    fn eval_columns(
+        &self,
+        x: &[f64],
+        y: &mut [f64],
+        jac: &mut [f64],
+        columns: &[bool],
+    ) -> Result<(), BlockError> {
+        let _ = columns;
+        self.eval(x, y, Some(jac))
+    }
 }
 
 impl fmt::Debug for dyn ExternalBlock {

@@ -71,6 +71,43 @@ pub fn test_block() -> Box<dyn railcurve::runtime::ExternalBlock> {
     ))
 }
 
+/// A block that honours [`railcurve::runtime::ExternalBlock::eval_columns`] strictly: the
+/// Jacobian columns not asked for come back NaN, so generated code that read one of them would
+/// produce NaN (the wheel/rail block leaves them zero, which a wrong mask would turn into a
+/// silently wrong Jacobian instead).
+pub struct NanOutsideColumns(pub Box<dyn railcurve::runtime::ExternalBlock>);
+
+impl railcurve::runtime::ExternalBlock for NanOutsideColumns {
+    fn name(&self) -> &str {
+        self.0.name()
+    }
+    fn n_inputs(&self) -> usize {
+        self.0.n_inputs()
+    }
+    fn n_outputs(&self) -> usize {
+        self.0.n_outputs()
+    }
+    fn eval(&self, x: &[f64], y: &mut [f64], jac: Option<&mut [f64]>) -> Result<(), BlockError> {
+        self.0.eval(x, y, jac)
+    }
+    fn eval_columns(
+        &self,
+        x: &[f64],
+        y: &mut [f64],
+        jac: &mut [f64],
+        columns: &[bool],
+    ) -> Result<(), BlockError> {
+        self.0.eval(x, y, Some(&mut *jac))?;
+        let n = self.0.n_inputs();
+        for (k, v) in jac.iter_mut().enumerate() {
+            if !columns[k % n] {
+                *v = f64::NAN;
+            }
+        }
+        Ok(())
+    }
+}
+
 pub fn with_blocks<M: Model>(mut m: M) -> M {
     for s in 0..m.info().externals.len() {
         m.set_external(s, test_block()).unwrap();

@@ -84,6 +84,21 @@
 //! [`GeometrySource::lateral_curvature_slopes`] obtains them by differencing the table (only on
 //! the Jacobian path); that one term is accurate to ~1e-6 relative rather than to rounding.
 //!
+//! A caller that reads only some Jacobian columns ([`ExternalBlock::eval_columns`]: generated
+//! code asks for the inputs that depend on the unknowns it differentiates by) gets them from
+//! duals over just those inputs (5 or 8 slots instead of 13), bit-identical to the full
+//! Jacobian's columns.
+//!
+//! **Reuse of identical evaluations.** Each thread keeps its last Jacobian evaluation (the
+//! outputs and the columns computed) with the geometry (a strong reference, so that its address
+//! cannot be reused by another table), the options and the inputs' bits. An evaluation with the
+//! same geometry, options, inputs and columns returns that copy, bit for bit what it would
+//! compute. It pays when the blocks of one model evaluation see the same state: on tangent
+//! track the wheelsets of a symmetric vehicle sit centred with equal loads and spin rates, so
+//! every linearisation of a critical-speed search, root locus or eigen analysis evaluates one
+//! wheelset's contact and reuses it for the others. A miss costs the comparison and a copy of
+//! about 800 bytes.
+//!
 //! Units: SI throughout. References: Nagurka (1983) ch. 2; Kalker (1990); Johnson (1985).
 
 use crate::contact::creep::dual::{Dual, Real};
@@ -884,9 +899,93 @@ impl WheelRailBlock {
         x: &[f64; N_IN],
     ) -> Result<([f64; N_OUT], [[f64; N_IN]; N_OUT]), BlockError> {
         self.check_inputs(x)?;
+        self.full_jacobian(x)
+    }
+
+    /// Outputs and the whole Jacobian, inputs already checked.
+    fn full_jacobian(
+        &self,
+        x: &[f64; N_IN],
+    ) -> Result<([f64; N_OUT], [[f64; N_IN]; N_OUT]), BlockError> {
         let xd: [Dual<N_IN>; N_IN] = std::array::from_fn(|k| Dual::var(x[k], k));
         let yd = self.compute(&xd, None)?;
         Ok((yd.map(|d| d.v), yd.map(|d| d.d)))
+    }
+
+    /// Outputs and the Jacobian columns `cols` (input indices, at most `K` of them, each once)
+    /// by forward mode with `K` derivative slots instead of [`N_IN`]; the other columns are
+    /// zero. Each derivative component is computed by the same operations as in
+    /// [`WheelRailBlock::outputs_with_jacobian`], so the requested columns are bit-identical to
+    /// its.
+    fn outputs_with_columns<const K: usize>(
+        &self,
+        x: &[f64; N_IN],
+        cols: &[usize],
+    ) -> Result<([f64; N_OUT], [[f64; N_IN]; N_OUT]), BlockError> {
+        debug_assert!(cols.len() <= K);
+        // `Dual::var` with an index past `K` is a constant.
+        let mut xd: [Dual<K>; N_IN] = std::array::from_fn(|k| Dual::var(x[k], usize::MAX));
+        for (slot, &j) in cols.iter().enumerate() {
+            xd[j] = Dual::var(x[j], slot);
+        }
+        let yd = self.compute(&xd, None)?;
+        let mut d = [[0.0; N_IN]; N_OUT];
+        for (row, y) in d.iter_mut().zip(&yd) {
+            for (slot, &j) in cols.iter().enumerate() {
+                row[j] = y.d[slot];
+            }
+        }
+        Ok((yd.map(|y| y.v), d))
+    }
+
+    /// Outputs and the Jacobian columns `j` with `columns[j]` set, the others zero, without
+    /// computing the derivatives with respect to the other inputs. A linearisation or a steady
+    /// Jacobian needs only the inputs that depend on its unknowns (for a rigid-rail truck's
+    /// linearisation the lateral displacement, yaw, their rates, the spin rate and the two
+    /// loads: 7 of the 13), and forward mode costs in proportion to its derivative slots.
+    /// The requested columns are bit-identical to those of
+    /// [`WheelRailBlock::outputs_with_jacobian`].
+    ///
+    /// # Errors
+    ///
+    /// As [`WheelRailBlock::outputs_with_jacobian`].
+    pub fn outputs_with_jacobian_columns(
+        &self,
+        x: &[f64; N_IN],
+        columns: &[bool; N_IN],
+    ) -> Result<([f64; N_OUT], [[f64; N_IN]; N_OUT]), BlockError> {
+        self.check_inputs(x)?;
+        self.outputs_with_jacobian_columns_unchecked(x, columns)
+    }
+
+    fn outputs_with_jacobian_columns_unchecked(
+        &self,
+        x: &[f64; N_IN],
+        columns: &[bool; N_IN],
+    ) -> Result<([f64; N_OUT], [[f64; N_IN]; N_OUT]), BlockError> {
+        let mut cols = [0usize; N_IN];
+        let mut m = 0;
+        for (j, _) in columns.iter().enumerate().filter(|(_, &c)| c) {
+            cols[m] = j;
+            m += 1;
+        }
+        let cols = &cols[..m];
+        // Three widths, so that only three copies of the evaluation are compiled.
+        match m {
+            0..=5 => self.outputs_with_columns::<5>(x, cols),
+            6..=8 => self.outputs_with_columns::<8>(x, cols),
+            _ => {
+                let (v, mut d) = self.full_jacobian(x)?;
+                for row in d.iter_mut() {
+                    for (e, &c) in row.iter_mut().zip(columns) {
+                        if !c {
+                            *e = 0.0;
+                        }
+                    }
+                }
+                Ok((v, d))
+            }
+        }
     }
 
     /// The outputs at inputs `x` and the patch states, written into `patches` (cleared first):
@@ -960,6 +1059,105 @@ impl WheelRailBlock {
     }
 }
 
+/// The last Jacobian evaluation on this thread (see the module docs: reuse of identical
+/// evaluations).
+struct Memo {
+    geometry: Arc<dyn GeometrySource>,
+    options: WheelRailOptions,
+    x: [u64; N_IN],
+    columns: [bool; N_IN],
+    out: [f64; N_OUT],
+    jac: [[f64; N_IN]; N_OUT],
+}
+
+thread_local! {
+    static MEMO: std::cell::RefCell<Option<Box<Memo>>> = const { std::cell::RefCell::new(None) };
+}
+
+impl WheelRailBlock {
+    /// Outputs and Jacobian columns `columns` at `x`, from this thread's last evaluation when it
+    /// had the same geometry, options, inputs (bit for bit) and columns, else computed and
+    /// kept. Inputs already checked.
+    fn jacobian_memo(
+        &self,
+        x: &[f64; N_IN],
+        columns: &[bool; N_IN],
+    ) -> Result<([f64; N_OUT], [[f64; N_IN]; N_OUT]), BlockError> {
+        let bits = x.map(f64::to_bits);
+        let same = |m: &Memo| {
+            Arc::ptr_eq(&m.geometry, &self.geometry)
+                && m.x == bits
+                && m.columns == *columns
+                && m.options == self.options
+        };
+        let hit = MEMO.with(|cell| {
+            cell.try_borrow()
+                .ok()
+                .and_then(|m| m.as_deref().filter(|m| same(m)).map(|m| (m.out, m.jac)))
+        });
+        if let Some(r) = hit {
+            return Ok(r);
+        }
+        let (out, jac) = self.outputs_with_jacobian_columns_unchecked(x, columns)?;
+        MEMO.with(|cell| {
+            if let Ok(mut slot) = cell.try_borrow_mut() {
+                match slot.as_deref_mut() {
+                    Some(m) => {
+                        if !Arc::ptr_eq(&m.geometry, &self.geometry) {
+                            m.geometry = Arc::clone(&self.geometry);
+                        }
+                        m.options = self.options;
+                        m.x = bits;
+                        m.columns = *columns;
+                        m.out = out;
+                        m.jac = jac;
+                    }
+                    None => {
+                        *slot = Some(Box::new(Memo {
+                            geometry: Arc::clone(&self.geometry),
+                            options: self.options,
+                            x: bits,
+                            columns: *columns,
+                            out,
+                            jac,
+                        }))
+                    }
+                }
+            }
+        });
+        Ok((out, jac))
+    }
+
+    /// The lengths of the caller's slices (`jac` when given), as [`ExternalBlock`] requires.
+    fn check_slices(&self, y: &[f64], jac: Option<&[f64]>) -> Result<(), BlockError> {
+        if y.len() != N_OUT {
+            return Err(failed(
+                &self.name,
+                format!("output slice has length {}, expected {N_OUT}", y.len()),
+            ));
+        }
+        if let Some(j) = jac.filter(|j| j.len() != N_OUT * N_IN) {
+            return Err(failed(
+                &self.name,
+                format!(
+                    "Jacobian slice has length {}, expected {}",
+                    j.len(),
+                    N_OUT * N_IN
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Writes the outputs `v` and the row-major Jacobian `d` into the caller's slices.
+fn write_out(v: &[f64; N_OUT], d: &[[f64; N_IN]; N_OUT], y: &mut [f64], jac: &mut [f64]) {
+    y.copy_from_slice(v);
+    for (k, row) in d.iter().enumerate() {
+        jac[k * N_IN..(k + 1) * N_IN].copy_from_slice(row);
+    }
+}
+
 impl ExternalBlock for WheelRailBlock {
     fn name(&self) -> &str {
         &self.name
@@ -972,33 +1170,35 @@ impl ExternalBlock for WheelRailBlock {
     }
     fn eval(&self, x: &[f64], y: &mut [f64], jac: Option<&mut [f64]>) -> Result<(), BlockError> {
         self.check_inputs(x)?;
-        if y.len() != N_OUT {
-            return Err(failed(
-                &self.name,
-                format!("output slice has length {}, expected {N_OUT}", y.len()),
-            ));
-        }
+        self.check_slices(y, jac.as_deref())?;
         let xa: [f64; N_IN] = std::array::from_fn(|k| x[k]);
         match jac {
             None => y.copy_from_slice(&self.compute(&xa, None)?),
             Some(j) => {
-                if j.len() != N_OUT * N_IN {
-                    return Err(failed(
-                        &self.name,
-                        format!(
-                            "Jacobian slice has length {}, expected {}",
-                            j.len(),
-                            N_OUT * N_IN
-                        ),
-                    ));
-                }
-                let (v, d) = self.outputs_with_jacobian(&xa)?;
-                y.copy_from_slice(&v);
-                for (k, row) in d.iter().enumerate() {
-                    j[k * N_IN..(k + 1) * N_IN].copy_from_slice(row);
-                }
+                let (v, d) = self.jacobian_memo(&xa, &[true; N_IN])?;
+                write_out(&v, &d, y, j);
             }
         }
+        Ok(())
+    }
+    fn eval_columns(
+        &self,
+        x: &[f64],
+        y: &mut [f64],
+        jac: &mut [f64],
+        columns: &[bool],
+    ) -> Result<(), BlockError> {
+        self.check_inputs(x)?;
+        self.check_slices(y, Some(jac))?;
+        let Ok(columns) = <&[bool; N_IN]>::try_from(columns) else {
+            return Err(failed(
+                &self.name,
+                format!("column mask has length {}, expected {N_IN}", columns.len()),
+            ));
+        };
+        let xa: [f64; N_IN] = std::array::from_fn(|k| x[k]);
+        let (v, d) = self.jacobian_memo(&xa, columns)?;
+        write_out(&v, &d, y, jac);
         Ok(())
     }
 }
@@ -1177,6 +1377,128 @@ mod tests {
             50e3,
             0.3,
         ]
+    }
+
+    /// The Jacobian restricted to some columns (duals over those inputs only: 5, 8 or 13
+    /// slots) gives the full Jacobian's entries in those columns bit for bit, zeros in the
+    /// others, and the same outputs — in two-point contact with unequal rail displacements,
+    /// for every creep law, with masks of 1–13 columns (the truck's linearisation mask among
+    /// them).
+    #[test]
+    fn jacobian_columns_are_the_full_jacobians_columns() {
+        let x0 = flanging_inputs();
+        let mut rnd = {
+            let mut state = 0x9e37_79b9_7f4a_7c15u64;
+            move || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                state
+            }
+        };
+        let truck = {
+            let mut m = [false; N_IN];
+            for j in [
+                input::Y,
+                input::YAW,
+                input::Y_DOT,
+                input::YAW_DOT,
+                input::LOAD_LEFT,
+                input::LOAD_RIGHT,
+                input::SPIN_RATE,
+            ] {
+                m[j] = true;
+            }
+            m
+        };
+        for law in ["linear", "she", "polach", "fastsim"] {
+            let opts = WheelRailOptions {
+                creep_law: law.parse().expect("known"),
+                rail_contact_stiffness: Some(2e8),
+                ..Default::default()
+            };
+            let block = WheelRailBlock::new("ws", Arc::new(Wavy), opts).expect("valid");
+            let (v_full, d_full) = block.outputs_with_jacobian(&x0).expect("valid");
+            let mut masks = vec![truck, [true; N_IN]];
+            for _ in 0..24 {
+                let bits = rnd();
+                let mut m: [bool; N_IN] = std::array::from_fn(|j| bits >> j & 1 == 1);
+                m[(bits >> 20) as usize % N_IN] = true;
+                masks.push(m);
+            }
+            for m in masks {
+                let (v, d) = block.outputs_with_jacobian_columns(&x0, &m).expect("valid");
+                assert_eq!(v, v_full, "{law}");
+                for (row, full) in d.iter().zip(&d_full) {
+                    for j in 0..N_IN {
+                        let want = if m[j] { full[j] } else { 0.0 };
+                        assert_eq!(row[j].to_bits(), want.to_bits(), "{law}, column {j}");
+                    }
+                }
+                let (mut y, mut jac) = ([0.0; N_OUT], [0.0; N_OUT * N_IN]);
+                block
+                    .eval_columns(&x0, &mut y, &mut jac, &m)
+                    .expect("valid");
+                assert_eq!(y, v_full);
+                for (k, full) in d_full.iter().enumerate() {
+                    for j in (0..N_IN).filter(|&j| m[j]) {
+                        assert_eq!(jac[k * N_IN + j].to_bits(), full[j].to_bits());
+                    }
+                }
+            }
+        }
+    }
+
+    /// The thread's memo of the last Jacobian evaluation is used only for the same geometry,
+    /// options, inputs and columns: two blocks on one geometry share it (the second returns
+    /// the first's values); a block on another geometry of the same kind (a steeper cone), with
+    /// other options (friction) or at inputs one ulp apart computes its own, which differ.
+    #[test]
+    fn memo_is_reused_only_for_identical_evaluations() {
+        let geometry = cone();
+        let x = inputs(1e-3, 2e-3, 0.01, 0.02, 30.0, 1.0 / 500.0);
+        let eval = |b: &WheelRailBlock, x: &[f64; N_IN]| {
+            let (mut y, mut jac) = ([0.0; N_OUT], [0.0; N_OUT * N_IN]);
+            b.eval(x, &mut y, Some(&mut jac)).expect("valid");
+            (y, jac)
+        };
+        let lead = WheelRailBlock::new("lead", Arc::clone(&geometry), WheelRailOptions::default())
+            .expect("valid");
+        let trail =
+            WheelRailBlock::new("trail", Arc::clone(&geometry), WheelRailOptions::default())
+                .expect("valid");
+        let first = eval(&lead, &x);
+        assert_eq!(eval(&trail, &x), first);
+        let fresh = lead.full_jacobian(&x).expect("valid");
+        assert_eq!(first.0, fresh.0);
+        let steeper: Arc<dyn GeometrySource> = Arc::new(ConeOnKnifeEdge {
+            nominal_radius: R0,
+            half_spacing: L0,
+            conicity: 2.0 * LAMBDA,
+            rail_crown_radius: 0.3,
+            flange: None,
+        });
+        let other = WheelRailBlock::new("other", steeper, WheelRailOptions::default()).expect("ok");
+        eval(&lead, &x);
+        assert_ne!(eval(&other, &x).0, first.0);
+        let slippery = WheelRailBlock::new(
+            "slippery",
+            Arc::clone(&geometry),
+            WheelRailOptions {
+                friction: 0.1,
+                ..Default::default()
+            },
+        )
+        .expect("valid");
+        eval(&lead, &x);
+        assert_ne!(eval(&slippery, &x).0, first.0);
+        let mut nudged = x;
+        nudged[input::Y] = f64::from_bits(x[input::Y].to_bits() + 1);
+        eval(&lead, &x);
+        let (y, _) = eval(&trail, &nudged);
+        let reference = lead.full_jacobian(&nudged).expect("valid").0;
+        assert_ne!(reference, first.0, "one ulp moves the outputs");
+        assert_eq!(y, reference);
     }
 
     /// The block Jacobian (forward mode) equals central differences of the outputs for all 7 ×

@@ -23,6 +23,7 @@
 //! The result is checked against nalgebra's `Schur` in the tests below.
 
 use nalgebra::{Complex, DMatrix};
+use std::cell::RefCell;
 
 /// Column-major square matrix with `(row, col)` indexing.
 struct Square {
@@ -41,23 +42,42 @@ impl Square {
     }
 }
 
-/// Diagonal similarity `D⁻¹ A D` by powers of 2 balancing row and column norms.
+/// `Σ |a[start + k·stride]|` over `k < count`, in four interleaved partial sums (so that the
+/// additions overlap instead of waiting on one another).
+#[inline(always)]
+fn abs_sum(a: &[f64], start: usize, stride: usize, count: usize) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let mut k = 0;
+    while k + 4 <= count {
+        for (m, s) in acc.iter_mut().enumerate() {
+            *s += a[start + (k + m) * stride].abs();
+        }
+        k += 4;
+    }
+    for k in k..count {
+        acc[0] += a[start + k * stride].abs();
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
+/// Diagonal similarity `D⁻¹ A D` by powers of 2 balancing row and column norms (Parlett &
+/// Reinsch's iteration; the off-diagonal 1-norms are summed in four partial sums, so they
+/// may differ from a sequential sum by rounding, which can only move a power-of-2 factor at a
+/// threshold — the balanced matrix is a similarity of `A` exactly either way).
 fn balance(m: &mut Square) {
     const RADIX: f64 = 2.0;
     let n = m.n;
+    let a = &mut m.a[..n * n];
     let mut done = false;
     let mut sweeps = 0;
     while !done && sweeps < 100 {
         done = true;
         sweeps += 1;
         for i in 0..n {
-            let (mut c, mut r) = (0.0, 0.0);
-            for j in 0..n {
-                if j != i {
-                    c += m.at(j, i).abs();
-                    r += m.at(i, j).abs();
-                }
-            }
+            // Column i (contiguous) and row i (stride n), without the diagonal.
+            let c0 = abs_sum(a, i * n, 1, i) + abs_sum(a, i * n + i + 1, 1, n - i - 1);
+            let r = abs_sum(a, i, n, i) + abs_sum(a, i + (i + 1) * n, n, n - i - 1);
+            let mut c = c0;
             if c == 0.0 || r == 0.0 {
                 continue;
             }
@@ -76,11 +96,11 @@ fn balance(m: &mut Square) {
             if (c + r) / f < 0.95 * s {
                 done = false;
                 let inv = 1.0 / f;
-                for j in 0..n {
-                    *m.at_mut(i, j) *= inv;
+                for x in a[i..].iter_mut().step_by(n) {
+                    *x *= inv;
                 }
-                for j in 0..n {
-                    *m.at_mut(j, i) *= f;
+                for x in &mut a[i * n..(i + 1) * n] {
+                    *x *= f;
                 }
             }
         }
@@ -160,14 +180,17 @@ fn reflect_right<const K: usize>(
     }
 }
 
-/// Reduce to upper Hessenberg form in place (the orthogonal factor is not formed).
-fn hessenberg(m: &mut Square) {
+/// Reduce to upper Hessenberg form in place (the orthogonal factor is not formed); `v` and `w`
+/// are scratch.
+fn hessenberg(m: &mut Square, v: &mut Vec<f64>, w: &mut Vec<f64>) {
     let n = m.n;
     if n < 3 {
         return;
     }
-    let mut v = vec![0.0; n];
-    let mut w = vec![0.0; n];
+    v.clear();
+    v.resize(n, 0.0);
+    w.clear();
+    w.resize(n, 0.0);
     for k in 0..n - 2 {
         // x = A[k+1.., k]
         let len = n - k - 1;
@@ -254,13 +277,25 @@ fn hessenberg(m: &mut Square) {
 /// State matrices `[[0, I], [M⁻¹K, M⁻¹C]]` of models with cyclic coordinates (wheelset spin
 /// angles, which no force depends on) have such zero columns: each cyclic coordinate removes
 /// one dimension before the `O(n³)` reduction.
-fn isolate(a: &DMatrix<f64>, out: &mut Vec<Complex<f64>>) -> Vec<usize> {
+fn isolate(a: &DMatrix<f64>, out: &mut Vec<Complex<f64>>, s: &mut Scratch) {
     let n = a.nrows();
-    let mut active = vec![true; n];
+    let x = a.as_slice();
+    let Scratch {
+        active,
+        row_nz,
+        col_nz,
+        stack,
+        keep,
+        ..
+    } = s;
+    active.clear();
+    active.resize(n, true);
     // Off-diagonal non-zeros of each row and column among the active indices.
-    let mut row_nz = vec![0usize; n];
-    let mut col_nz = vec![0usize; n];
-    for (j, col) in a.as_slice().chunks_exact(n).enumerate() {
+    row_nz.clear();
+    row_nz.resize(n, 0);
+    col_nz.clear();
+    col_nz.resize(n, 0);
+    for (j, col) in x.chunks_exact(n).enumerate() {
         for (i, &x) in col.iter().enumerate() {
             if i != j && x != 0.0 {
                 row_nz[i] += 1;
@@ -268,23 +303,22 @@ fn isolate(a: &DMatrix<f64>, out: &mut Vec<Complex<f64>>) -> Vec<usize> {
             }
         }
     }
-    let mut stack: Vec<usize> = (0..n)
-        .filter(|&i| row_nz[i] == 0 || col_nz[i] == 0)
-        .collect();
+    stack.clear();
+    stack.extend((0..n).filter(|&i| row_nz[i] == 0 || col_nz[i] == 0));
     while let Some(k) = stack.pop() {
         if !active[k] {
             continue;
         }
         active[k] = false;
-        out.push(Complex::new(a[(k, k)], 0.0));
+        out.push(Complex::new(x[k + k * n], 0.0));
         for i in 0..n {
             if !active[i] {
                 continue;
             }
-            if a[(i, k)] != 0.0 {
+            if x[i + k * n] != 0.0 {
                 row_nz[i] -= 1;
             }
-            if a[(k, i)] != 0.0 {
+            if x[k + i * n] != 0.0 {
                 col_nz[i] -= 1;
             }
             if row_nz[i] == 0 || col_nz[i] == 0 {
@@ -292,35 +326,73 @@ fn isolate(a: &DMatrix<f64>, out: &mut Vec<Complex<f64>>) -> Vec<usize> {
             }
         }
     }
-    (0..n).filter(|&i| active[i]).collect()
+    keep.clear();
+    keep.extend((0..n).filter(|&i| active[i]));
 }
 
-/// The submatrix of `a` on the rows and columns `keep`, column-major.
-fn kept(a: &DMatrix<f64>, keep: &[usize]) -> Vec<f64> {
-    let mut out = Vec::with_capacity(keep.len() * keep.len());
-    for &j in keep {
-        let col = a.column(j);
-        out.extend(keep.iter().map(|&i| col[i]));
-    }
-    out
+/// Buffers of one eigenvalue computation, kept per thread between calls (the scan of a
+/// critical-speed search computes many spectra of one size).
+#[derive(Default)]
+struct Scratch {
+    /// The isolated and balanced block, then its Hessenberg form.
+    a: Vec<f64>,
+    v: Vec<f64>,
+    w: Vec<f64>,
+    active: Vec<bool>,
+    row_nz: Vec<usize>,
+    col_nz: Vec<usize>,
+    stack: Vec<usize>,
+    keep: Vec<usize>,
 }
 
-/// Eigenvalues of the 2×2 block `[[a, b], [c, d]]`.
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+/// Runs `f` with this thread's scratch (a fresh one if it is in use).
+fn with_scratch<R>(f: impl FnOnce(&mut Scratch) -> R) -> R {
+    SCRATCH.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut s) => f(&mut s),
+        Err(_) => f(&mut Scratch::default()),
+    })
+}
+
 /// The eigenvalues that permutations isolate (pushed to `out`) and the balanced block that
-/// remains, shared by the QR and the Schur fallback; `None` when nothing remains.
-fn isolated_balanced(a: &DMatrix<f64>, out: &mut Vec<Complex<f64>>) -> Option<Square> {
-    let keep = isolate(a, out);
-    if keep.is_empty() {
+/// remains, shared by the QR and the Schur fallback; `None` when nothing remains. The block's
+/// storage is `s.a`, taken (give it back with [`Scratch::give_back`]).
+fn isolated_balanced(
+    a: &DMatrix<f64>,
+    out: &mut Vec<Complex<f64>>,
+    s: &mut Scratch,
+) -> Option<Square> {
+    isolate(a, out, s);
+    if s.keep.is_empty() {
         return None;
     }
+    let n = a.nrows();
+    let x = a.as_slice();
+    let mut buf = std::mem::take(&mut s.a);
+    buf.clear();
+    for &j in &s.keep {
+        let col = &x[j * n..(j + 1) * n];
+        buf.extend(s.keep.iter().map(|&i| col[i]));
+    }
     let mut m = Square {
-        n: keep.len(),
-        a: kept(a, &keep),
+        n: s.keep.len(),
+        a: buf,
     };
     balance(&mut m);
     Some(m)
 }
 
+impl Scratch {
+    /// Keeps the storage of `m` for the next call.
+    fn give_back(&mut self, m: Square) {
+        self.a = m.a;
+    }
+}
+
+/// Eigenvalues of the 2×2 block `[[a, b], [c, d]]`.
 fn eig2(a: f64, b: f64, c: f64, d: f64) -> (Complex<f64>, Complex<f64>) {
     let p = 0.5 * (a - d);
     let bc = b * c;
@@ -377,12 +449,28 @@ fn qr(
     if a.iter().any(|x| !x.is_finite()) {
         return None;
     }
-    let mut out = Vec::with_capacity(n);
-    let Some(mut m) = isolated_balanced(a, &mut out) else {
-        return Some(out);
-    };
+    with_scratch(|s| {
+        let mut out = Vec::with_capacity(n);
+        let Some(mut m) = isolated_balanced(a, &mut out, s) else {
+            return Some(out);
+        };
+        hessenberg(&mut m, &mut s.v, &mut s.w);
+        let converged = francis(&mut m, tol, max_iterations, normwise, &mut out);
+        s.give_back(m);
+        (converged && out.iter().all(|z| z.re.is_finite() && z.im.is_finite())).then_some(out)
+    })
+}
+
+/// The Francis double-shift iteration on the Hessenberg matrix `m`, pushing its eigenvalues to
+/// `out`; `false` if it needs more than `max_iterations` steps.
+fn francis(
+    m: &mut Square,
+    tol: f64,
+    max_iterations: usize,
+    normwise: bool,
+    out: &mut Vec<Complex<f64>>,
+) -> bool {
     let n = m.n;
-    hessenberg(&mut m);
     let norm = m.a.iter().map(|x| x.abs()).fold(0.0, f64::max);
     let small = f64::MIN_POSITIVE / f64::EPSILON;
 
@@ -422,7 +510,7 @@ fn qr(
             continue;
         }
         if total >= max_iterations {
-            return None;
+            return false;
         }
         total += 1;
         its += 1;
@@ -449,9 +537,9 @@ fn qr(
         for k in l..h - 1 {
             if let Some((v, beta)) = householder([x, y, z]) {
                 let c0 = if k > l { k - 1 } else { l };
-                reflect_left(&mut m, &v, beta, k, c0, h);
+                reflect_left(m, &v, beta, k, c0, h);
                 let r1 = (k + 3).min(h);
-                reflect_right(&mut m, &v, beta, k, l, r1);
+                reflect_right(m, &v, beta, k, l, r1);
             }
             if k > l {
                 // Exact zeros of the chased bulge.
@@ -465,16 +553,12 @@ fn qr(
             }
         }
         if let Some((v, beta)) = householder([x, y]) {
-            reflect_left(&mut m, &v, beta, h - 1, h - 2, h);
-            reflect_right(&mut m, &v, beta, h - 1, l, h);
+            reflect_left(m, &v, beta, h - 1, h - 2, h);
+            reflect_right(m, &v, beta, h - 1, l, h);
         }
         *m.at_mut(h, h - 2) = 0.0;
     }
-    if out.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
-        Some(out)
-    } else {
-        None
-    }
+    true
 }
 
 /// All eigenvalues of `a` by nalgebra's real Schur decomposition (Francis double-shift QR with
@@ -491,10 +575,15 @@ pub(crate) fn eigenvalues_dense_schur(
         return None;
     }
     let mut out = Vec::with_capacity(n);
-    let Some(m) = isolated_balanced(a, &mut out) else {
+    let Some(m) = with_scratch(|s| {
+        let m = isolated_balanced(a, &mut out, s)?;
+        let b = DMatrix::from_column_slice(m.n, m.n, &m.a);
+        s.give_back(m);
+        Some(b)
+    }) else {
         return Some(out);
     };
-    let b = DMatrix::from_column_slice(m.n, m.n, &m.a);
+    let b = m;
     let schur = nalgebra::Schur::try_new(b, f64::EPSILON, max_iterations.max(1))?;
     out.extend(schur.complex_eigenvalues().iter().copied());
     out.iter()
@@ -506,6 +595,93 @@ pub(crate) fn eigenvalues_dense_schur(
 mod tests {
     use super::*;
     use nalgebra::Schur;
+
+    /// Parlett & Reinsch's balancing written index by index, the reference of [`balance`].
+    fn balance_by_index(m: &mut Square) {
+        const RADIX: f64 = 2.0;
+        let n = m.n;
+        let mut done = false;
+        let mut sweeps = 0;
+        while !done && sweeps < 100 {
+            done = true;
+            sweeps += 1;
+            for i in 0..n {
+                let (mut c, mut r) = (0.0, 0.0);
+                for j in 0..n {
+                    if j != i {
+                        c += m.at(j, i).abs();
+                        r += m.at(i, j).abs();
+                    }
+                }
+                if c == 0.0 || r == 0.0 {
+                    continue;
+                }
+                let s = c + r;
+                let mut f = 1.0;
+                let mut g = r / RADIX;
+                while c < g {
+                    f *= RADIX;
+                    c *= RADIX * RADIX;
+                }
+                g = r * RADIX;
+                while c > g {
+                    f /= RADIX;
+                    c /= RADIX * RADIX;
+                }
+                if (c + r) / f < 0.95 * s {
+                    done = false;
+                    let inv = 1.0 / f;
+                    for j in 0..n {
+                        *m.at_mut(i, j) *= inv;
+                    }
+                    for j in 0..n {
+                        *m.at_mut(j, i) *= f;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The balancing (partial sums in four lanes) is a diagonal similarity by powers of 2 of
+    /// the input — every entry `a(i, j) d_j / d_i` exactly — with the textbook form's
+    /// factors or, where rounding moved a threshold, within one power of 2 of them, and it
+    /// leaves no row/column pair that another power of 2 would improve by 5 %; random matrices
+    /// with entries over twelve decades, sizes 1–30.
+    #[test]
+    fn balance_is_an_exact_power_of_two_similarity() {
+        let mut rnd = crate::stability::tests::uniform(11);
+        for n in 1..=30 {
+            let a: Vec<f64> = (0..n * n)
+                .map(|k| rnd() * 10f64.powi(((k * 7) % 13) as i32 - 6))
+                .collect();
+            let mut fast = Square { n, a: a.clone() };
+            let mut reference = Square { n, a: a.clone() };
+            balance(&mut fast);
+            balance_by_index(&mut reference);
+            // d_j / d_0 from row 0 (all entries non-zero), then every entry checked.
+            let d: Vec<f64> = (0..n).map(|j| fast.at(0, j) / a[j * n]).collect();
+            let dr: Vec<f64> = (0..n).map(|j| reference.at(0, j) / a[j * n]).collect();
+            for j in 0..n {
+                assert_eq!(d[j].log2().fract(), 0.0, "n = {n}: factor {}", d[j]);
+                let ratio = (d[j] / dr[j]).log2();
+                assert!(ratio.abs() <= 1.0, "n = {n}, j = {j}: {ratio}");
+                for i in 0..n {
+                    assert_eq!(fast.at(i, j), a[i + j * n] * d[j] / d[i], "n = {n}");
+                }
+            }
+            for i in 0..n {
+                let (c, r): (f64, f64) = (0..n)
+                    .filter(|&j| j != i)
+                    .map(|j| (fast.at(j, i).abs(), fast.at(i, j).abs()))
+                    .fold((0.0, 0.0), |(x, y), (u, v)| (x + u, y + v));
+                if c > 0.0 && r > 0.0 {
+                    for f in [2.0, 0.5] {
+                        assert!(c * f + r / f >= 0.95 * (c + r) * (1.0 - 1e-12), "n = {n}");
+                    }
+                }
+            }
+        }
+    }
 
     fn sorted(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
         v.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
@@ -603,8 +779,9 @@ mod tests {
             }
         }
         let mut out = Vec::new();
-        let keep = isolate(&a, &mut out);
-        assert_eq!((keep.len(), out.len()), (n - 2, 2));
+        let mut scratch = Scratch::default();
+        isolate(&a, &mut out, &mut scratch);
+        assert_eq!((scratch.keep.len(), out.len()), (n - 2, 2));
         assert!(out.iter().all(|z| z.norm() == 0.0));
         let ours = eigenvalues(&a, f64::EPSILON, 10_000).unwrap();
         let reference: Vec<_> = Schur::new(a.clone())
