@@ -295,13 +295,21 @@ fn isolate(a: &DMatrix<f64>, out: &mut Vec<Complex<f64>>, s: &mut Scratch) {
     row_nz.resize(n, 0);
     col_nz.clear();
     col_nz.resize(n, 0);
+    // Counted without a branch per entry (a state matrix's zeros follow no pattern a branch
+    // predictor learns); the diagonal is taken off afterwards.
     for (j, col) in x.chunks_exact(n).enumerate() {
-        for (i, &x) in col.iter().enumerate() {
-            if i != j && x != 0.0 {
-                row_nz[i] += 1;
-                col_nz[j] += 1;
-            }
+        let mut count = 0;
+        for (r, &x) in row_nz.iter_mut().zip(col) {
+            let nz = usize::from(x != 0.0);
+            *r += nz;
+            count += nz;
         }
+        col_nz[j] = count;
+    }
+    for i in 0..n {
+        let nz = usize::from(x[i + i * n] != 0.0);
+        row_nz[i] -= nz;
+        col_nz[i] -= nz;
     }
     stack.clear();
     stack.extend((0..n).filter(|&i| row_nz[i] == 0 || col_nz[i] == 0));
@@ -446,7 +454,7 @@ fn qr(
 ) -> Option<Vec<Complex<f64>>> {
     let n = a.nrows();
     assert_eq!(n, a.ncols(), "eigenvalues of a non-square matrix");
-    if a.iter().any(|x| !x.is_finite()) {
+    if super::first_non_finite(a.as_slice()).is_some() {
         return None;
     }
     with_scratch(|s| {
@@ -571,7 +579,7 @@ pub(crate) fn eigenvalues_dense_schur(
     max_iterations: usize,
 ) -> Option<Vec<Complex<f64>>> {
     let n = a.nrows();
-    if n != a.ncols() || a.iter().any(|x| !x.is_finite()) {
+    if n != a.ncols() || super::first_non_finite(a.as_slice()).is_some() {
         return None;
     }
     let mut out = Vec::with_capacity(n);

@@ -136,6 +136,28 @@ pub struct LinearSystem {
     pub dof_names: Arc<[String]>,
 }
 
+/// The index of the first non-finite entry of `xs`. A product `x · 0` is NaN exactly for a
+/// non-finite `x`, so four lanes of such sums tell whether there is one (without a branch per
+/// entry, which the compiler vectorises); only then is it located.
+pub(crate) fn first_non_finite(xs: &[f64]) -> Option<usize> {
+    let mut acc = [0.0f64; 4];
+    let chunks = xs.chunks_exact(4);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for (a, x) in acc.iter_mut().zip(c) {
+            *a += x * 0.0;
+        }
+    }
+    for x in tail {
+        acc[0] += x * 0.0;
+    }
+    if acc.iter().all(|a| *a == 0.0) {
+        None
+    } else {
+        xs.iter().position(|x| !x.is_finite())
+    }
+}
+
 fn check_matrix(what: &'static str, m: &DMatrix<f64>, n: usize) -> Result<(), StabilityError> {
     if m.nrows() != n || m.ncols() != n {
         let found = if m.nrows() != n { m.nrows() } else { m.ncols() };
@@ -146,7 +168,7 @@ fn check_matrix(what: &'static str, m: &DMatrix<f64>, n: usize) -> Result<(), St
         });
     }
     // Column-major storage: the first non-finite entry by column, then row.
-    match m.as_slice().iter().position(|x| !x.is_finite()) {
+    match first_non_finite(m.as_slice()) {
         Some(k) => Err(StabilityError::NonFinite {
             what,
             row: k % n,

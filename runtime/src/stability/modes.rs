@@ -173,7 +173,7 @@ pub fn spectrum(a: &DMatrix<f64>, settings: &EigenSettings) -> Result<Spectrum, 
             found: a.ncols(),
         });
     }
-    if let Some(k) = a.iter().position(|x| !x.is_finite()) {
+    if let Some(k) = super::first_non_finite(a.as_slice()) {
         return Err(StabilityError::NonFinite {
             what: "state matrix",
             row: k % a.nrows(),

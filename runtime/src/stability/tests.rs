@@ -572,3 +572,34 @@ fn first_step_outside_its_range_is_refused() {
         }
     }
 }
+
+/// The lane check finds the first non-finite entry wherever it is (each position of slices of
+/// length 0–13, NaN, +∞ and −∞, alone and after another), and none in finite slices that
+/// include ±0, subnormals and ±f64::MAX.
+#[test]
+fn first_non_finite_is_the_first_non_finite_entry() {
+    let finite = [
+        0.0,
+        -0.0,
+        1.0,
+        -3.5,
+        f64::MIN_POSITIVE / 4.0,
+        f64::MAX,
+        -f64::MAX,
+    ];
+    for len in 0..=13 {
+        let base: Vec<f64> = (0..len).map(|k| finite[k % finite.len()]).collect();
+        assert_eq!(super::first_non_finite(&base), None, "len {len}");
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for k in 0..len {
+                let mut v = base.clone();
+                v[k] = bad;
+                assert_eq!(super::first_non_finite(&v), Some(k), "len {len}, at {k}");
+                if k + 1 < len {
+                    v[k + 1] = f64::NAN;
+                    assert_eq!(super::first_non_finite(&v), Some(k));
+                }
+            }
+        }
+    }
+}
