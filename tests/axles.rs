@@ -547,3 +547,229 @@ fn experiment_cold_start_displaced() {
         println!("{line}");
     }
 }
+
+/// PROTOTYPE (scratch): pseudo-transient continuation on the steady problem, dense.
+#[test]
+#[ignore]
+fn experiment_ptc_prototype() {
+    use railcurve::runtime::solve::{steady as newton_steady, NewtonSettings};
+    use railcurve::runtime::DofKind;
+    let cache = TableCache::new();
+    let models = experiment_models(
+        "rigid_frame_2 rigid_frame_4 rigid_frame_8 rigid_frame_16 chain_4 chain_8 chain_16",
+    );
+    let variant: String = std::env::var("VARIANT").unwrap_or_else(|_| "ones".into());
+    let delta0: f64 = std::env::var("DELTA0").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
+    let switch: f64 = std::env::var("SWITCH").ok().and_then(|s| s.parse().ok()).unwrap_or(1e30);
+    let growmax: f64 = std::env::var("GROWMAX").ok().and_then(|s| s.parse().ok()).unwrap_or(1e30);
+    let pow: f64 = std::env::var("POW").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
+    let mingrow: f64 = std::env::var("MINGROW").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
+    let degs: Vec<f64> = std::env::var("DEGS").unwrap_or_else(|_| "1 2 4".into()).split_whitespace().map(|s| s.parse().unwrap()).collect();
+    for &deg in &degs {
+        let case = balanced_case(deg).unwrap();
+        for name in &models {
+            let asm = if let Some(b) = name.strip_prefix("b:") {
+                let (mname, wheel) = b.split_once(':').unwrap();
+                SetupSpec::builtin(mname).contact("wheel", wheel).contact("rail", "worn-aar").build(&cache).unwrap()
+            } else {
+                model(name, &cache)
+            };
+            let m = asm.model.as_ref();
+            let info = m.info();
+            let n = info.n_dof();
+            let u = railcurve::steady::inputs(m, &case).unwrap();
+            let base = solve(m, &asm.contact, &case, None, &SteadySettings::default()).unwrap();
+            // scales as analysis::steady::scales
+            let mut xs = vec![0.0; info.externals.iter().map(|e| e.n_inputs).sum()];
+            let z0 = vec![0.0; n];
+            m.external_inputs_into(&z0, &z0, &u, &mut xs).unwrap();
+            let mut load: f64 = 0.0;
+            let mut at = 0;
+            for e in &info.externals {
+                load = load.max(xs[at + 4] + xs[at + 5]);
+                at += e.n_inputs;
+            }
+            let _ = load;
+            use railcurve::runtime::contact::block::input::{LOAD_LEFT, LOAD_RIGHT};
+            let mut load2: f64 = 0.0;
+            let mut at = 0;
+            for e in &info.externals {
+                load2 = load2.max(xs[at + LOAD_LEFT] + xs[at + LOAD_RIGHT]);
+                at += e.n_inputs;
+            }
+            let (sr, sx): (Vec<f64>, Vec<f64>) = info
+                .dofs
+                .iter()
+                .map(|d| match d.kind {
+                    DofKind::Spin => (load2 * 0.5, 1e-2),
+                    _ => (load2, 1e-3),
+                })
+                .unzip();
+            // Ψtc
+            let mut z = vec![0.0; n];
+            let mut delta = delta0;
+            let mut its = 0;
+            let mut fails = 0;
+            let mut fnorm_old = f64::NAN;
+            let mut status = "maxit";
+            let (mut r, mut jj) = (vec![0.0; n], vec![0.0; n * n]);
+            let mut dfix: Option<Vec<f64>> = None;
+            let mut newton_its = 0;
+            while its < 200 {
+                let x: Vec<f64> = z.iter().zip(&sx).map(|(a, b)| a * b).collect();
+                if m.steady_jacobian(&x, &u, &mut r, &mut jj).is_err() {
+                    status = "evalfail";
+                    break;
+                }
+                let f: Vec<f64> = r.iter().zip(&sr).map(|(a, b)| a / b).collect();
+                let fn2 = f.iter().map(|v| v * v).sum::<f64>().sqrt();
+                let finf = f.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                if finf <= 1e-9 {
+                    status = "conv";
+                    break;
+                }
+                if fnorm_old.is_finite() {
+                    let ratio = fnorm_old / fn2;
+                    delta *= if ratio > 1.0 { ratio.powf(pow).max(mingrow).min(growmax) } else { ratio };
+                }
+                fnorm_old = fn2;
+                if std::env::var("TRACE").is_ok() {
+                    let imax = f.iter().enumerate().fold(0, |b, (i, v)| if v.abs() > f[b].abs() { i } else { b });
+                    println!("  it {its:>3} |F|2 {fn2:.3e} |F|inf {finf:.3e} at {} delta {delta:.3e}", info.dofs[imax].name);
+                }
+                let mut jt = DMatrix::from_fn(n, n, |i, j| jj[i * n + j] * sx[j] / sr[i]);
+                if delta > switch {
+                    let settings = NewtonSettings {
+                        residual_scale: sr.clone(),
+                        unknown_scale: sx.clone(),
+                        jacobian_at_start: true,
+                        max_iterations: 60,
+                        ..NewtonSettings::default()
+                    };
+                    let rep = newton_steady(m, &x, &u, &settings).unwrap();
+                    newton_its = rep.statistics.iterations;
+                    status = if rep.status.is_converged() { "conv+N" } else { "N-fail" };
+                    z = rep.x.iter().zip(&sx).map(|(a, b)| a / b).collect();
+                    break;
+                }
+                let d: Vec<f64> = match variant.as_str() {
+                    "ones" => vec![1.0; n],
+                    "diag" => (0..n).map(|i| jt[(i, i)].abs().max(1e-12)).collect(),
+                    "diag0" => dfix
+                        .get_or_insert_with(|| (0..n).map(|i| jt[(i, i)].abs().max(1e-12)).collect())
+                        .clone(),
+                    _ => panic!("variant"),
+                };
+                its += 1;
+                loop {
+                    let mut a = jt.clone();
+                    for i in 0..n {
+                        a[(i, i)] -= d[i] / delta;
+                    }
+                    let rhs = nalgebra::DVector::from_iterator(n, f.iter().map(|v| -v));
+                    let step = a.lu().solve(&rhs);
+                    let Some(step) = step else {
+                        delta *= 0.25;
+                        fails += 1;
+                        continue;
+                    };
+                    let zt: Vec<f64> = z.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
+                    let xt: Vec<f64> = zt.iter().zip(&sx).map(|(a, b)| a * b).collect();
+                    let mut rt = vec![0.0; n];
+                    if m.steady_residual(&xt, &u, &mut rt).is_ok() && rt.iter().all(|v| v.is_finite()) {
+                        z = zt;
+                        break;
+                    }
+                    delta *= 0.25;
+                    fails += 1;
+                    if fails > 100 {
+                        break;
+                    }
+                }
+                let _ = &mut jt;
+            }
+            println!(
+                "{deg}° {name:<16} base {:>3} it/{:>2} {:<5} | ptc {:>3} it (+{newton_its} N) {fails} fails {status} delta {delta:.1e}",
+                base.iterations,
+                base.continuation_steps,
+                base.converged,
+                its
+            );
+            if base.converged && status.starts_with("conv") {
+                let zb = base.z();
+                let x: Vec<f64> = z.iter().zip(&sx).map(|(a, b)| a * b).collect();
+                let scale = zb.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                let diff = zb.iter().zip(&x).fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
+                if diff > 1e-9 * scale {
+                    println!("   DIFFERENT solution: {diff:e} of {scale:e}");
+                    if diff > 1e-6 * scale {
+                        for (i, d) in info.dofs.iter().enumerate() {
+                            println!("      {:<20} {:>14.6e} {:>14.6e}", d.name, zb[i], x[i]);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Experiment (not part of the suite): the cold start by pseudo-transient continuation
+/// against plain Newton, every model and curve (`MODELS`, `DEGS`).
+#[test]
+#[ignore]
+fn experiment_cold_start_pseudo_transient() {
+    use railcurve::steady::ColdStart;
+    let cache = TableCache::new();
+    let models = experiment_models(
+        "rigid_frame_2 rigid_frame_4 rigid_frame_8 rigid_frame_16 chain_4 chain_8 chain_16",
+    );
+    let degs: Vec<f64> = std::env::var("DEGS")
+        .unwrap_or_else(|_| "1 2 4".into())
+        .split_whitespace()
+        .map(|s| s.parse().unwrap())
+        .collect();
+    for &deg in &degs {
+        let case = balanced_case(deg).unwrap();
+        for name in &models {
+            let asm = if let Some(b) = name.strip_prefix("b:") {
+                let (mname, wheel) = b.split_once(':').unwrap();
+                SetupSpec::builtin(mname)
+                    .contact("wheel", wheel)
+                    .contact("rail", "worn-aar")
+                    .build(&cache)
+                    .unwrap()
+            } else {
+                model(name, &cache)
+            };
+            let m = asm.model.as_ref();
+            let run = |cold| {
+                let mut s = SteadySettings::default();
+                s.cold_start = cold;
+                let t = std::time::Instant::now();
+                let r = solve(m, &asm.contact, &case, None, &s).unwrap();
+                (r, t.elapsed().as_secs_f64() * 1e3)
+            };
+            let (rn, tn) = run(ColdStart::Newton);
+            let (rp, tp) = run(ColdStart::PseudoTransient);
+            let mut line = format!(
+                "{deg}° {name:<28} newton {:>4} it/{:>2} {:>7.2} ms {:<5} | ptc {:>4} it/{:>2} ({} ptc) {:>7.2} ms {:<5}",
+                rn.iterations,
+                rn.continuation_steps,
+                tn,
+                rn.converged,
+                rp.iterations,
+                rp.continuation_steps,
+                rp.statistics.pseudo_transient_steps,
+                tp,
+                rp.converged
+            );
+            if rn.converged && rp.converged {
+                let (a, b) = (rn.z(), rp.z());
+                let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let diff = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+                line += &format!(" diff {:.1e}", diff / scale);
+            }
+            println!("{line}");
+        }
+    }
+}

@@ -5,16 +5,38 @@
 //!
 //! # Strategy
 //!
-//! 1. **Direct**: Newton from the warm start (or the centred state).
-//! 2. **Homotopy** if that fails: the runtime's natural-parameter continuation
+//! 1. **Direct**: Newton from the warm start; from the centred state (no warm start), the
+//!    [`ColdStart`] of the settings: by default pseudo-transient continuation (Ψtc, see below)
+//!    for a model of more than [`PSEUDO_TRANSIENT_MIN_WHEELSETS`]` − 1` wheelsets, the dogleg
+//!    Newton iteration alone otherwise.
+//! 2. **Pseudo-transient continuation** from the centred state if that fails (and was not
+//!    already that), unless [`SteadySettings::pseudo_transient_fallback`] is off.
+//! 3. **Homotopy** if that fails too: the runtime's natural-parameter continuation
 //!    ([`railcurve_runtime::solve::continuation()`]) in the fraction `λ` of the curvature and
 //!    superelevation, from tangent track (`λ = 0`, solved from the centred state) to the curve
 //!    (`λ = 1`): first step 0.25, steps growing by 1.5 up to 0.5 after successes, halved after
 //!    failures, at most nine failures. The inputs are linear in `λ` (every body sees `λκ` and
 //!    `λφ`, the speed is unchanged).
-//! 3. **Multi-start** if the homotopy stalls (typically at a fold of the equilibrium branch,
+//! 4. **Multi-start** if the homotopy stalls (typically at a fold of the equilibrium branch,
 //!    where the contact runs onto a strongly curved gauge corner): Newton from the wheelsets
 //!    displaced toward the outer rail by 2, 4, …, 12 mm; the first that converges is kept.
+//!
+//! Pseudo-transient continuation ([`railcurve_runtime::solve::PseudoTransient`]; Kelley &
+//! Keyes 1998, Coffey, Kelley & Keyes 2003) replaces the first Newton steps by implicit-Euler
+//! steps of the overdamped motion under the residual forces, `(J̃ − I/δ) p = −F`, the
+//! pseudo-time step `δ` growing by switched evolution relaxation until Newton's step takes
+//! over. From the centred state the plain Newton step is dominated by the leading wheelsets'
+//! lateral and spin-rate unknowns, whose linearisation there does not see the flange, and the
+//! dogleg spends iterations shrinking and regrowing its region; the shift keeps every step a
+//! short move of each unknown toward its own force balance, so the wheelsets reach the flange
+//! one step at a time. Measured on the scaling models of `models/examples/axles/` (1°, 2°, 4°
+//! curves at balance speed): 12–26 iterations for 2–16 axles where plain Newton takes 12–49 and
+//! fails on the 16-axle frame at 4° (`tests/axles.rs`). It is not the cold start of the
+//! built-in models (at most four wheelsets): on them it takes fewer iterations as a rule, but
+//! where the equations have several equilibria it may settle on another one than Newton from
+//! the centred state (the three-axle truck on the Heumann wheel at 2.5° and 10°), and their
+//! results are kept as they were validated; where their direct solve fails, it is the first
+//! fallback (strategy 2), before the much longer homotopy.
 //!
 //! A case that no strategy solves is reported with [`SteadyStatus::NotConverged`], which says
 //! how each strategy ended (and, when the iterate ran to the edge of the contact table, how to
@@ -161,6 +183,9 @@ pub enum SteadyStatus {
     NotConverged {
         /// How the direct Newton solve ended.
         direct: NewtonStatus,
+        /// How the pseudo-transient continuation from the centred state ended, when it was
+        /// tried after the direct solve (strategy 2 of the module docs).
+        pseudo_transient: Option<NewtonStatus>,
         /// Fraction of the curvature and superelevation the homotopy reached, 0–1.
         homotopy_reached: f64,
         /// How the homotopy's last solve ended.
@@ -190,14 +215,19 @@ impl fmt::Display for SteadyStatus {
             SteadyStatus::Converged => write!(f, "converged"),
             SteadyStatus::NotConverged {
                 direct,
+                pseudo_transient,
                 homotopy_reached,
                 homotopy,
                 starts_tried,
                 hint,
             } => {
+                write!(f, "not converged: direct solve: {direct}; ")?;
+                if let Some(p) = pseudo_transient {
+                    write!(f, "pseudo-transient continuation: {p}; ")?;
+                }
                 write!(
                     f,
-                    "not converged: direct solve: {direct}; curvature homotopy reached {:.0} % of the curve ({homotopy}); {starts_tried} displaced starts failed",
+                    "curvature homotopy reached {:.0} % of the curve ({homotopy}); {starts_tried} displaced starts failed",
                     100.0 * homotopy_reached
                 )?;
                 if let Some(h) = hint {
@@ -274,6 +304,47 @@ pub struct SteadySettings {
     pub newton: NewtonSettings,
     /// Failed solves the curvature homotopy may take before the multi-start is tried.
     pub max_homotopy_failures: usize,
+    /// How the direct solve from the centred state (no warm start) is made (module docs).
+    /// Default [`ColdStart::Auto`]. The pseudo-transient settings are
+    /// `newton.pseudo_transient`'s, or [`railcurve_runtime::solve::PseudoTransient::default`] if it is
+    /// `None`; a
+    /// `newton.pseudo_transient` that is set applies to every solve of every strategy.
+    pub cold_start: ColdStart,
+    /// Try pseudo-transient continuation from the centred state when the direct solve fails,
+    /// before the homotopy (strategy 2 of the module docs). Default `true`.
+    pub pseudo_transient_fallback: bool,
+}
+
+/// The direct steady solve from the centred state (see the [module docs](self)).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ColdStart {
+    /// The dogleg Newton iteration alone.
+    Newton,
+    /// Pseudo-transient continuation, then the dogleg.
+    PseudoTransient,
+    /// [`ColdStart::PseudoTransient`] for a model with at least
+    /// [`PSEUDO_TRANSIENT_MIN_WHEELSETS`] wheelsets, [`ColdStart::Newton`] otherwise.
+    #[default]
+    Auto,
+}
+
+/// The fewest wheelsets for which [`ColdStart::Auto`] starts with pseudo-transient
+/// continuation: one more than any built-in model has (module docs).
+pub const PSEUDO_TRANSIENT_MIN_WHEELSETS: usize = 5;
+
+impl ColdStart {
+    /// Whether the cold start of `model` is by pseudo-transient continuation.
+    pub fn pseudo_transient(self, model: &dyn Model) -> bool {
+        match self {
+            ColdStart::Newton => false,
+            ColdStart::PseudoTransient => true,
+            ColdStart::Auto => {
+                model.info().bodies.iter().filter(|b| b.wheelset).count()
+                    >= PSEUDO_TRANSIENT_MIN_WHEELSETS
+            }
+        }
+    }
 }
 
 impl Default for SteadySettings {
@@ -287,6 +358,8 @@ impl Default for SteadySettings {
                 ..NewtonSettings::default()
             },
             max_homotopy_failures: 9,
+            cold_start: ColdStart::Auto,
+            pseudo_transient_fallback: true,
         }
     }
 }
@@ -434,11 +507,36 @@ pub(crate) fn equilibrium(
             &zeros
         }
     };
+    // Newton settings with pseudo-transient continuation.
+    let pseudo = NewtonSettings {
+        pseudo_transient: Some(ns.pseudo_transient.unwrap_or_default()),
+        ..ns.clone()
+    };
+    let cold_pseudo = z0.is_none() && settings.cold_start.pseudo_transient(model);
     let mut statistics = Statistics::default();
     let mut steps = 1;
-    let mut report = solve_at(model, start, &u_target, &ns)?;
+    let mut report = solve_at(
+        model,
+        start,
+        &u_target,
+        if cold_pseudo { &pseudo } else { &ns },
+    )?;
     statistics.accumulate(&report.statistics);
     let mut failure = None;
+    let mut pseudo_status = None;
+    if !report.status.is_converged()
+        && settings.pseudo_transient_fallback
+        && !(cold_pseudo || (z0.is_none() && ns.pseudo_transient.is_some()))
+    {
+        // 2. Pseudo-transient continuation from the centred state.
+        let r = solve_at(model, &vec![0.0; n], &u_target, &pseudo)?;
+        statistics.accumulate(&r.statistics);
+        steps += 1;
+        pseudo_status = Some(r.status.clone());
+        if r.status.is_converged() {
+            report = r;
+        }
+    }
     if !report.status.is_converged() {
         let direct = report.clone();
         // 2. Homotopy from tangent track: u(λ) = u(0) + λ (u(1) − u(0)).
@@ -469,7 +567,7 @@ pub(crate) fn equilibrium(
         };
         let h = continuation(build, &[0.0, 1.0], &vec![0.0; n], &cs)?;
         statistics.accumulate(&h.statistics);
-        steps = h.solves;
+        steps = steps - 1 + h.solves;
         let (reached, last) = match h.status {
             ContinuationStatus::Completed => (1.0, None),
             ContinuationStatus::StepTooSmall {
@@ -527,6 +625,7 @@ pub(crate) fn equilibrium(
         None if converged => None,
         None => Some(SteadyStatus::NotConverged {
             direct: report.status.clone(),
+            pseudo_transient: pseudo_status,
             homotopy_reached: 0.0,
             homotopy: report.status.clone(),
             starts_tried: 0,
@@ -537,6 +636,7 @@ pub(crate) fn equilibrium(
             Some(SteadyStatus::NotConverged {
                 hint: table_hint(model, setup, &z, &[&direct, &homotopy]),
                 direct,
+                pseudo_transient: pseudo_status,
                 homotopy_reached: reached,
                 homotopy,
                 starts_tried,

@@ -48,6 +48,7 @@ pub use continuation::{
 };
 pub use newton::{
     solve, solve_with, LinearSolver, NewtonReport, NewtonSettings, NewtonStatus, NewtonWorkspace,
+    PseudoTransient,
     Statistics, TrustNorm, SHARED_MAX_DIM, SPARSE_MAX_DENSITY, SPARSE_MIN_DIM,
 };
 pub use sparse::{CscMatrix, SparseLu};

@@ -89,6 +89,44 @@ pub struct NewtonSettings {
     pub jacobian_at_start: bool,
     /// How the Newton step's linear system is factorised. Default [`LinearSolver::Auto`].
     pub linear_solver: LinearSolver,
+    /// Pseudo-transient continuation before the dogleg (see [`PseudoTransient`] and [`solve`],
+    /// "Pseudo-transient continuation"); `None`, the default, starts with the dogleg.
+    pub pseudo_transient: Option<PseudoTransient>,
+}
+
+/// Pseudo-transient continuation (Ψtc; Kelley & Keyes 1998, Coffey, Kelley & Keyes 2003): the
+/// first iterations of [`solve`] are implicit-Euler steps of the pseudo-time flow `ż = F(z)` in
+/// the scaled unknowns, `(J̃ − I/δ_k) p = −F(z_k)`, `z_{k+1} = z_k + p`, with the pseudo-time step
+/// `δ` grown by switched evolution relaxation until the dogleg Newton iteration takes over.
+///
+/// The flow `ż = F` is the overdamped motion under the residual: for a model's steady problem
+/// the residual is the generalised force, `r = f(q, q̇, u)`, so every unknown moves the way its
+/// force pushes it (the spin rates as `I ω̇ = M`), with a pseudo-mass equal to its scale; near a
+/// stable equilibrium the flow settles on it. A residual of the opposite sign (`−f`) makes the
+/// flow run away from the root: use the dogleg alone for such a problem.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PseudoTransient {
+    /// The first pseudo-time step `δ₀`, in the scaled unknowns' units (a scaled unknown moves
+    /// by about `δ₀ F` in the first step while `J̃` is small against `1/δ₀`). Default `10`.
+    pub initial_step: f64,
+    /// The switched evolution relaxation rule `δ_{k+1} = δ_k ‖F_k‖₂ / ‖F_{k+1}‖₂`, with at
+    /// least this factor after a step that reduced `‖F‖₂` (growth by the residual ratio alone
+    /// creeps when the residual falls slowly). Default `2`; `1` is the plain rule.
+    pub min_growth: f64,
+    /// The pseudo-time step from which the dogleg takes over (the shift `I/δ` is then
+    /// negligible: the step is Newton's). Default `1e4`.
+    pub handover_step: f64,
+}
+
+impl Default for PseudoTransient {
+    fn default() -> Self {
+        Self {
+            initial_step: 10.0,
+            min_growth: 2.0,
+            handover_step: 1e4,
+        }
+    }
 }
 
 /// The factorisation of the Newton step (see [`solve`], "Linear algebra").
@@ -161,6 +199,7 @@ impl Default for NewtonSettings {
             adaptive_scaling: false,
             jacobian_at_start: false,
             linear_solver: LinearSolver::Auto,
+            pseudo_transient: None,
         }
     }
 }
@@ -253,6 +292,17 @@ impl NewtonSettings {
                 reason: "must be below 1",
             });
         }
+        if let Some(pt) = &self.pseudo_transient {
+            positive("pseudo_transient.initial_step", pt.initial_step)?;
+            positive("pseudo_transient.handover_step", pt.handover_step)?;
+            if !(pt.min_growth.is_finite() && pt.min_growth >= 1.0) {
+                return Err(SolveError::InvalidSetting {
+                    name: "pseudo_transient.min_growth",
+                    value: pt.min_growth,
+                    reason: "must be at least 1 and finite",
+                });
+            }
+        }
         scales_into("residual_scale", &self.residual_scale, n, sr)?;
         scales_into("unknown_scale", &self.unknown_scale, n, sx)
     }
@@ -331,6 +381,9 @@ pub struct Statistics {
     pub rejected_steps: usize,
     /// Fallback line searches started.
     pub line_searches: usize,
+    /// Of the iterations, the pseudo-transient steps ([`NewtonSettings::pseudo_transient`]).
+    #[serde(default)]
+    pub pseudo_transient_steps: usize,
 }
 
 impl Statistics {
@@ -344,6 +397,7 @@ impl Statistics {
         self.sparse_factorisations += other.sparse_factorisations;
         self.rejected_steps += other.rejected_steps;
         self.line_searches += other.line_searches;
+        self.pseudo_transient_steps += other.pseudo_transient_steps;
     }
 }
 
@@ -689,14 +743,19 @@ impl SparseStep {
         sr: &DVector<f64>,
         sx: &DVector<f64>,
         choice: LinearSolver,
+        with_diagonal: bool,
     ) -> bool {
         let n = problem.dim();
         if choice == LinearSolver::Dense || (choice == LinearSolver::Auto && n < SPARSE_MIN_DIM) {
             return false;
         }
-        let Some(pattern) = problem.jacobian_pattern() else {
+        let Some(mut pattern) = problem.jacobian_pattern() else {
             return false;
         };
+        if with_diagonal {
+            // The pseudo-transient shift `−I/δ` needs the diagonal in the pattern.
+            pattern.extend((0..n).map(|i| (i, i)));
+        }
         let too_dense = |a: &CscMatrix| a.nnz() as f64 > SPARSE_MAX_DENSITY * (n * n) as f64;
         let cached = slot
             .as_ref()
@@ -843,6 +902,7 @@ pub fn solve_with<P: Problem + ?Sized>(
         &ws.sr,
         &ws.sx,
         settings.linear_solver,
+        settings.pseudo_transient.is_some(),
     );
     let NewtonWorkspace {
         sr,
@@ -947,6 +1007,111 @@ pub fn solve_with<P: Problem + ?Sized>(
         zd.zip_zip_apply(z, d, |o, zi, di| *o = zi * di);
         settings.trust_norm.norm(zd)
     };
+
+    // Pseudo-transient continuation until the dogleg takes over (see the function docs).
+    if let Some(pt) = settings.pseudo_transient {
+        let mut step = pt.initial_step;
+        let mut last_norm = f64::NAN;
+        // `jac` holds the Jacobian of `cur` (from the start or the trial that became it).
+        let mut have = pending.take();
+        'pseudo: while cur.f.amax() > settings.residual_tol
+            && cur.z.norm() <= settings.divergence_limit
+            && st.stats.iterations < settings.max_iterations
+        {
+            // Switched evolution relaxation, at least `min_growth` after a decrease.
+            let norm = cur.f.norm();
+            if last_norm.is_finite() {
+                let r = last_norm / norm;
+                step *= if r > 1.0 { r.max(pt.min_growth) } else { r };
+            }
+            last_norm = norm;
+            if !(step < pt.handover_step) {
+                break;
+            }
+            st.stats.iterations += 1;
+            st.stats.pseudo_transient_steps += 1;
+            let mut attempts = 0;
+            loop {
+                let evaluated = match have.take() {
+                    Some(finite) => finite,
+                    None => st.jacobian(&cur.z, &mut trial.r, jac).and_then(|f| f),
+                };
+                if let Err(error) = evaluated {
+                    return Ok(report(
+                        &st,
+                        NewtonStatus::EvalFailed { error },
+                        cur,
+                        true,
+                        false,
+                    ));
+                }
+                // (J̃ − I/δ) p = −F, sparse when the pattern (with its diagonal) holds J̃.
+                st.stats.factorisations += 1;
+                let shift = -1.0 / step;
+                let mut regular = None;
+                if let Some(sp) = sparse.as_deref_mut() {
+                    if sp.a.fill_from_row_major(jac, &sp.entry_scale) && sp.a.add_to_diagonal(shift)
+                    {
+                        let r = sp.lu.factor(&sp.a);
+                        if !(r.is_nan() || r <= settings.singular_tol) {
+                            st.stats.sparse_factorisations += 1;
+                            pn.copy_from(&cur.f);
+                            pn.neg_mut();
+                            sp.lu.solve(pn.as_mut_slice(), work);
+                            regular = Some(true);
+                        }
+                    }
+                }
+                if regular.is_none() {
+                    let a = lu.matrix_mut();
+                    if unit_ratio {
+                        a.copy_from_slice(jac);
+                    } else {
+                        for ((a, &j), &r) in a.iter_mut().zip(jac.iter()).zip(ratio.iter()) {
+                            *a = j * r;
+                        }
+                    }
+                    for i in 0..n {
+                        a[i * n + i] += shift;
+                    }
+                    let r = lu.factor();
+                    regular = Some(!(r.is_nan() || r <= settings.singular_tol));
+                    if regular == Some(true) {
+                        pn.copy_from(&cur.f);
+                        pn.neg_mut();
+                        lu.solve(pn.as_mut_slice(), work);
+                    }
+                }
+                if regular == Some(true) && first_non_finite(pn.iter()).is_none() {
+                    // The trial, with its Jacobian (the next step's if it is accepted): a
+                    // trial that cannot be evaluated, or whose residual or Jacobian is not
+                    // finite, is rejected.
+                    trial.z.copy_from(&cur.z);
+                    trial.z += &*pn;
+                    let accepted = matches!(st.jacobian(&trial.z, &mut trial.r, jac), Ok(Ok(())))
+                        && st.scale_residual(trial).is_ok();
+                    if accepted {
+                        std::mem::swap(cur, trial);
+                        have = Some(Ok(()));
+                        continue 'pseudo;
+                    }
+                    // `jac` is now the rejected trial's.
+                    st.stats.jacobian_evals -= 1;
+                    st.stats.unused_jacobians += 1;
+                    st.stats.rejected_steps += 1;
+                } else {
+                    // Singular: `jac` is still the iterate's.
+                    have = Some(Ok(()));
+                }
+                attempts += 1;
+                if attempts > settings.max_contractions {
+                    break 'pseudo;
+                }
+                step *= 0.25;
+            }
+        }
+        pending = have;
+    }
 
     loop {
         if cur.f.amax() <= settings.residual_tol {

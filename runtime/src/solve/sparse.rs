@@ -159,6 +159,23 @@ impl CscMatrix {
         nonzero == gathered
     }
 
+    /// Add `s` to every diagonal entry the pattern holds; returns `false` (and changes
+    /// nothing) if a diagonal entry is missing from it.
+    pub fn add_to_diagonal(&mut self, s: f64) -> bool {
+        let diagonal = |j: usize| {
+            (self.col_ptr[j]..self.col_ptr[j + 1]).find(|&p| self.row_idx[p] == j)
+        };
+        if !(0..self.n).all(|j| diagonal(j).is_some()) {
+            return false;
+        }
+        for j in 0..self.n {
+            if let Some(p) = diagonal(j) {
+                self.values[p] += s;
+            }
+        }
+        true
+    }
+
     /// The matrix as a dense one (for tests and checks).
     pub fn to_dense(&self) -> DMatrix<f64> {
         let mut a = DMatrix::zeros(self.n, self.n);
