@@ -166,10 +166,11 @@ fn critical_speed_of_many_axles() {
 }
 
 /// A 1° curve at its balance speed converges for N = 2, 4, 8, 16 on the rigid frame and
-/// N = 4, 8, 16 on the chain of trucks, by the direct Newton solve alone (no homotopy, no
+/// N = 4, 8, 16 on the chain of trucks, by the direct solve alone (no fallback, no homotopy, no
 /// displaced starts), and the iterations grow at most threefold from the fewest axles to 16
-/// (measured: 18, 18, 37, 38 on the rigid frame and 18, 33, 49 on the chain; flat they are not,
-/// see the README's scaling table).
+/// (measured with the default cold start — Newton up to four wheelsets, pseudo-transient
+/// continuation from five: 18, 18, 15, 25 on the rigid frame and 18, 14, 14 on the chain; by
+/// Newton alone 18, 18, 37, 38 and 18, 33, 49).
 #[test]
 fn steady_iterations_against_axle_count() {
     let cache = TableCache::new();
@@ -207,6 +208,108 @@ fn steady_iterations_against_axle_count() {
             assert!(it <= 3 * iterations[0], "{iterations:?}");
         }
     }
+}
+
+/// The scaling models at 1°, 2° and 4° at balance speed, cold, default settings: every one
+/// converges by the direct solve (one Newton solve) in at most 32 iterations, the 16-axle rigid
+/// frame at 4° included. Before the pseudo-transient cold start (plain Newton from the centred
+/// state) the 8- and 16-axle models took 28–49 iterations, and the 16-axle frame at 4° did not
+/// converge at all (1007 iterations over 17 solves, every strategy failing). Measured now:
+/// 14–26 on 8 and 16 axles (pseudo-transient), 12–31 on 2 and 4 (Newton, unchanged; 31 the
+/// 4-axle frame at 4°).
+#[test]
+fn cold_steady_iterations_stay_bounded_and_the_16_axle_frame_converges_at_4_degrees() {
+    let cache = TableCache::new();
+    let names = [
+        "rigid_frame_2",
+        "rigid_frame_4",
+        "rigid_frame_8",
+        "rigid_frame_16",
+        "chain_4",
+        "chain_8",
+        "chain_16",
+    ];
+    let assemblies: Vec<_> = names.iter().map(|n| model(n, &cache)).collect();
+    for deg in [1.0, 2.0, 4.0] {
+        let case = balanced_case(deg).unwrap();
+        for (name, asm) in names.iter().zip(&assemblies) {
+            let r = solve(
+                asm.model.as_ref(),
+                &asm.contact,
+                &case,
+                None,
+                &SteadySettings::default(),
+            )
+            .unwrap();
+            println!(
+                "{deg}° {name}: {} iterations ({} pseudo-transient), {} solves, {}",
+                r.iterations, r.statistics.pseudo_transient_steps, r.continuation_steps, r.status
+            );
+            assert!(r.converged, "{deg}° {name}: {}", r.status);
+            assert_eq!(r.continuation_steps, 1, "{deg}° {name}: not by the direct solve");
+            assert!(r.iterations <= 32, "{deg}° {name}: {} iterations", r.iterations);
+        }
+    }
+}
+
+/// Pseudo-transient continuation and plain Newton from the centred state find the same
+/// equilibrium of every scaling model at 1°, 2° and 4° where both converge (all but the
+/// 16-axle frame at 4°, where Newton alone fails): at the residual tolerance 1e-12 the
+/// solutions agree to 1e-9 of the largest unknown (measured: 8e-13 at most), and at the
+/// default tolerance 1e-9 — what `ColdStart::Auto` uses on these models from five wheelsets —
+/// so do those of the 8- and 16-axle models (4e-10 at most; on 2–4 axles each stops at its own
+/// point within the tolerance, up to 6e-9 apart, and `Auto` keeps Newton there).
+#[test]
+fn pseudo_transient_and_newton_cold_starts_agree() {
+    use railcurve::steady::ColdStart;
+    let cache = TableCache::new();
+    let names = [
+        "rigid_frame_2",
+        "rigid_frame_4",
+        "rigid_frame_8",
+        "rigid_frame_16",
+        "chain_4",
+        "chain_8",
+        "chain_16",
+    ];
+    let mut compared = 0;
+    for name in names {
+        let asm = model(name, &cache);
+        let m = asm.model.as_ref();
+        let many = !name.ends_with("_2") && !name.ends_with("_4");
+        for deg in [1.0, 2.0, 4.0] {
+            let case = balanced_case(deg).unwrap();
+            for tol in [1e-12, 1e-9] {
+                if tol == 1e-9 && !many {
+                    continue;
+                }
+                let run = |cold| {
+                    let mut s = SteadySettings::default();
+                    s.cold_start = cold;
+                    s.pseudo_transient_fallback = false;
+                    s.newton.residual_tol = tol;
+                    solve(m, &asm.contact, &case, None, &s).unwrap()
+                };
+                let (rn, rp) = (run(ColdStart::Newton), run(ColdStart::PseudoTransient));
+                assert_eq!(rn.statistics.pseudo_transient_steps, 0);
+                assert!(rp.statistics.pseudo_transient_steps > 0, "{name}");
+                assert!(rp.converged, "{deg}° {name}: {}", rp.status);
+                if !rn.converged || rn.continuation_steps > 1 {
+                    assert!(name == "rigid_frame_16" && deg == 4.0, "{deg}° {name}");
+                    continue;
+                }
+                let (a, b) = (rn.z(), rp.z());
+                let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let diff = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+                println!("{deg}° {name}, tolerance {tol:e}: difference {:.1e} of the largest unknown", diff / scale);
+                assert!(diff <= 1e-9 * scale, "{deg}° {name} at {tol:e}: {diff:e} of {scale:e}");
+                compared += 1;
+            }
+        }
+    }
+    // 21 cases at 1e-12 and the 12 of the 8- and 16-axle models at 1e-9, less the 16-axle
+    // frame at 4° at each tolerance.
+    assert_eq!(compared, 21 + 12 - 2);
 }
 
 /// The sparse Newton step against the dense one on the 16-axle models (the rigid frame's
@@ -548,173 +651,13 @@ fn experiment_cold_start_displaced() {
     }
 }
 
-/// PROTOTYPE (scratch): pseudo-transient continuation on the steady problem, dense.
-#[test]
-#[ignore]
-fn experiment_ptc_prototype() {
-    use railcurve::runtime::solve::{steady as newton_steady, NewtonSettings};
-    use railcurve::runtime::DofKind;
-    let cache = TableCache::new();
-    let models = experiment_models(
-        "rigid_frame_2 rigid_frame_4 rigid_frame_8 rigid_frame_16 chain_4 chain_8 chain_16",
-    );
-    let variant: String = std::env::var("VARIANT").unwrap_or_else(|_| "ones".into());
-    let delta0: f64 = std::env::var("DELTA0").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
-    let switch: f64 = std::env::var("SWITCH").ok().and_then(|s| s.parse().ok()).unwrap_or(1e30);
-    let growmax: f64 = std::env::var("GROWMAX").ok().and_then(|s| s.parse().ok()).unwrap_or(1e30);
-    let pow: f64 = std::env::var("POW").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
-    let mingrow: f64 = std::env::var("MINGROW").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
-    let degs: Vec<f64> = std::env::var("DEGS").unwrap_or_else(|_| "1 2 4".into()).split_whitespace().map(|s| s.parse().unwrap()).collect();
-    for &deg in &degs {
-        let case = balanced_case(deg).unwrap();
-        for name in &models {
-            let asm = if let Some(b) = name.strip_prefix("b:") {
-                let (mname, wheel) = b.split_once(':').unwrap();
-                SetupSpec::builtin(mname).contact("wheel", wheel).contact("rail", "worn-aar").build(&cache).unwrap()
-            } else {
-                model(name, &cache)
-            };
-            let m = asm.model.as_ref();
-            let info = m.info();
-            let n = info.n_dof();
-            let u = railcurve::steady::inputs(m, &case).unwrap();
-            let base = solve(m, &asm.contact, &case, None, &SteadySettings::default()).unwrap();
-            // scales as analysis::steady::scales
-            let mut xs = vec![0.0; info.externals.iter().map(|e| e.n_inputs).sum()];
-            let z0 = vec![0.0; n];
-            m.external_inputs_into(&z0, &z0, &u, &mut xs).unwrap();
-            let mut load: f64 = 0.0;
-            let mut at = 0;
-            for e in &info.externals {
-                load = load.max(xs[at + 4] + xs[at + 5]);
-                at += e.n_inputs;
-            }
-            let _ = load;
-            use railcurve::runtime::contact::block::input::{LOAD_LEFT, LOAD_RIGHT};
-            let mut load2: f64 = 0.0;
-            let mut at = 0;
-            for e in &info.externals {
-                load2 = load2.max(xs[at + LOAD_LEFT] + xs[at + LOAD_RIGHT]);
-                at += e.n_inputs;
-            }
-            let (sr, sx): (Vec<f64>, Vec<f64>) = info
-                .dofs
-                .iter()
-                .map(|d| match d.kind {
-                    DofKind::Spin => (load2 * 0.5, 1e-2),
-                    _ => (load2, 1e-3),
-                })
-                .unzip();
-            // Ψtc
-            let mut z = vec![0.0; n];
-            let mut delta = delta0;
-            let mut its = 0;
-            let mut fails = 0;
-            let mut fnorm_old = f64::NAN;
-            let mut status = "maxit";
-            let (mut r, mut jj) = (vec![0.0; n], vec![0.0; n * n]);
-            let mut dfix: Option<Vec<f64>> = None;
-            let mut newton_its = 0;
-            while its < 200 {
-                let x: Vec<f64> = z.iter().zip(&sx).map(|(a, b)| a * b).collect();
-                if m.steady_jacobian(&x, &u, &mut r, &mut jj).is_err() {
-                    status = "evalfail";
-                    break;
-                }
-                let f: Vec<f64> = r.iter().zip(&sr).map(|(a, b)| a / b).collect();
-                let fn2 = f.iter().map(|v| v * v).sum::<f64>().sqrt();
-                let finf = f.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                if finf <= 1e-9 {
-                    status = "conv";
-                    break;
-                }
-                if fnorm_old.is_finite() {
-                    let ratio = fnorm_old / fn2;
-                    delta *= if ratio > 1.0 { ratio.powf(pow).max(mingrow).min(growmax) } else { ratio };
-                }
-                fnorm_old = fn2;
-                if std::env::var("TRACE").is_ok() {
-                    let imax = f.iter().enumerate().fold(0, |b, (i, v)| if v.abs() > f[b].abs() { i } else { b });
-                    println!("  it {its:>3} |F|2 {fn2:.3e} |F|inf {finf:.3e} at {} delta {delta:.3e}", info.dofs[imax].name);
-                }
-                let mut jt = DMatrix::from_fn(n, n, |i, j| jj[i * n + j] * sx[j] / sr[i]);
-                if delta > switch {
-                    let settings = NewtonSettings {
-                        residual_scale: sr.clone(),
-                        unknown_scale: sx.clone(),
-                        jacobian_at_start: true,
-                        max_iterations: 60,
-                        ..NewtonSettings::default()
-                    };
-                    let rep = newton_steady(m, &x, &u, &settings).unwrap();
-                    newton_its = rep.statistics.iterations;
-                    status = if rep.status.is_converged() { "conv+N" } else { "N-fail" };
-                    z = rep.x.iter().zip(&sx).map(|(a, b)| a / b).collect();
-                    break;
-                }
-                let d: Vec<f64> = match variant.as_str() {
-                    "ones" => vec![1.0; n],
-                    "diag" => (0..n).map(|i| jt[(i, i)].abs().max(1e-12)).collect(),
-                    "diag0" => dfix
-                        .get_or_insert_with(|| (0..n).map(|i| jt[(i, i)].abs().max(1e-12)).collect())
-                        .clone(),
-                    _ => panic!("variant"),
-                };
-                its += 1;
-                loop {
-                    let mut a = jt.clone();
-                    for i in 0..n {
-                        a[(i, i)] -= d[i] / delta;
-                    }
-                    let rhs = nalgebra::DVector::from_iterator(n, f.iter().map(|v| -v));
-                    let step = a.lu().solve(&rhs);
-                    let Some(step) = step else {
-                        delta *= 0.25;
-                        fails += 1;
-                        continue;
-                    };
-                    let zt: Vec<f64> = z.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
-                    let xt: Vec<f64> = zt.iter().zip(&sx).map(|(a, b)| a * b).collect();
-                    let mut rt = vec![0.0; n];
-                    if m.steady_residual(&xt, &u, &mut rt).is_ok() && rt.iter().all(|v| v.is_finite()) {
-                        z = zt;
-                        break;
-                    }
-                    delta *= 0.25;
-                    fails += 1;
-                    if fails > 100 {
-                        break;
-                    }
-                }
-                let _ = &mut jt;
-            }
-            println!(
-                "{deg}° {name:<16} base {:>3} it/{:>2} {:<5} | ptc {:>3} it (+{newton_its} N) {fails} fails {status} delta {delta:.1e}",
-                base.iterations,
-                base.continuation_steps,
-                base.converged,
-                its
-            );
-            if base.converged && status.starts_with("conv") {
-                let zb = base.z();
-                let x: Vec<f64> = z.iter().zip(&sx).map(|(a, b)| a * b).collect();
-                let scale = zb.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                let diff = zb.iter().zip(&x).fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
-                if diff > 1e-9 * scale {
-                    println!("   DIFFERENT solution: {diff:e} of {scale:e}");
-                    if diff > 1e-6 * scale {
-                        for (i, d) in info.dofs.iter().enumerate() {
-                            println!("      {:<20} {:>14.6e} {:>14.6e}", d.name, zb[i], x[i]);
-                        }
-                    }
-                }
-            }
-        }
-    }
-}
-
 /// Experiment (not part of the suite): the cold start by pseudo-transient continuation
-/// against plain Newton, every model and curve (`MODELS`, `DEGS`).
+/// against plain Newton, every model and curve (`MODELS`, the scaling models or built-ins as
+/// `b:MODEL:WHEEL` on worn rail; `DEGS`, default `1 2 4`; `TOL`, the residual tolerance;
+/// `NOFALLBACK`, no pseudo-transient fallback after a failed Newton solve): iterations, solves,
+/// single-run times and the largest difference of the two solutions relative to the largest
+/// unknown. `cargo test --release -p railcurve --test axles experiment_cold_start_pseudo --
+/// --ignored --nocapture`.
 #[test]
 #[ignore]
 fn experiment_cold_start_pseudo_transient() {
@@ -745,6 +688,10 @@ fn experiment_cold_start_pseudo_transient() {
             let run = |cold| {
                 let mut s = SteadySettings::default();
                 s.cold_start = cold;
+                s.pseudo_transient_fallback = std::env::var("NOFALLBACK").is_err();
+                if let Some(tol) = std::env::var("TOL").ok().and_then(|t| t.parse().ok()) {
+                    s.newton.residual_tol = tol;
+                }
                 let t = std::time::Instant::now();
                 let r = solve(m, &asm.contact, &case, None, &s).unwrap();
                 (r, t.elapsed().as_secs_f64() * 1e3)

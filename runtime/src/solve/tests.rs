@@ -972,3 +972,195 @@ fn large_problems_do_not_keep_dense_storage_and_stay_right() {
     assert_eq!(rep.status, NewtonStatus::Converged);
     assert!((rep.x[0] - 1.0).abs() < 1e-9 && (rep.x[1] - 1.0).abs() < 1e-9);
 }
+
+/// A line of `n` nodes on hardening springs `s_i(δ) = k_i (δ + β_i δ³)` (wall–node 0–…–node
+/// `n−1`), end load `P` on the last node, in the force convention: `r_i` is the force on node
+/// `i` (`s_{i+1}(δ_{i+1}) − s_i(δ_i)`, plus `P` on the last), so `∂r/∂x` is minus the
+/// tangent stiffness and the pseudo-time flow `ẋ = r` settles on the equilibrium. Every spring
+/// carries `P`: the elongations are Cardano's roots and the node displacements their partial
+/// sums. Returns the problem (with its tridiagonal pattern), its scaled settings and the
+/// closed-form displacements.
+fn spring_line(n: usize) -> (impl Problem, NewtonSettings, Vec<f64>) {
+    let k: Vec<f64> = (0..n).map(|i| 1e5 * (1.0 + 0.5 * (i as f64).sin())).collect();
+    let beta: Vec<f64> = (0..n).map(|i| 5e2 * (1.0 + (i % 3) as f64)).collect();
+    let load = 4.0e3;
+    let (k1, b1) = (k.clone(), beta.clone());
+    let res = move |x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>| {
+        let d = |i: usize| if i == 0 { x[0] } else { x[i] - x[i - 1] };
+        let s = |i: usize| k1[i] * (d(i) + b1[i] * d(i).powi(3));
+        let ds = |i: usize| k1[i] * (1.0 + 3.0 * b1[i] * d(i) * d(i));
+        for i in 0..n {
+            let next = if i + 1 < n { s(i + 1) } else { load };
+            r[i] = next - s(i);
+        }
+        if let Some(j) = jac {
+            j.fill(0.0);
+            for i in 0..n {
+                j[i * n + i] = -ds(i);
+                if i + 1 < n {
+                    j[i * n + i] -= ds(i + 1);
+                    j[i * n + i + 1] = ds(i + 1);
+                    j[(i + 1) * n + i] = ds(i + 1);
+                }
+            }
+        }
+    };
+    let res2 = res.clone();
+    let mut pattern = Vec::new();
+    for i in 0..n {
+        pattern.push((i, i));
+        if i + 1 < n {
+            pattern.push((i, i + 1));
+            pattern.push((i + 1, i));
+        }
+    }
+    let p = FnProblem::new(
+        n,
+        move |x: &[f64], r: &mut [f64]| {
+            res(x, r, None);
+            Ok(())
+        },
+        move |x: &[f64], r: &mut [f64], j: &mut [f64]| {
+            res2(x, r, Some(j));
+            Ok(())
+        },
+    )
+    .with_pattern(pattern);
+    let settings = NewtonSettings {
+        residual_scale: vec![load; n],
+        unknown_scale: vec![1e-2; n],
+        ..NewtonSettings::default()
+    };
+    let mut expected = Vec::with_capacity(n);
+    let mut sum = 0.0;
+    for i in 0..n {
+        sum += cardano(k[i], beta[i], load);
+        expected.push(sum);
+    }
+    (p, settings, expected)
+}
+
+/// Pseudo-transient continuation on the spring line (3 unknowns, dense LU; 60, the sparse LU
+/// of `Auto`, and 60 with the dense LU forced): it converges to the closed-form displacements
+/// (1e-9 relative, as the dogleg alone does), its first iterations are pseudo-transient steps
+/// and the dogleg finishes; the sparse and the dense LU give the same root to 1e-12, every
+/// factorisation of the 60-unknown solve sparse (the pattern with its diagonal).
+#[test]
+fn pseudo_transient_continuation_finds_the_closed_form_equilibrium() {
+    for (n, solver) in [
+        (3, LinearSolver::Auto),
+        (60, LinearSolver::Auto),
+        (60, LinearSolver::Dense),
+    ] {
+        let (mut p, settings, expected) = spring_line(n);
+        let plain = solve(&mut p, &vec![0.0; n], &settings).unwrap();
+        let settings = NewtonSettings {
+            pseudo_transient: Some(PseudoTransient::default()),
+            linear_solver: solver,
+            ..settings
+        };
+        let rep = solve(&mut p, &vec![0.0; n], &settings).unwrap();
+        for r in [&plain, &rep] {
+            assert_eq!(r.status, NewtonStatus::Converged, "{n}: {:?}", r.statistics);
+            for (i, e) in expected.iter().enumerate() {
+                assert!(((r.x[i] - e) / e).abs() < 1e-9, "{n}, node {i}: {}", r.x[i]);
+            }
+        }
+        let s = rep.statistics;
+        assert_eq!(plain.statistics.pseudo_transient_steps, 0);
+        assert!(
+            s.pseudo_transient_steps >= 2 && s.pseudo_transient_steps < s.iterations,
+            "{n}: {s:?}"
+        );
+        if n == 60 && solver == LinearSolver::Auto {
+            assert_eq!(s.sparse_factorisations, s.factorisations, "{s:?}");
+            let (mut p, settings, _) = spring_line(n);
+            let dense = solve(
+                &mut p,
+                &vec![0.0; n],
+                &NewtonSettings {
+                    pseudo_transient: Some(PseudoTransient::default()),
+                    linear_solver: LinearSolver::Dense,
+                    ..settings
+                },
+            )
+            .unwrap();
+            assert_eq!(dense.statistics.sparse_factorisations, 0);
+            let rel = (&rep.x - &dense.x).norm() / dense.x.norm();
+            assert!(rel <= 1e-12, "{rel:e}");
+        }
+    }
+}
+
+/// A pseudo-transient step into the region where the residual cannot be evaluated (`r(x) =
+/// 1/x − 3`, undefined for `x ≤ 0`, from `x = 2` with `δ₀ = 10`: the first steps land at `x <
+/// 0`) is rejected and retried with a quarter of the pseudo-time step, and the solve converges
+/// to `1/3` to what the residual tolerance allows (`|r| ≤ 1e-9` means `|x − 1/3| ≤ 1e-9 x²`,
+/// 1.2e-10), counting the rejections; invalid pseudo-transient settings are errors.
+#[test]
+fn pseudo_transient_steps_shrink_on_evaluation_errors_and_settings_are_checked() {
+    let bad = || EvalError::NotFinite {
+        what: "residual",
+        index: 0,
+    };
+    let mut p = FnProblem::new(
+        1,
+        |x: &[f64], r: &mut [f64]| {
+            if x[0] <= 0.0 {
+                return Err(bad());
+            }
+            r[0] = 1.0 / x[0] - 3.0;
+            Ok(())
+        },
+        |x: &[f64], r: &mut [f64], j: &mut [f64]| {
+            if x[0] <= 0.0 {
+                return Err(bad());
+            }
+            r[0] = 1.0 / x[0] - 3.0;
+            j[0] = -1.0 / (x[0] * x[0]);
+            Ok(())
+        },
+    );
+    let settings = NewtonSettings {
+        pseudo_transient: Some(PseudoTransient::default()),
+        ..NewtonSettings::default()
+    };
+    let rep = solve(&mut p, &[2.0], &settings).unwrap();
+    assert_eq!(rep.status, NewtonStatus::Converged, "{:?}", rep.statistics);
+    assert!((rep.x[0] - 1.0 / 3.0).abs() < 1.2e-10, "{}", rep.x[0]);
+    assert!(rep.statistics.rejected_steps >= 2, "{:?}", rep.statistics);
+    assert!(rep.statistics.pseudo_transient_steps >= 1);
+
+    for (pt, name) in [
+        (
+            PseudoTransient {
+                initial_step: 0.0,
+                ..PseudoTransient::default()
+            },
+            "pseudo_transient.initial_step",
+        ),
+        (
+            PseudoTransient {
+                handover_step: f64::NAN,
+                ..PseudoTransient::default()
+            },
+            "pseudo_transient.handover_step",
+        ),
+        (
+            PseudoTransient {
+                min_growth: 0.5,
+                ..PseudoTransient::default()
+            },
+            "pseudo_transient.min_growth",
+        ),
+    ] {
+        let settings = NewtonSettings {
+            pseudo_transient: Some(pt),
+            ..NewtonSettings::default()
+        };
+        match solve(&mut p, &[2.0], &settings) {
+            Err(SolveError::InvalidSetting { name: got, .. }) => assert_eq!(got, name),
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+}
