@@ -16,7 +16,10 @@
 //!   the equilibrium displaced by 1 mm / 1 mrad, with the dense LU, the sparse LU, and the
 //!   default choice (`LinearSolver::Auto`: sparse from `SPARSE_MIN_DIM` unknowns);
 //! * `steady_solve`: the cold steady solve of a 1° curve at its balance speed (the library's
-//!   default settings; its iterations are printed), and `steady_dense` the same with the dense
+//!   default settings, `ColdStart::Auto`: Newton up to four wheelsets, pseudo-transient
+//!   continuation from five; its iterations are printed), `steady_newton` the same by Newton
+//!   alone (`ColdStart::Newton`, the default before; its iterations printed as `iterations
+//!   (Newton)`), and `steady_dense` the default with the dense
 //!   LU (`LinearSolver::Dense`);
 //! * `critical_speed`: the linear critical speed on tangent track, 1–100 m/s (default settings).
 //!
@@ -41,7 +44,7 @@ use railcurve::runtime::solve::{
     SteadyProblem, SPARSE_MIN_DIM,
 };
 use railcurve::setup::{Assembly, SetupSpec, TableCache};
-use railcurve::steady::{inputs, solve, CurveCase, SteadySettings};
+use railcurve::steady::{inputs, solve, ColdStart, CurveCase, SteadySettings};
 use railcurve::studies::balanced_case;
 use std::cell::RefCell;
 use std::path::PathBuf;
@@ -72,6 +75,7 @@ struct Case {
     jac: nalgebra::DMatrix<f64>,
     csc: RefCell<(CscMatrix, SparseLu)>,
     iterations: usize,
+    newton_iterations: usize,
 }
 
 fn setup(family: &'static str, n: usize, cache: &TableCache) -> Case {
@@ -81,6 +85,9 @@ fn setup(family: &'static str, n: usize, cache: &TableCache) -> Case {
     let r = solve(m, &asm.contact, &case, None, &SteadySettings::default()).unwrap();
     assert!(r.converged, "{family} {n}: {}", r.status);
     let iterations = r.iterations;
+    let rn = solve(m, &asm.contact, &case, None, &newton_cold()).unwrap();
+    assert!(rn.converged, "{family} {n} by Newton: {}", rn.status);
+    let newton_iterations = rn.iterations;
     let z = r.z();
     let u = inputs(m, &case).unwrap();
     let info = m.info();
@@ -122,6 +129,7 @@ fn setup(family: &'static str, n: usize, cache: &TableCache) -> Case {
         jac,
         csc: RefCell::new((a, lu)),
         iterations,
+        newton_iterations,
     }
 }
 
@@ -208,6 +216,18 @@ fn steady_solve(c: &Case) {
     steady_with(c, &SteadySettings::default());
 }
 
+/// The steady settings with the cold start by Newton alone.
+fn newton_cold() -> SteadySettings {
+    SteadySettings {
+        cold_start: ColdStart::Newton,
+        ..SteadySettings::default()
+    }
+}
+
+fn steady_newton(c: &Case) {
+    steady_with(c, &newton_cold());
+}
+
 fn steady_dense(c: &Case) {
     let mut s = SteadySettings::default();
     s.newton.linear_solver = LinearSolver::Dense;
@@ -228,7 +248,7 @@ fn critical(c: &Case) {
     assert!(r.status.is_result(), "{} {}: {:?}", c.family, c.n, r.status);
 }
 
-const OPS: [(&str, Op); 11] = [
+const OPS: [(&str, Op); 12] = [
     ("forces", forces),
     ("jacobian", jacobian),
     ("dense_lu", dense_lu),
@@ -239,6 +259,7 @@ const OPS: [(&str, Op); 11] = [
     ("newton_step", newton_step),
     ("steady_dense", steady_dense),
     ("steady_solve", steady_solve),
+    ("steady_newton", steady_newton),
     ("critical_speed", critical),
 ];
 
@@ -303,7 +324,10 @@ fn bench(c: &mut Criterion<Clock>) {
         .collect();
     for (name, op) in &OPS {
         let mut g = c.benchmark_group(format!("scaling_{name}"));
-        if matches!(*name, "steady_dense" | "steady_solve" | "critical_speed") {
+        if matches!(
+            *name,
+            "steady_dense" | "steady_solve" | "steady_newton" | "critical_speed"
+        ) {
             g.sample_size(10);
         }
         for case in &cases {
@@ -348,7 +372,12 @@ fn bench(c: &mut Criterion<Clock>) {
         // The light quantities interleaved among themselves, the whole solves among
         // themselves (a solve of milliseconds between two microsecond runs would evict their
         // data from the caches).
-        let heavy = |n: &str| matches!(n, "steady_dense" | "steady_solve" | "critical_speed");
+        let heavy = |n: &str| {
+            matches!(
+                n,
+                "steady_dense" | "steady_solve" | "steady_newton" | "critical_speed"
+            )
+        };
         let (light_ops, heavy_ops): (Vec<Named>, Vec<Named>) =
             ops.iter().copied().partition(|(n, _)| !heavy(n));
         let per_case: Vec<Vec<f64>> = fam
@@ -376,6 +405,11 @@ fn bench(c: &mut Criterion<Clock>) {
         print!("{:<16}", "iterations");
         for c in &fam {
             print!(" {:>13}", c.iterations);
+        }
+        println!();
+        print!("{:<16}", "iterations (Newton)");
+        for c in &fam {
+            print!(" {:>13}", c.newton_iterations);
         }
         println!();
         for (k, c) in fam.iter().enumerate() {

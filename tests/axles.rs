@@ -7,7 +7,10 @@
 //!   in the report), and its eigenvalues are eigenvalues;
 //! * the linear critical speed from 0.2 m/s answers on 10–16 axles;
 //! * the steady solve of a 1° curve converges by the direct solve for N = 2…16, and how its
-//!   iterations grow with N is printed (and bounded).
+//!   iterations grow with N is printed (and bounded); at 1°, 2° and 4° the cold solve (by
+//!   pseudo-transient continuation from five wheelsets, `ColdStart::Auto`) converges directly
+//!   in at most 32 iterations on every model, the 16-axle frame at 4° included, and finds the
+//!   equilibrium plain Newton finds (1e-9 of the largest unknown);
 //! * the Newton step by the sparse LU agrees with the dense one (the LU solve and one Newton
 //!   iteration, 1e-12 relative) on 16 axles, and the steady solutions by the sparse and the
 //!   dense LU agree (1e-9 of the largest unknown) on 8 and 16 axles.
@@ -23,6 +26,18 @@ use railcurve::setup::{Assembly, SetupSpec, TableCache};
 use railcurve::steady::{solve, SteadySettings};
 use railcurve::studies::balanced_case;
 use std::path::PathBuf;
+
+/// The scaling models of `benches/scaling.rs`: the rigid frame on 2–16 axles and the chain
+/// of 4–16.
+const SCALING_MODELS: [&str; 7] = [
+    "rigid_frame_2",
+    "rigid_frame_4",
+    "rigid_frame_8",
+    "rigid_frame_16",
+    "chain_4",
+    "chain_8",
+    "chain_16",
+];
 
 fn model(name: &str, cache: &TableCache) -> Assembly {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -220,15 +235,7 @@ fn steady_iterations_against_axle_count() {
 #[test]
 fn cold_steady_iterations_stay_bounded_and_the_16_axle_frame_converges_at_4_degrees() {
     let cache = TableCache::new();
-    let names = [
-        "rigid_frame_2",
-        "rigid_frame_4",
-        "rigid_frame_8",
-        "rigid_frame_16",
-        "chain_4",
-        "chain_8",
-        "chain_16",
-    ];
+    let names = SCALING_MODELS;
     let assemblies: Vec<_> = names.iter().map(|n| model(n, &cache)).collect();
     for deg in [1.0, 2.0, 4.0] {
         let case = balanced_case(deg).unwrap();
@@ -246,8 +253,15 @@ fn cold_steady_iterations_stay_bounded_and_the_16_axle_frame_converges_at_4_degr
                 r.iterations, r.statistics.pseudo_transient_steps, r.continuation_steps, r.status
             );
             assert!(r.converged, "{deg}° {name}: {}", r.status);
-            assert_eq!(r.continuation_steps, 1, "{deg}° {name}: not by the direct solve");
-            assert!(r.iterations <= 32, "{deg}° {name}: {} iterations", r.iterations);
+            assert_eq!(
+                r.continuation_steps, 1,
+                "{deg}° {name}: not by the direct solve"
+            );
+            assert!(
+                r.iterations <= 32,
+                "{deg}° {name}: {} iterations",
+                r.iterations
+            );
         }
     }
 }
@@ -263,15 +277,7 @@ fn cold_steady_iterations_stay_bounded_and_the_16_axle_frame_converges_at_4_degr
 fn pseudo_transient_and_newton_cold_starts_agree() {
     use railcurve::steady::ColdStart;
     let cache = TableCache::new();
-    let names = [
-        "rigid_frame_2",
-        "rigid_frame_4",
-        "rigid_frame_8",
-        "rigid_frame_16",
-        "chain_4",
-        "chain_8",
-        "chain_16",
-    ];
+    let names = SCALING_MODELS;
     let mut compared = 0;
     for name in names {
         let asm = model(name, &cache);
@@ -300,9 +306,18 @@ fn pseudo_transient_and_newton_cold_starts_agree() {
                 }
                 let (a, b) = (rn.z(), rp.z());
                 let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                let diff = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-                println!("{deg}° {name}, tolerance {tol:e}: difference {:.1e} of the largest unknown", diff / scale);
-                assert!(diff <= 1e-9 * scale, "{deg}° {name} at {tol:e}: {diff:e} of {scale:e}");
+                let diff = a
+                    .iter()
+                    .zip(&b)
+                    .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+                println!(
+                    "{deg}° {name}, tolerance {tol:e}: difference {:.1e} of the largest unknown",
+                    diff / scale
+                );
+                assert!(
+                    diff <= 1e-9 * scale,
+                    "{deg}° {name} at {tol:e}: {diff:e} of {scale:e}"
+                );
                 compared += 1;
             }
         }
@@ -713,7 +728,10 @@ fn experiment_cold_start_pseudo_transient() {
             if rn.converged && rp.converged {
                 let (a, b) = (rn.z(), rp.z());
                 let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                let diff = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+                let diff = a
+                    .iter()
+                    .zip(&b)
+                    .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
                 line += &format!(" diff {:.1e}", diff / scale);
             }
             println!("{line}");

@@ -478,3 +478,63 @@ fn newton_workspace_reuse_is_bit_identical_on_builtin_models() {
         }
     }
 }
+
+/// Where the direct Newton solve from the centred state fails on a built-in model (AAR 1:20 or
+/// Heumann wheel on worn rail, at balance speed: the conventional truck and the conventional
+/// vehicle on the Heumann wheel at 5°, the self-steered truck on the AAR wheel at 5°, the
+/// forced-steered trucks on the AAR wheel at 2.5° (FSR I) and 10° (FSR II), the wheelset on
+/// the Heumann wheel at 5°), the pseudo-transient fallback from the centred state
+/// (strategy 2 of `railcurve::steady`) solves it in the second Newton solve, and finds the
+/// equilibrium the curvature homotopy finds without it (at the residual tolerance 1e-12, to
+/// 1e-9 of the largest unknown; each method otherwise stops at its own point within the
+/// default tolerance), in fewer iterations.
+#[test]
+fn pseudo_transient_fallback_finds_the_homotopy_equilibrium() {
+    let cache = TableCache::new();
+    for (name, wheel, deg) in [
+        ("conventional", "heumann", 5.0),
+        ("vehicle-conventional", "heumann", 5.0),
+        ("self-steered", "aar-1in20", 5.0),
+        ("forced-steered-i", "aar-1in20", 2.5),
+        ("forced-steered-ii", "aar-1in20", 10.0),
+        ("wheelset", "heumann", 5.0),
+    ] {
+        let a = railcurve::setup::SetupSpec::builtin(name)
+            .contact("wheel", wheel)
+            .contact("rail", "worn-aar")
+            .build(&cache)
+            .unwrap();
+        let m = a.model.as_ref();
+        let case = railcurve::studies::balanced_case(deg).unwrap();
+        let run = |fallback: bool| {
+            let mut s = tight();
+            s.newton.residual_tol = 1e-12;
+            s.pseudo_transient_fallback = fallback;
+            solve(m, &a.contact, &case, None, &s).unwrap()
+        };
+        let (with, without) = (run(true), run(false));
+        println!(
+            "{name} {wheel} {deg}°: with the fallback {} iterations in {} solves, without {} in {}",
+            with.iterations,
+            with.continuation_steps,
+            without.iterations,
+            without.continuation_steps
+        );
+        assert!(with.converged && without.converged, "{name} {wheel} {deg}°");
+        assert_eq!(with.continuation_steps, 2, "{name} {wheel} {deg}°");
+        assert!(without.continuation_steps > 2, "{name} {wheel} {deg}°");
+        assert!(with.statistics.pseudo_transient_steps > 0);
+        assert!(with.iterations < without.iterations);
+        let (x, y) = (with.z(), without.z());
+        let scale = y.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        let diff = x
+            .iter()
+            .zip(&y)
+            .fold(0.0f64, |s, (p, q)| s.max((p - q).abs()));
+        println!("  difference {:.1e} of the largest unknown", diff / scale);
+        assert!(
+            diff <= 1e-9 * scale,
+            "{name} {wheel} {deg}°: {diff:e} of {scale:e}"
+        );
+    }
+}

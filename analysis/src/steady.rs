@@ -7,7 +7,7 @@
 //!
 //! 1. **Direct**: Newton from the warm start; from the centred state (no warm start), the
 //!    [`ColdStart`] of the settings: by default pseudo-transient continuation (Ψtc, see below)
-//!    for a model of more than [`PSEUDO_TRANSIENT_MIN_WHEELSETS`]` − 1` wheelsets, the dogleg
+//!    for a model of at least [`PSEUDO_TRANSIENT_MIN_WHEELSETS`] (five) wheelsets, the dogleg
 //!    Newton iteration alone otherwise.
 //! 2. **Pseudo-transient continuation** from the centred state if that fails (and was not
 //!    already that), unless [`SteadySettings::pseudo_transient_fallback`] is off.
@@ -254,7 +254,8 @@ pub struct SteadyResult {
     pub status: SteadyStatus,
     /// Newton iterations (all strategies).
     pub iterations: usize,
-    /// Newton solves of the homotopy and the multi-start (1 = direct solve only).
+    /// Newton solves in all: the direct one, the pseudo-transient fallback, the homotopy's
+    /// and the multi-start's (1 = direct solve only).
     pub continuation_steps: usize,
     /// Scaled residual norm at the returned point.
     pub residual_norm: f64,

@@ -34,6 +34,13 @@
 //! backtracking Armijo line search along the Newton direction (or the steepest-descent direction
 //! if `J̃` is singular) is tried as a fallback (Dennis & Schnabel 1983, Alg. A6.3.1).
 //!
+//! Optionally the iteration starts with pseudo-transient continuation
+//! ([`NewtonSettings::pseudo_transient`], [`PseudoTransient`]; Kelley & Keyes 1998): shifted
+//! Newton steps `(J̃ − I/δ) p = −r̃` of the flow `ẋ̃ = r̃`, the pseudo-time step `δ` growing by
+//! switched evolution relaxation until the dogleg takes over — the steady curving solver's
+//! cold start on many wheelsets, where the dogleg from the centred state needs more iterations
+//! the more wheelsets there are.
+//!
 //! [`steady()`] wraps a [`crate::Model`]'s steady-state residual, and [`continuation()`] sweeps a
 //! parameter with warm starts, a secant predictor and step halving.
 
@@ -48,8 +55,7 @@ pub use continuation::{
 };
 pub use newton::{
     solve, solve_with, LinearSolver, NewtonReport, NewtonSettings, NewtonStatus, NewtonWorkspace,
-    PseudoTransient,
-    Statistics, TrustNorm, SHARED_MAX_DIM, SPARSE_MAX_DENSITY, SPARSE_MIN_DIM,
+    PseudoTransient, Statistics, TrustNorm, SHARED_MAX_DIM, SPARSE_MAX_DENSITY, SPARSE_MIN_DIM,
 };
 pub use sparse::{CscMatrix, SparseLu};
 pub use steady::{steady, steady_with, SteadyProblem};

@@ -22,7 +22,20 @@
 //!    (Dennis & Schnabel 1983, Alg. A6.3.1).
 //!
 //! Convergence: `‖F‖_∞ ≤ residual_tol` at a point with finite unknowns and residuals. The merit
-//! decreases monotonically, so the current iterate is always the best one found.
+//! decreases monotonically, so the current iterate is always the best one found (after the
+//! pseudo-transient steps, if any, below).
+//!
+//! Optionally ([`NewtonSettings::pseudo_transient`]) the iteration starts with pseudo-transient
+//! continuation (Ψtc; Kelley & Keyes 1998, "Convergence analysis of pseudo-transient
+//! continuation", SIAM J. Numer. Anal. 35; Coffey, Kelley & Keyes 2003, SIAM J. Sci. Comput.
+//! 25): implicit-Euler steps `(J̃ − I/δ_k) p = −F(z_k)` of the flow `ż = F(z)`, every step
+//! taken (no merit test), the pseudo-time step by switched evolution relaxation (SER, Mulder &
+//! van Leer 1985) `δ_{k+1} = δ_k ‖F_k‖₂/‖F_{k+1}‖₂`, at least doubled after a decrease
+//! ([`PseudoTransient::min_growth`]); a trial that cannot be evaluated, or a singular shifted
+//! matrix, quarters `δ` and the step is retried. From `δ ≥` [`PseudoTransient::handover_step`]
+//! the dogleg iteration above continues from the last iterate (the merit is monotone from
+//! there on, not during the pseudo-transient steps). The shifted matrix has `J̃`'s pattern plus
+//! the diagonal, factorised by the same dense or sparse LU.
 //!
 //! The Jacobian of an iterate reached by a full Newton step is usually evaluated together with
 //! the residual at the trial point (see [`solve`], "Evaluations"), so that an iteration costs
@@ -656,6 +669,22 @@ impl<P: Problem + ?Sized> State<'_, P> {
         self.scale_residual(p)
     }
 
+    /// The Jacobian of the iterate `z` into `jac`: `known` if the trial that became the
+    /// iterate brought it (whether it was finite), else evaluated (`r` is scratch). `Err`:
+    /// the iteration cannot go on.
+    fn iterate_jacobian(
+        &mut self,
+        known: Option<Result<(), EvalError>>,
+        z: &DVector<f64>,
+        r: &mut DVector<f64>,
+        jac: &mut [f64],
+    ) -> Result<(), EvalError> {
+        match known {
+            Some(finite) => finite,
+            None => self.jacobian(z, r, jac).and_then(|finite| finite),
+        }
+    }
+
     /// The residual (into `r`) and the raw row-major Jacobian (into `jac`) at `z`. The outer
     /// error: the evaluation failed (nothing is usable); the inner one: the Jacobian has a
     /// non-finite entry (the residual is usable).
@@ -676,6 +705,18 @@ impl<P: Problem + ?Sized> State<'_, P> {
             }),
             None => Ok(()),
         })
+    }
+}
+
+/// `a = J̃`, row-major: the raw row-major `jac` times `ratio` entry by entry (`s_x[j] / s_r[i]`),
+/// or `jac` itself when every ratio is 1.
+fn scale_jacobian(a: &mut [f64], jac: &[f64], ratio: &[f64], unit_ratio: bool) {
+    if unit_ratio {
+        a.copy_from_slice(jac);
+    } else {
+        for ((a, &j), &r) in a.iter_mut().zip(jac).zip(ratio) {
+            *a = j * r;
+        }
     }
 }
 
@@ -834,6 +875,17 @@ pub const PREDICTED_CONVERGENCE: f64 = 0.1;
 /// outside the pattern, or whose sparse factors look singular (pivot ratio at or below
 /// `singular_tol`), is factorised densely instead, so the singularity test is the dense LU's.
 /// [`Statistics::sparse_factorisations`] counts the iterations the sparse factors served.
+///
+/// # Pseudo-transient continuation
+///
+/// With [`NewtonSettings::pseudo_transient`] the first iterations are pseudo-transient steps
+/// (see the [module docs](self) and [`PseudoTransient`]), each one iteration with one
+/// factorisation, its trial point evaluated with its Jacobian (the next step's);
+/// [`Statistics::pseudo_transient_steps`] counts them. A step whose trial was rejected
+/// evaluates its iterate's Jacobian again (a [`Statistics::unused_jacobians`] more). The
+/// convergence, divergence and iteration-limit tests are the dogleg's, and a solve that ends
+/// during the pseudo-transient steps returns their last iterate (not necessarily the one of
+/// least merit). The sparse LU's pattern then includes the diagonal.
 ///
 /// # Storage
 ///
@@ -1032,11 +1084,7 @@ pub fn solve_with<P: Problem + ?Sized>(
             st.stats.pseudo_transient_steps += 1;
             let mut attempts = 0;
             loop {
-                let evaluated = match have.take() {
-                    Some(finite) => finite,
-                    None => st.jacobian(&cur.z, &mut trial.r, jac).and_then(|f| f),
-                };
-                if let Err(error) = evaluated {
+                if let Err(error) = st.iterate_jacobian(have.take(), &cur.z, &mut trial.r, jac) {
                     return Ok(report(
                         &st,
                         NewtonStatus::EvalFailed { error },
@@ -1064,13 +1112,7 @@ pub fn solve_with<P: Problem + ?Sized>(
                 }
                 if regular.is_none() {
                     let a = lu.matrix_mut();
-                    if unit_ratio {
-                        a.copy_from_slice(jac);
-                    } else {
-                        for ((a, &j), &r) in a.iter_mut().zip(jac.iter()).zip(ratio.iter()) {
-                            *a = j * r;
-                        }
-                    }
+                    scale_jacobian(a, jac, ratio, unit_ratio);
                     for i in 0..n {
                         a[i * n + i] += shift;
                     }
@@ -1146,14 +1188,7 @@ pub fn solve_with<P: Problem + ?Sized>(
         // Exact Jacobian at the current iterate (unless the trial that became it brought it),
         // scaled: J̃_ij = J_ij s_x[j] / s_r[i]. The residual it returns is the one already
         // known; `trial.r` takes it as scratch.
-        let evaluated = match pending.take() {
-            Some(finite) => finite,
-            None => match st.jacobian(&cur.z, &mut trial.r, jac) {
-                Ok(finite) => finite,
-                Err(error) => Err(error),
-            },
-        };
-        if let Err(error) = evaluated {
+        if let Err(error) = st.iterate_jacobian(pending.take(), &cur.z, &mut trial.r, jac) {
             return Ok(report(
                 &st,
                 NewtonStatus::EvalFailed { error },
@@ -1179,13 +1214,7 @@ pub fn solve_with<P: Problem + ?Sized>(
             // J̃ into the LU's row-major storage and, transposed, into the column-major `jt`
             // of the products.
             let a = lu.matrix_mut();
-            if unit_ratio {
-                a.copy_from_slice(jac);
-            } else {
-                for ((a, &j), &r) in a.iter_mut().zip(jac.iter()).zip(ratio.iter()) {
-                    *a = j * r;
-                }
-            }
+            scale_jacobian(a, jac, ratio, unit_ratio);
             for (j, col) in jt.as_mut_slice().chunks_exact_mut(n).enumerate() {
                 for (i, t) in col.iter_mut().enumerate() {
                     *t = a[i * n + j];

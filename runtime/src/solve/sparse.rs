@@ -162,9 +162,8 @@ impl CscMatrix {
     /// Add `s` to every diagonal entry the pattern holds; returns `false` (and changes
     /// nothing) if a diagonal entry is missing from it.
     pub fn add_to_diagonal(&mut self, s: f64) -> bool {
-        let diagonal = |j: usize| {
-            (self.col_ptr[j]..self.col_ptr[j + 1]).find(|&p| self.row_idx[p] == j)
-        };
+        let diagonal =
+            |j: usize| (self.col_ptr[j]..self.col_ptr[j + 1]).find(|&p| self.row_idx[p] == j);
         if !(0..self.n).all(|j| diagonal(j).is_some()) {
             return false;
         }

@@ -199,33 +199,36 @@ fn three_spring_chain_matches_cardano() {
     }
 }
 
+/// The error `reciprocal` returns for `x ≤ 0`.
+fn reciprocal_error() -> EvalError {
+    EvalError::NotFinite {
+        what: "residual",
+        index: 0,
+    }
+}
+
+/// `r(x) = 1/x − 3`, an error ([`reciprocal_error`]) for `x ≤ 0`; root `1/3`.
+fn reciprocal() -> impl Problem {
+    let res = |x: &[f64], r: &mut [f64]| {
+        if x[0] <= 0.0 {
+            return Err(reciprocal_error());
+        }
+        r[0] = 1.0 / x[0] - 3.0;
+        Ok(())
+    };
+    FnProblem::new(1, res, move |x: &[f64], r: &mut [f64], j: &mut [f64]| {
+        res(x, r)?;
+        j[0] = -1.0 / (x[0] * x[0]);
+        Ok(())
+    })
+}
+
 /// `r(x) = 1/x − 3` is undefined for `x ≤ 0` (the closure returns an error there). From
 /// `x = 2` the full Newton step lands at `x = −8`: the solver must shrink the region and
 /// converge to the root `1/3` (to 1e-12), counting the rejected trials.
 #[test]
 fn evaluation_error_at_trial_point_shrinks_the_step() {
-    let bad = || EvalError::NotFinite {
-        what: "residual",
-        index: 0,
-    };
-    let mut p = FnProblem::new(
-        1,
-        |x: &[f64], r: &mut [f64]| {
-            if x[0] <= 0.0 {
-                return Err(bad());
-            }
-            r[0] = 1.0 / x[0] - 3.0;
-            Ok(())
-        },
-        |x: &[f64], r: &mut [f64], j: &mut [f64]| {
-            if x[0] <= 0.0 {
-                return Err(bad());
-            }
-            r[0] = 1.0 / x[0] - 3.0;
-            j[0] = -1.0 / (x[0] * x[0]);
-            Ok(())
-        },
-    );
+    let mut p = reciprocal();
     let rep = solve(&mut p, &[2.0], &NewtonSettings::default()).unwrap();
     assert_eq!(rep.status, NewtonStatus::Converged);
     assert!((rep.x[0] - 1.0 / 3.0).abs() < 1e-12);
@@ -233,7 +236,12 @@ fn evaluation_error_at_trial_point_shrinks_the_step() {
 
     // An error at the starting point is a status, not a panic.
     let rep = solve(&mut p, &[-1.0], &NewtonSettings::default()).unwrap();
-    assert_eq!(rep.status, NewtonStatus::EvalFailed { error: bad() });
+    assert_eq!(
+        rep.status,
+        NewtonStatus::EvalFailed {
+            error: reciprocal_error()
+        }
+    );
     assert!(rep.residual_norm.is_infinite());
 }
 
@@ -981,7 +989,9 @@ fn large_problems_do_not_keep_dense_storage_and_stay_right() {
 /// sums. Returns the problem (with its tridiagonal pattern), its scaled settings and the
 /// closed-form displacements.
 fn spring_line(n: usize) -> (impl Problem, NewtonSettings, Vec<f64>) {
-    let k: Vec<f64> = (0..n).map(|i| 1e5 * (1.0 + 0.5 * (i as f64).sin())).collect();
+    let k: Vec<f64> = (0..n)
+        .map(|i| 1e5 * (1.0 + 0.5 * (i as f64).sin()))
+        .collect();
     let beta: Vec<f64> = (0..n).map(|i| 5e2 * (1.0 + (i % 3) as f64)).collect();
     let load = 4.0e3;
     let (k1, b1) = (k.clone(), beta.clone());
@@ -1099,28 +1109,7 @@ fn pseudo_transient_continuation_finds_the_closed_form_equilibrium() {
 /// 1.2e-10), counting the rejections; invalid pseudo-transient settings are errors.
 #[test]
 fn pseudo_transient_steps_shrink_on_evaluation_errors_and_settings_are_checked() {
-    let bad = || EvalError::NotFinite {
-        what: "residual",
-        index: 0,
-    };
-    let mut p = FnProblem::new(
-        1,
-        |x: &[f64], r: &mut [f64]| {
-            if x[0] <= 0.0 {
-                return Err(bad());
-            }
-            r[0] = 1.0 / x[0] - 3.0;
-            Ok(())
-        },
-        |x: &[f64], r: &mut [f64], j: &mut [f64]| {
-            if x[0] <= 0.0 {
-                return Err(bad());
-            }
-            r[0] = 1.0 / x[0] - 3.0;
-            j[0] = -1.0 / (x[0] * x[0]);
-            Ok(())
-        },
-    );
+    let mut p = reciprocal();
     let settings = NewtonSettings {
         pseudo_transient: Some(PseudoTransient::default()),
         ..NewtonSettings::default()
