@@ -290,9 +290,11 @@ fn pseudo_transient_and_newton_cold_starts_agree() {
                     continue;
                 }
                 let run = |cold| {
-                    let mut s = SteadySettings::default();
-                    s.cold_start = cold;
-                    s.pseudo_transient_fallback = false;
+                    let mut s = SteadySettings {
+                        cold_start: cold,
+                        pseudo_transient_fallback: false,
+                        ..SteadySettings::default()
+                    };
                     s.newton.residual_tol = tol;
                     solve(m, &asm.contact, &case, None, &s).unwrap()
                 };
@@ -701,9 +703,11 @@ fn experiment_cold_start_pseudo_transient() {
             };
             let m = asm.model.as_ref();
             let run = |cold| {
-                let mut s = SteadySettings::default();
-                s.cold_start = cold;
-                s.pseudo_transient_fallback = std::env::var("NOFALLBACK").is_err();
+                let mut s = SteadySettings {
+                    cold_start: cold,
+                    pseudo_transient_fallback: std::env::var("NOFALLBACK").is_err(),
+                    ..SteadySettings::default()
+                };
                 if let Some(tol) = std::env::var("TOL").ok().and_then(|t| t.parse().ok()) {
                     s.newton.residual_tol = tol;
                 }

@@ -184,8 +184,9 @@ pub enum SteadyStatus {
         /// How the direct Newton solve ended.
         direct: NewtonStatus,
         /// How the pseudo-transient continuation from the centred state ended, when it was
-        /// tried after the direct solve (strategy 2 of the module docs).
-        pseudo_transient: Option<NewtonStatus>,
+        /// tried after the direct solve (strategy 2 of the module docs); boxed, as the
+        /// status is large.
+        pseudo_transient: Option<Box<NewtonStatus>>,
         /// Fraction of the curvature and superelevation the homotopy reached, 0–1.
         homotopy_reached: f64,
         /// How the homotopy's last solve ended.
@@ -533,7 +534,7 @@ pub(crate) fn equilibrium(
         let r = solve_at(model, &vec![0.0; n], &u_target, &pseudo)?;
         statistics.accumulate(&r.statistics);
         steps += 1;
-        pseudo_status = Some(r.status.clone());
+        pseudo_status = Some(Box::new(r.status.clone()));
         if r.status.is_converged() {
             report = r;
         }

@@ -1077,7 +1077,7 @@ pub fn solve_with<P: Problem + ?Sized>(
                 step *= if r > 1.0 { r.max(pt.min_growth) } else { r };
             }
             last_norm = norm;
-            if !(step < pt.handover_step) {
+            if step.is_nan() || step >= pt.handover_step {
                 break;
             }
             st.stats.iterations += 1;

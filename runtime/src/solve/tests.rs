@@ -999,9 +999,9 @@ fn spring_line(n: usize) -> (impl Problem, NewtonSettings, Vec<f64>) {
         let d = |i: usize| if i == 0 { x[0] } else { x[i] - x[i - 1] };
         let s = |i: usize| k1[i] * (d(i) + b1[i] * d(i).powi(3));
         let ds = |i: usize| k1[i] * (1.0 + 3.0 * b1[i] * d(i) * d(i));
-        for i in 0..n {
+        for (i, r) in r.iter_mut().enumerate() {
             let next = if i + 1 < n { s(i + 1) } else { load };
-            r[i] = next - s(i);
+            *r = next - s(i);
         }
         if let Some(j) = jac {
             j.fill(0.0);
