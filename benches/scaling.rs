@@ -18,8 +18,9 @@
 //! * `steady_solve`: the cold steady solve of a 1° curve at its balance speed (the library's
 //!   default settings, `ColdStart::Auto`: Newton up to four wheelsets, pseudo-transient
 //!   continuation from five; its iterations are printed), `steady_newton` the same by Newton
-//!   alone (`ColdStart::Newton`, the default before; its iterations printed as `iterations
-//!   (Newton)`), and `steady_dense` the default with the dense
+//!   alone (`ColdStart::Newton`, the default before; its iterations printed as `by Newton`),
+//!   `steady_pseudo` by pseudo-transient continuation on every model
+//!   (`ColdStart::PseudoTransient`; `by Ψtc`), and `steady_dense` the default with the dense
 //!   LU (`LinearSolver::Dense`);
 //! * `critical_speed`: the linear critical speed on tangent track, 1–100 m/s (default settings).
 //!
@@ -76,6 +77,7 @@ struct Case {
     csc: RefCell<(CscMatrix, SparseLu)>,
     iterations: usize,
     newton_iterations: usize,
+    pseudo_iterations: usize,
 }
 
 fn setup(family: &'static str, n: usize, cache: &TableCache) -> Case {
@@ -85,9 +87,19 @@ fn setup(family: &'static str, n: usize, cache: &TableCache) -> Case {
     let r = solve(m, &asm.contact, &case, None, &SteadySettings::default()).unwrap();
     assert!(r.converged, "{family} {n}: {}", r.status);
     let iterations = r.iterations;
-    let rn = solve(m, &asm.contact, &case, None, &newton_cold()).unwrap();
+    let rn = solve(m, &asm.contact, &case, None, &cold_start(ColdStart::Newton)).unwrap();
     assert!(rn.converged, "{family} {n} by Newton: {}", rn.status);
     let newton_iterations = rn.iterations;
+    let rp = solve(
+        m,
+        &asm.contact,
+        &case,
+        None,
+        &cold_start(ColdStart::PseudoTransient),
+    )
+    .unwrap();
+    assert!(rp.converged, "{family} {n} by Ψtc: {}", rp.status);
+    let pseudo_iterations = rp.iterations;
     let z = r.z();
     let u = inputs(m, &case).unwrap();
     let info = m.info();
@@ -130,6 +142,7 @@ fn setup(family: &'static str, n: usize, cache: &TableCache) -> Case {
         csc: RefCell::new((a, lu)),
         iterations,
         newton_iterations,
+        pseudo_iterations,
     }
 }
 
@@ -216,16 +229,20 @@ fn steady_solve(c: &Case) {
     steady_with(c, &SteadySettings::default());
 }
 
-/// The steady settings with the cold start by Newton alone.
-fn newton_cold() -> SteadySettings {
+/// The steady settings with the cold start `cold`.
+fn cold_start(cold: ColdStart) -> SteadySettings {
     SteadySettings {
-        cold_start: ColdStart::Newton,
+        cold_start: cold,
         ..SteadySettings::default()
     }
 }
 
 fn steady_newton(c: &Case) {
-    steady_with(c, &newton_cold());
+    steady_with(c, &cold_start(ColdStart::Newton));
+}
+
+fn steady_pseudo(c: &Case) {
+    steady_with(c, &cold_start(ColdStart::PseudoTransient));
 }
 
 fn steady_dense(c: &Case) {
@@ -248,7 +265,7 @@ fn critical(c: &Case) {
     assert!(r.status.is_result(), "{} {}: {:?}", c.family, c.n, r.status);
 }
 
-const OPS: [(&str, Op); 12] = [
+const OPS: [(&str, Op); 13] = [
     ("forces", forces),
     ("jacobian", jacobian),
     ("dense_lu", dense_lu),
@@ -260,6 +277,7 @@ const OPS: [(&str, Op); 12] = [
     ("steady_dense", steady_dense),
     ("steady_solve", steady_solve),
     ("steady_newton", steady_newton),
+    ("steady_pseudo", steady_pseudo),
     ("critical_speed", critical),
 ];
 
@@ -326,7 +344,7 @@ fn bench(c: &mut Criterion<Clock>) {
         let mut g = c.benchmark_group(format!("scaling_{name}"));
         if matches!(
             *name,
-            "steady_dense" | "steady_solve" | "steady_newton" | "critical_speed"
+            "steady_dense" | "steady_solve" | "steady_newton" | "steady_pseudo" | "critical_speed"
         ) {
             g.sample_size(10);
         }
@@ -375,7 +393,11 @@ fn bench(c: &mut Criterion<Clock>) {
         let heavy = |n: &str| {
             matches!(
                 n,
-                "steady_dense" | "steady_solve" | "steady_newton" | "critical_speed"
+                "steady_dense"
+                    | "steady_solve"
+                    | "steady_newton"
+                    | "steady_pseudo"
+                    | "critical_speed"
             )
         };
         let (light_ops, heavy_ops): (Vec<Named>, Vec<Named>) =
@@ -407,11 +429,22 @@ fn bench(c: &mut Criterion<Clock>) {
             print!(" {:>13}", c.iterations);
         }
         println!();
-        print!("{:<16}", "iterations (Newton)");
-        for c in &fam {
-            print!(" {:>13}", c.newton_iterations);
+        for (label, its) in [
+            (
+                "  by Newton",
+                fam.iter().map(|c| c.newton_iterations).collect::<Vec<_>>(),
+            ),
+            (
+                "  by Ψtc",
+                fam.iter().map(|c| c.pseudo_iterations).collect(),
+            ),
+        ] {
+            print!("{label:<16}");
+            for it in its {
+                print!(" {it:>13}");
+            }
+            println!();
         }
-        println!();
         for (k, c) in fam.iter().enumerate() {
             let (a, lu) = &*c.csc.borrow();
             println!(
