@@ -23,9 +23,11 @@ use railcurve::linear::{
 };
 use railcurve::runtime::stability::{spectrum, EigenSettings};
 use railcurve::setup::{Assembly, SetupSpec, TableCache};
-use railcurve::steady::{solve, SteadySettings};
+use railcurve::steady::{solve, SteadyResult, SteadySettings};
 use railcurve::studies::balanced_case;
 use std::path::PathBuf;
+
+mod common;
 
 /// The scaling models of `benches/scaling.rs`: the rigid frame on 2–16 axles and the chain
 /// of 4–16.
@@ -46,6 +48,18 @@ fn model(name: &str, cache: &TableCache) -> Assembly {
     SetupSpec::file(path)
         .build(cache)
         .unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// The library's steady solve of `case` from the centred state, default settings.
+fn cold_solve(asm: &Assembly, case: &railcurve::steady::CurveCase) -> SteadyResult {
+    solve(
+        asm.model.as_ref(),
+        &asm.contact,
+        case,
+        None,
+        &SteadySettings::default(),
+    )
+    .unwrap()
 }
 
 /// `σ_min(A − λI) / ‖A‖_F`: zero for an exact eigenvalue, about the backward error otherwise.
@@ -202,14 +216,7 @@ fn steady_iterations_against_axle_count() {
         let mut iterations = Vec::new();
         for name in family {
             let asm = model(name, &cache);
-            let r = solve(
-                asm.model.as_ref(),
-                &asm.contact,
-                &case,
-                None,
-                &SteadySettings::default(),
-            )
-            .unwrap();
+            let r = cold_solve(&asm, &case);
             println!(
                 "{name}: {} iterations, {} solves, {}",
                 r.iterations, r.continuation_steps, r.status
@@ -240,14 +247,7 @@ fn cold_steady_iterations_stay_bounded_and_the_16_axle_frame_converges_at_4_degr
     for deg in [1.0, 2.0, 4.0] {
         let case = balanced_case(deg).unwrap();
         for (name, asm) in names.iter().zip(&assemblies) {
-            let r = solve(
-                asm.model.as_ref(),
-                &asm.contact,
-                &case,
-                None,
-                &SteadySettings::default(),
-            )
-            .unwrap();
+            let r = cold_solve(asm, &case);
             println!(
                 "{deg}° {name}: {} iterations ({} pseudo-transient), {} solves, {}",
                 r.iterations, r.statistics.pseudo_transient_steps, r.continuation_steps, r.status
@@ -306,20 +306,11 @@ fn pseudo_transient_and_newton_cold_starts_agree() {
                     assert!(name == "rigid_frame_16" && deg == 4.0, "{deg}° {name}");
                     continue;
                 }
-                let (a, b) = (rn.z(), rp.z());
-                let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                let diff = a
-                    .iter()
-                    .zip(&b)
-                    .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+                let rel = common::relative_difference(&rn.z(), &rp.z());
                 println!(
-                    "{deg}° {name}, tolerance {tol:e}: difference {:.1e} of the largest unknown",
-                    diff / scale
+                    "{deg}° {name}, tolerance {tol:e}: difference {rel:.1e} of the largest unknown"
                 );
-                assert!(
-                    diff <= 1e-9 * scale,
-                    "{deg}° {name} at {tol:e}: {diff:e} of {scale:e}"
-                );
+                assert!(rel <= 1e-9, "{deg}° {name} at {tol:e}: {rel:e}");
                 compared += 1;
             }
         }
@@ -730,13 +721,8 @@ fn experiment_cold_start_pseudo_transient() {
                 rp.converged
             );
             if rn.converged && rp.converged {
-                let (a, b) = (rn.z(), rp.z());
-                let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                let diff = a
-                    .iter()
-                    .zip(&b)
-                    .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-                line += &format!(" diff {:.1e}", diff / scale);
+                let rel = common::relative_difference(&rn.z(), &rp.z());
+                line += &format!(" diff {rel:.1e}");
             }
             println!("{line}");
         }

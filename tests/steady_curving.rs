@@ -525,16 +525,8 @@ fn pseudo_transient_fallback_finds_the_homotopy_equilibrium() {
         assert!(without.continuation_steps > 2, "{name} {wheel} {deg}°");
         assert!(with.statistics.pseudo_transient_steps > 0);
         assert!(with.iterations < without.iterations);
-        let (x, y) = (with.z(), without.z());
-        let scale = y.iter().fold(0.0f64, |s, v| s.max(v.abs()));
-        let diff = x
-            .iter()
-            .zip(&y)
-            .fold(0.0f64, |s, (p, q)| s.max((p - q).abs()));
-        println!("  difference {:.1e} of the largest unknown", diff / scale);
-        assert!(
-            diff <= 1e-9 * scale,
-            "{name} {wheel} {deg}°: {diff:e} of {scale:e}"
-        );
+        let rel = common::relative_difference(&without.z(), &with.z());
+        println!("  difference {rel:.1e} of the largest unknown");
+        assert!(rel <= 1e-9, "{name} {wheel} {deg}°: {rel:e}");
     }
 }

@@ -145,3 +145,14 @@ pub fn configured(
     }
     s.configure().unwrap()
 }
+
+/// The largest difference between two solutions, relative to the largest magnitude in `a`
+/// (the measure of "agree to 1e-9 of the largest unknown").
+pub fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
+    let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let diff = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    diff / scale
+}

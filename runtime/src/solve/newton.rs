@@ -1060,6 +1060,7 @@ pub fn solve_with<P: Problem + ?Sized>(
         settings.trust_norm.norm(zd)
     };
 
+    let failed = |error| NewtonStatus::EvalFailed { error };
     // Pseudo-transient continuation until the dogleg takes over (see the function docs).
     if let Some(pt) = settings.pseudo_transient {
         let mut step = pt.initial_step;
@@ -1085,13 +1086,7 @@ pub fn solve_with<P: Problem + ?Sized>(
             let mut attempts = 0;
             loop {
                 if let Err(error) = st.iterate_jacobian(have.take(), &cur.z, &mut trial.r, jac) {
-                    return Ok(report(
-                        &st,
-                        NewtonStatus::EvalFailed { error },
-                        cur,
-                        true,
-                        false,
-                    ));
+                    return Ok(report(&st, failed(error), cur, true, false));
                 }
                 // (J̃ − I/δ) p = −F, sparse when the pattern (with its diagonal) holds J̃.
                 st.stats.factorisations += 1;
@@ -1189,13 +1184,7 @@ pub fn solve_with<P: Problem + ?Sized>(
         // scaled: J̃_ij = J_ij s_x[j] / s_r[i]. The residual it returns is the one already
         // known; `trial.r` takes it as scratch.
         if let Err(error) = st.iterate_jacobian(pending.take(), &cur.z, &mut trial.r, jac) {
-            return Ok(report(
-                &st,
-                NewtonStatus::EvalFailed { error },
-                cur,
-                true,
-                false,
-            ));
+            return Ok(report(&st, failed(error), cur, true, false));
         }
         // The scaled Jacobian J̃ and its factors: sparse when the problem's pattern holds this
         // Jacobian and the sparse LU finds it regular, dense otherwise (see the function docs).
