@@ -530,3 +530,62 @@ fn pseudo_transient_fallback_finds_the_homotopy_equilibrium() {
         assert!(rel <= 1e-9, "{name} {wheel} {deg}°: {rel:e}");
     }
 }
+
+/// The primary-stiffness sweep of `benches/steady.rs` (the conventional truck on the AAR 1:20
+/// and the Heumann wheel on worn rail, 2.5°, 5°, 10° and 20° at balance speed, `k_px` over
+/// three decades in 50 steps, each point warm-started from the last converged one) with and
+/// without the pseudo-transient fallback: the same points converge, and every one agrees to
+/// 1e-9 of its largest unknown (both at the residual tolerance 1e-12, so that the comparison
+/// measures the equilibria, not where each method stops within the tolerance); the points
+/// that needed a fallback took fewer iterations with it.
+#[test]
+fn sweep_with_the_pseudo_transient_fallback_finds_the_same_equilibria() {
+    let cache = TableCache::new();
+    let (mut fallbacks, mut worst, mut its) = (0, 0.0f64, [0usize; 2]);
+    for wheel in ["aar-1in20", "heumann"] {
+        let mut a = railcurve::setup::SetupSpec::builtin("conventional")
+            .contact("wheel", wheel)
+            .contact("rail", "worn-aar")
+            .build(&cache)
+            .unwrap();
+        let k = a.model.info().param_index("k_px").unwrap();
+        for deg in [2.5, 5.0, 10.0, 20.0] {
+            let case = railcurve::studies::balanced_case(deg).unwrap();
+            let mut warm: [Option<Vec<f64>>; 2] = [None, None];
+            for i in 0..50 {
+                let mut p = a.model.param_values();
+                p[k] = 1.46e5 * (1000f64).powf(i as f64 / 49.0);
+                a.model.set_param_values(&p).unwrap();
+                let r: Vec<_> = [true, false]
+                    .iter()
+                    .zip(&warm)
+                    .map(|(&fallback, w)| {
+                        let mut s = tight();
+                        s.newton.residual_tol = 1e-12;
+                        s.pseudo_transient_fallback = fallback;
+                        solve(a.model.as_ref(), &a.contact, &case, w.as_deref(), &s).unwrap()
+                    })
+                    .collect();
+                assert_eq!(r[0].converged, r[1].converged, "{wheel} {deg}° point {i}");
+                if r[0].statistics.pseudo_transient_steps > 0 {
+                    fallbacks += 1;
+                    its[0] += r[0].iterations;
+                    its[1] += r[1].iterations;
+                }
+                if r[0].converged {
+                    let rel = common::relative_difference(&r[1].z(), &r[0].z());
+                    worst = worst.max(rel);
+                    assert!(rel <= 1e-9, "{wheel} {deg}° point {i}: {rel:e}");
+                    for (w, r) in warm.iter_mut().zip(&r) {
+                        *w = Some(r.z());
+                    }
+                }
+            }
+        }
+    }
+    println!(
+        "{fallbacks} points by the fallback: {} iterations with it, {} without; largest difference {worst:.1e}",
+        its[0], its[1]
+    );
+    assert!(its[0] < its[1], "{its:?}");
+}
