@@ -31,7 +31,8 @@
 //! iteration are faster than the dense ones on every larger model measured.
 //!
 //! Run `cargo bench --bench scaling` (`-- --quick` or `RAILCURVE_BENCH_QUICK=1` for a short
-//! run; `SCALING_OPS=dense_lu,sparse_lu` restricts the medians to the quantities named). Like
+//! run; `SCALING_OPS=dense_lu,sparse_lu` restricts the medians to the quantities named;
+//! `SCALING_DEG=4` takes a 4° curve instead of 1° for everything at the equilibrium). Like
 //! the other suites it measures on the clock `RAILCURVE_BENCH_CLOCK` names (`cpu`: the thread's
 //! CPU time; otherwise wall-clock time), the criterion groups and the medians alike.
 
@@ -54,6 +55,15 @@ use support::Clock;
 
 /// The model families and the axle counts measured.
 const FAMILIES: [(&str, &[usize]); 2] = [("rigid_frame", &[2, 4, 8, 16]), ("chain", &[4, 8, 16])];
+
+/// The degree of the curve of the equilibrium, the Newton step and the steady solves:
+/// `SCALING_DEG` if set, else 1°.
+fn curve_deg() -> f64 {
+    std::env::var("SCALING_DEG")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1.0)
+}
 
 fn model_path(family: &str, n: usize) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -82,7 +92,7 @@ struct Case {
 
 fn setup(family: &'static str, n: usize, cache: &TableCache) -> Case {
     let asm = SetupSpec::file(model_path(family, n)).build(cache).unwrap();
-    let case = balanced_case(1.0).unwrap();
+    let case = balanced_case(curve_deg()).unwrap();
     let m = asm.model.as_ref();
     let r = solve(m, &asm.contact, &case, None, &SteadySettings::default()).unwrap();
     assert!(r.converged, "{family} {n}: {}", r.status);
