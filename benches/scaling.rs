@@ -16,7 +16,11 @@
 //!   the equilibrium displaced by 1 mm / 1 mrad, with the dense LU, the sparse LU, and the
 //!   default choice (`LinearSolver::Auto`: sparse from `SPARSE_MIN_DIM` unknowns);
 //! * `steady_solve`: the cold steady solve of a 1° curve at its balance speed (the library's
-//!   default settings; its iterations are printed), and `steady_dense` the same with the dense
+//!   default settings, `ColdStart::Auto`: Newton up to four wheelsets, pseudo-transient
+//!   continuation from five; its iterations are printed), `steady_newton` the same by Newton
+//!   alone (`ColdStart::Newton`, the default before; its iterations printed as `by Newton`),
+//!   `steady_pseudo` by pseudo-transient continuation on every model
+//!   (`ColdStart::PseudoTransient`; `by Ψtc`), and `steady_dense` the default with the dense
 //!   LU (`LinearSolver::Dense`);
 //! * `critical_speed`: the linear critical speed on tangent track, 1–100 m/s (default settings).
 //!
@@ -27,7 +31,8 @@
 //! iteration are faster than the dense ones on every larger model measured.
 //!
 //! Run `cargo bench --bench scaling` (`-- --quick` or `RAILCURVE_BENCH_QUICK=1` for a short
-//! run; `SCALING_OPS=dense_lu,sparse_lu` restricts the medians to the quantities named). Like
+//! run; `SCALING_OPS=dense_lu,sparse_lu` restricts the medians to the quantities named;
+//! `SCALING_DEG=4` takes a 4° curve instead of 1° for everything at the equilibrium). Like
 //! the other suites it measures on the clock `RAILCURVE_BENCH_CLOCK` names (`cpu`: the thread's
 //! CPU time; otherwise wall-clock time), the criterion groups and the medians alike.
 
@@ -41,7 +46,7 @@ use railcurve::runtime::solve::{
     SteadyProblem, SPARSE_MIN_DIM,
 };
 use railcurve::setup::{Assembly, SetupSpec, TableCache};
-use railcurve::steady::{inputs, solve, CurveCase, SteadySettings};
+use railcurve::steady::{inputs, solve, ColdStart, CurveCase, SteadySettings};
 use railcurve::studies::balanced_case;
 use std::cell::RefCell;
 use std::path::PathBuf;
@@ -50,6 +55,15 @@ use support::Clock;
 
 /// The model families and the axle counts measured.
 const FAMILIES: [(&str, &[usize]); 2] = [("rigid_frame", &[2, 4, 8, 16]), ("chain", &[4, 8, 16])];
+
+/// The degree of the curve of the equilibrium, the Newton step and the steady solves:
+/// `SCALING_DEG` if set, else 1°.
+fn curve_deg() -> f64 {
+    std::env::var("SCALING_DEG")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1.0)
+}
 
 fn model_path(family: &str, n: usize) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -72,15 +86,30 @@ struct Case {
     jac: nalgebra::DMatrix<f64>,
     csc: RefCell<(CscMatrix, SparseLu)>,
     iterations: usize,
+    newton_iterations: usize,
+    pseudo_iterations: usize,
 }
 
 fn setup(family: &'static str, n: usize, cache: &TableCache) -> Case {
     let asm = SetupSpec::file(model_path(family, n)).build(cache).unwrap();
-    let case = balanced_case(1.0).unwrap();
+    let case = balanced_case(curve_deg()).unwrap();
     let m = asm.model.as_ref();
     let r = solve(m, &asm.contact, &case, None, &SteadySettings::default()).unwrap();
     assert!(r.converged, "{family} {n}: {}", r.status);
     let iterations = r.iterations;
+    let rn = solve(m, &asm.contact, &case, None, &cold_start(ColdStart::Newton)).unwrap();
+    assert!(rn.converged, "{family} {n} by Newton: {}", rn.status);
+    let newton_iterations = rn.iterations;
+    let rp = solve(
+        m,
+        &asm.contact,
+        &case,
+        None,
+        &cold_start(ColdStart::PseudoTransient),
+    )
+    .unwrap();
+    assert!(rp.converged, "{family} {n} by Ψtc: {}", rp.status);
+    let pseudo_iterations = rp.iterations;
     let z = r.z();
     let u = inputs(m, &case).unwrap();
     let info = m.info();
@@ -122,6 +151,8 @@ fn setup(family: &'static str, n: usize, cache: &TableCache) -> Case {
         jac,
         csc: RefCell::new((a, lu)),
         iterations,
+        newton_iterations,
+        pseudo_iterations,
     }
 }
 
@@ -208,6 +239,22 @@ fn steady_solve(c: &Case) {
     steady_with(c, &SteadySettings::default());
 }
 
+/// The steady settings with the cold start `cold`.
+fn cold_start(cold: ColdStart) -> SteadySettings {
+    SteadySettings {
+        cold_start: cold,
+        ..SteadySettings::default()
+    }
+}
+
+fn steady_newton(c: &Case) {
+    steady_with(c, &cold_start(ColdStart::Newton));
+}
+
+fn steady_pseudo(c: &Case) {
+    steady_with(c, &cold_start(ColdStart::PseudoTransient));
+}
+
 fn steady_dense(c: &Case) {
     let mut s = SteadySettings::default();
     s.newton.linear_solver = LinearSolver::Dense;
@@ -228,7 +275,7 @@ fn critical(c: &Case) {
     assert!(r.status.is_result(), "{} {}: {:?}", c.family, c.n, r.status);
 }
 
-const OPS: [(&str, Op); 11] = [
+const OPS: [(&str, Op); 13] = [
     ("forces", forces),
     ("jacobian", jacobian),
     ("dense_lu", dense_lu),
@@ -239,6 +286,8 @@ const OPS: [(&str, Op); 11] = [
     ("newton_step", newton_step),
     ("steady_dense", steady_dense),
     ("steady_solve", steady_solve),
+    ("steady_newton", steady_newton),
+    ("steady_pseudo", steady_pseudo),
     ("critical_speed", critical),
 ];
 
@@ -303,7 +352,10 @@ fn bench(c: &mut Criterion<Clock>) {
         .collect();
     for (name, op) in &OPS {
         let mut g = c.benchmark_group(format!("scaling_{name}"));
-        if matches!(*name, "steady_dense" | "steady_solve" | "critical_speed") {
+        if matches!(
+            *name,
+            "steady_dense" | "steady_solve" | "steady_newton" | "steady_pseudo" | "critical_speed"
+        ) {
             g.sample_size(10);
         }
         for case in &cases {
@@ -348,7 +400,16 @@ fn bench(c: &mut Criterion<Clock>) {
         // The light quantities interleaved among themselves, the whole solves among
         // themselves (a solve of milliseconds between two microsecond runs would evict their
         // data from the caches).
-        let heavy = |n: &str| matches!(n, "steady_dense" | "steady_solve" | "critical_speed");
+        let heavy = |n: &str| {
+            matches!(
+                n,
+                "steady_dense"
+                    | "steady_solve"
+                    | "steady_newton"
+                    | "steady_pseudo"
+                    | "critical_speed"
+            )
+        };
         let (light_ops, heavy_ops): (Vec<Named>, Vec<Named>) =
             ops.iter().copied().partition(|(n, _)| !heavy(n));
         let per_case: Vec<Vec<f64>> = fam
@@ -378,6 +439,22 @@ fn bench(c: &mut Criterion<Clock>) {
             print!(" {:>13}", c.iterations);
         }
         println!();
+        for (label, its) in [
+            (
+                "  by Newton",
+                fam.iter().map(|c| c.newton_iterations).collect::<Vec<_>>(),
+            ),
+            (
+                "  by Ψtc",
+                fam.iter().map(|c| c.pseudo_iterations).collect(),
+            ),
+        ] {
+            print!("{label:<16}");
+            for it in its {
+                print!(" {it:>13}");
+            }
+            println!();
+        }
         for (k, c) in fam.iter().enumerate() {
             let (a, lu) = &*c.csc.borrow();
             println!(

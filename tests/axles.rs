@@ -7,7 +7,10 @@
 //!   in the report), and its eigenvalues are eigenvalues;
 //! * the linear critical speed from 0.2 m/s answers on 10–16 axles;
 //! * the steady solve of a 1° curve converges by the direct solve for N = 2…16, and how its
-//!   iterations grow with N is printed (and bounded).
+//!   iterations grow with N is printed (and bounded); at 1°, 2° and 4° the cold solve (by
+//!   pseudo-transient continuation from five wheelsets, `ColdStart::Auto`) converges directly
+//!   in at most 32 iterations on every model, the 16-axle frame at 4° included, and finds the
+//!   equilibrium plain Newton finds (1e-9 of the largest unknown);
 //! * the Newton step by the sparse LU agrees with the dense one (the LU solve and one Newton
 //!   iteration, 1e-12 relative) on 16 axles, and the steady solutions by the sparse and the
 //!   dense LU agree (1e-9 of the largest unknown) on 8 and 16 axles.
@@ -20,9 +23,23 @@ use railcurve::linear::{
 };
 use railcurve::runtime::stability::{spectrum, EigenSettings};
 use railcurve::setup::{Assembly, SetupSpec, TableCache};
-use railcurve::steady::{solve, SteadySettings};
+use railcurve::steady::{solve, SteadyResult, SteadySettings};
 use railcurve::studies::balanced_case;
 use std::path::PathBuf;
+
+mod common;
+
+/// The scaling models of `benches/scaling.rs`: the rigid frame on 2–16 axles and the chain
+/// of 4–16.
+const SCALING_MODELS: [&str; 7] = [
+    "rigid_frame_2",
+    "rigid_frame_4",
+    "rigid_frame_8",
+    "rigid_frame_16",
+    "chain_4",
+    "chain_8",
+    "chain_16",
+];
 
 fn model(name: &str, cache: &TableCache) -> Assembly {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -31,6 +48,18 @@ fn model(name: &str, cache: &TableCache) -> Assembly {
     SetupSpec::file(path)
         .build(cache)
         .unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// The library's steady solve of `case` from the centred state, default settings.
+fn cold_solve(asm: &Assembly, case: &railcurve::steady::CurveCase) -> SteadyResult {
+    solve(
+        asm.model.as_ref(),
+        &asm.contact,
+        case,
+        None,
+        &SteadySettings::default(),
+    )
+    .unwrap()
 }
 
 /// `σ_min(A − λI) / ‖A‖_F`: zero for an exact eigenvalue, about the backward error otherwise.
@@ -166,10 +195,11 @@ fn critical_speed_of_many_axles() {
 }
 
 /// A 1° curve at its balance speed converges for N = 2, 4, 8, 16 on the rigid frame and
-/// N = 4, 8, 16 on the chain of trucks, by the direct Newton solve alone (no homotopy, no
+/// N = 4, 8, 16 on the chain of trucks, by the direct solve alone (no fallback, no homotopy, no
 /// displaced starts), and the iterations grow at most threefold from the fewest axles to 16
-/// (measured: 18, 18, 37, 38 on the rigid frame and 18, 33, 49 on the chain; flat they are not,
-/// see the README's scaling table).
+/// (measured with the default cold start — Newton up to four wheelsets, pseudo-transient
+/// continuation from five: 18, 18, 15, 25 on the rigid frame and 18, 14, 14 on the chain; by
+/// Newton alone 18, 18, 37, 38 and 18, 33, 49).
 #[test]
 fn steady_iterations_against_axle_count() {
     let cache = TableCache::new();
@@ -186,14 +216,7 @@ fn steady_iterations_against_axle_count() {
         let mut iterations = Vec::new();
         for name in family {
             let asm = model(name, &cache);
-            let r = solve(
-                asm.model.as_ref(),
-                &asm.contact,
-                &case,
-                None,
-                &SteadySettings::default(),
-            )
-            .unwrap();
+            let r = cold_solve(&asm, &case);
             println!(
                 "{name}: {} iterations, {} solves, {}",
                 r.iterations, r.continuation_steps, r.status
@@ -207,6 +230,94 @@ fn steady_iterations_against_axle_count() {
             assert!(it <= 3 * iterations[0], "{iterations:?}");
         }
     }
+}
+
+/// The scaling models at 1°, 2° and 4° at balance speed, cold, default settings: every one
+/// converges by the direct solve (one Newton solve) in at most 32 iterations, the 16-axle rigid
+/// frame at 4° included. Before the pseudo-transient cold start (plain Newton from the centred
+/// state) the 8- and 16-axle models took 28–49 iterations, and the 16-axle frame at 4° did not
+/// converge at all (1007 iterations over 17 solves, every strategy failing). Measured now:
+/// 14–26 on 8 and 16 axles (pseudo-transient), 12–31 on 2 and 4 (Newton, unchanged; 31 the
+/// 4-axle frame at 4°).
+#[test]
+fn cold_steady_iterations_stay_bounded_and_the_16_axle_frame_converges_at_4_degrees() {
+    let cache = TableCache::new();
+    let names = SCALING_MODELS;
+    let assemblies: Vec<_> = names.iter().map(|n| model(n, &cache)).collect();
+    for deg in [1.0, 2.0, 4.0] {
+        let case = balanced_case(deg).unwrap();
+        for (name, asm) in names.iter().zip(&assemblies) {
+            let r = cold_solve(asm, &case);
+            println!(
+                "{deg}° {name}: {} iterations ({} pseudo-transient), {} solves, {}",
+                r.iterations, r.statistics.pseudo_transient_steps, r.continuation_steps, r.status
+            );
+            assert!(r.converged, "{deg}° {name}: {}", r.status);
+            assert_eq!(
+                r.continuation_steps, 1,
+                "{deg}° {name}: not by the direct solve"
+            );
+            assert!(
+                r.iterations <= 32,
+                "{deg}° {name}: {} iterations",
+                r.iterations
+            );
+        }
+    }
+}
+
+/// Pseudo-transient continuation and plain Newton from the centred state find the same
+/// equilibrium of every scaling model at 1°, 2° and 4° where both converge (all but the
+/// 16-axle frame at 4°, where Newton alone fails): at the residual tolerance 1e-12 the
+/// solutions agree to 1e-9 of the largest unknown (measured: 8e-13 at most), and at the
+/// default tolerance 1e-9 — what `ColdStart::Auto` uses on these models from five wheelsets —
+/// so do those of the 8- and 16-axle models (4e-10 at most; on 2–4 axles each stops at its own
+/// point within the tolerance, up to 6e-9 apart, and `Auto` keeps Newton there).
+#[test]
+fn pseudo_transient_and_newton_cold_starts_agree() {
+    use railcurve::steady::ColdStart;
+    let cache = TableCache::new();
+    let names = SCALING_MODELS;
+    let mut compared = 0;
+    for name in names {
+        let asm = model(name, &cache);
+        let m = asm.model.as_ref();
+        let many = !name.ends_with("_2") && !name.ends_with("_4");
+        for deg in [1.0, 2.0, 4.0] {
+            let case = balanced_case(deg).unwrap();
+            for tol in [1e-12, 1e-9] {
+                if tol == 1e-9 && !many {
+                    continue;
+                }
+                let run = |cold| {
+                    let mut s = SteadySettings {
+                        cold_start: cold,
+                        pseudo_transient_fallback: false,
+                        ..SteadySettings::default()
+                    };
+                    s.newton.residual_tol = tol;
+                    solve(m, &asm.contact, &case, None, &s).unwrap()
+                };
+                let (rn, rp) = (run(ColdStart::Newton), run(ColdStart::PseudoTransient));
+                assert_eq!(rn.statistics.pseudo_transient_steps, 0);
+                assert!(rp.statistics.pseudo_transient_steps > 0, "{name}");
+                assert!(rp.converged, "{deg}° {name}: {}", rp.status);
+                if !rn.converged || rn.continuation_steps > 1 {
+                    assert!(name == "rigid_frame_16" && deg == 4.0, "{deg}° {name}");
+                    continue;
+                }
+                let rel = common::relative_difference(&rn.z(), &rp.z());
+                println!(
+                    "{deg}° {name}, tolerance {tol:e}: difference {rel:.1e} of the largest unknown"
+                );
+                assert!(rel <= 1e-9, "{deg}° {name} at {tol:e}: {rel:e}");
+                compared += 1;
+            }
+        }
+    }
+    // 21 cases at 1e-12 and the 12 of the 8- and 16-axle models at 1e-9, less the 16-axle
+    // frame at 4° at each tolerance.
+    assert_eq!(compared, 21 + 12 - 2);
 }
 
 /// The sparse Newton step against the dense one on the 16-axle models (the rigid frame's
@@ -545,5 +656,75 @@ fn experiment_cold_start_displaced() {
             );
         }
         println!("{line}");
+    }
+}
+
+/// Experiment (not part of the suite): the cold start by pseudo-transient continuation
+/// against plain Newton, every model and curve (`MODELS`, the scaling models or built-ins as
+/// `b:MODEL:WHEEL` on worn rail; `DEGS`, default `1 2 4`; `TOL`, the residual tolerance;
+/// `NOFALLBACK`, no pseudo-transient fallback after a failed Newton solve): iterations, solves,
+/// single-run times and the largest difference of the two solutions relative to the largest
+/// unknown. `cargo test --release -p railcurve --test axles experiment_cold_start_pseudo --
+/// --ignored --nocapture`.
+#[test]
+#[ignore]
+fn experiment_cold_start_pseudo_transient() {
+    use railcurve::steady::ColdStart;
+    let cache = TableCache::new();
+    let models = experiment_models(
+        "rigid_frame_2 rigid_frame_4 rigid_frame_8 rigid_frame_16 chain_4 chain_8 chain_16",
+    );
+    let degs: Vec<f64> = std::env::var("DEGS")
+        .unwrap_or_else(|_| "1 2 4".into())
+        .split_whitespace()
+        .map(|s| s.parse().unwrap())
+        .collect();
+    for &deg in &degs {
+        let case = balanced_case(deg).unwrap();
+        for name in &models {
+            let asm = if let Some(b) = name.strip_prefix("b:") {
+                let (mname, wheel) = b.split_once(':').unwrap();
+                SetupSpec::builtin(mname)
+                    .contact("wheel", wheel)
+                    .contact("rail", "worn-aar")
+                    .build(&cache)
+                    .unwrap()
+            } else {
+                model(name, &cache)
+            };
+            let m = asm.model.as_ref();
+            let run = |cold| {
+                let mut s = SteadySettings {
+                    cold_start: cold,
+                    pseudo_transient_fallback: std::env::var("NOFALLBACK").is_err(),
+                    ..SteadySettings::default()
+                };
+                if let Some(tol) = std::env::var("TOL").ok().and_then(|t| t.parse().ok()) {
+                    s.newton.residual_tol = tol;
+                }
+                let t = std::time::Instant::now();
+                let r = solve(m, &asm.contact, &case, None, &s).unwrap();
+                (r, t.elapsed().as_secs_f64() * 1e3)
+            };
+            let (rn, tn) = run(ColdStart::Newton);
+            let (rp, tp) = run(ColdStart::PseudoTransient);
+            let mut line = format!(
+                "{deg}° {name:<28} newton {:>4} it/{:>2} {:>7.2} ms {:<5} | ptc {:>4} it/{:>2} ({} ptc) {:>7.2} ms {:<5}",
+                rn.iterations,
+                rn.continuation_steps,
+                tn,
+                rn.converged,
+                rp.iterations,
+                rp.continuation_steps,
+                rp.statistics.pseudo_transient_steps,
+                tp,
+                rp.converged
+            );
+            if rn.converged && rp.converged {
+                let rel = common::relative_difference(&rn.z(), &rp.z());
+                line += &format!(" diff {rel:.1e}");
+            }
+            println!("{line}");
+        }
     }
 }
