@@ -83,9 +83,10 @@ pub fn steady(r: &SteadyResult) -> String {
     }
     w!(
         s,
-        "converged in {} iterations ({} homotopy steps), scaled residual {:.2e}\n",
+        "converged in {} iterations over {} Newton solve{} (the direct one, fallbacks, homotopy steps), scaled residual {:.2e}\n",
         r.iterations,
         r.continuation_steps,
+        if r.continuation_steps == 1 { "" } else { "s" },
         r.residual_norm
     );
     w!(
