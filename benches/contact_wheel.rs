@@ -11,7 +11,9 @@
 //! * `contact_block_both_wheels`: the whole wheel/rail block (both wheels: geometry lookup,
 //!   Hertz, Kalker, SHE law per patch) in single-point contact (y = 1 mm: two tread patches) and
 //!   two-point contact (y = 6 mm, yaw 8 mrad: the left flange too), outputs only and with the
-//!   7 × 13 Jacobian.
+//!   7 × 13 Jacobian (alternating between two states, so that it is computed every time), and
+//!   with the Jacobian of the same state again (`_jacobian_reused`: the block's memo of its
+//!   thread's last Jacobian evaluation).
 //!
 //! `benches/contact.rs` keeps the exact theory's groups (and FASTSIM on the exact-contact
 //! reference patch). Run `cargo bench --bench contact_wheel` (`RAILCURVE_BENCH_QUICK=1` for
@@ -106,7 +108,21 @@ fn bench(c: &mut Criterion<support::Clock>) {
         g.bench_function(format!("{name}_outputs"), |b| {
             b.iter(|| block.eval(black_box(&x), &mut out, None).unwrap())
         });
+        // Alternating between two states 1 nm apart: the block reuses its last Jacobian
+        // evaluation for identical inputs, which repeating one state would time instead.
+        let mut x2 = x;
+        x2[input::Y] += 1e-9;
+        let states = [x, x2];
+        let mut turn = 0;
         g.bench_function(format!("{name}_outputs_and_jacobian"), |b| {
+            b.iter(|| {
+                turn ^= 1;
+                block
+                    .eval(black_box(&states[turn]), &mut out, Some(&mut jac))
+                    .unwrap()
+            })
+        });
+        g.bench_function(format!("{name}_jacobian_reused"), |b| {
             b.iter(|| block.eval(black_box(&x), &mut out, Some(&mut jac)).unwrap())
         });
     }

@@ -8,7 +8,8 @@
 //!   finite-difference Jacobian over the generated forces (`4 n` force evaluations);
 //! * `steady_jacobian`: the steady residual with its Jacobian, generated and interpreted, and
 //!   generated with the real wheel/rail blocks installed (what one Newton iteration of a steady
-//!   solve pays for its evaluation).
+//!   solve pays for its evaluation; alternating between two points, so that the blocks' memo of
+//!   identical evaluations does not answer).
 //!
 //! Everything but the last runs with a linear stand-in for every contact block
 //! (`support::stand_in`), so that the model code itself is measured. Before measuring, each
@@ -190,10 +191,17 @@ fn bench(c: &mut Criterion<support::Clock>) {
                     .unwrap()
             })
         });
+        // Alternating between the equilibrium and a point 1e-9 (relative) off it: the
+        // wheel/rail block reuses its thread's last Jacobian evaluation for identical inputs,
+        // which repeating one point would time for a one-wheelset model.
+        let z2: Vec<f64> = z.iter().map(|x| x * (1.0 + 1e-9) + 1e-12).collect();
+        let points = [&z, &z2];
+        let mut turn = 0;
         g.bench_function("steady_jacobian_generated_real_contact", |bch| {
             bch.iter(|| {
+                turn ^= 1;
                 m_real
-                    .steady_jacobian(black_box(&z), &u, &mut f, &mut drdz)
+                    .steady_jacobian(black_box(points[turn]), &u, &mut f, &mut drdz)
                     .unwrap()
             })
         });

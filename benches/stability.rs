@@ -14,7 +14,11 @@
 //! Before the groups, one speed of the conventional truck's search (50 m/s) is taken apart and
 //! printed: the time of the linear system (`system_at`: equilibrium and linearisation), of the
 //! equilibrium's steady solve and of the linearisation alone, of the state matrix and of its
-//! eigenvalues, on the suite's clock.
+//! eigenvalues, on the suite's clock. The linear system and the linearisation alternate between
+//! 50 and 50.5 m/s: the wheel/rail block keeps its thread's last Jacobian evaluation and reuses
+//! it for identical inputs (the trailing wheelset of a centred truck reuses the leading one's),
+//! so repeating one speed would time the reuse only; alternating, each linear system evaluates
+//! one wheelset's contact, as in a search.
 //!
 //! Run `cargo bench --bench stability` (`RAILCURVE_BENCH_QUICK=1` for the quick mode).
 
@@ -32,13 +36,23 @@ use std::hint::black_box;
 fn breakdown(m: &dyn railcurve::runtime::Model, lc: &LinearContact, settings: &LinearSettings) {
     use support::{show_ns, time_ns};
     let eq = Equilibrium::Tangent;
-    let t_system = time_ns(|| system_at(m, lc, eq, black_box(50.0), None, settings).unwrap());
+    let speeds = [50.0, 50.5];
+    let turn = std::cell::Cell::new(0usize);
+    let next = || {
+        turn.set(turn.get() ^ 1);
+        turn.get()
+    };
+    let t_system =
+        time_ns(|| system_at(m, lc, eq, black_box(speeds[next()]), None, settings).unwrap());
     let (sys, st) = system_at(m, lc, eq, 50.0, None, settings).unwrap();
+    let (_, st2) = system_at(m, lc, eq, 50.5, None, settings).unwrap();
+    let states = [&st, &st2];
     let t_eq = time_ns(|| {
         railcurve::linear::equilibrium(m, &lc.setup, eq, black_box(50.0), None, &settings.steady)
             .unwrap()
     });
     let t_lin = time_ns(|| {
+        let st = states[next()];
         railcurve::runtime::stability::linearise(m, black_box(&st.q), &st.qd, &st.u).unwrap()
     });
     let t_a = time_ns(|| black_box(&sys).state_matrix().unwrap());
