@@ -547,3 +547,28 @@ fn experiment_cold_start_displaced() {
         println!("{line}");
     }
 }
+
+/// Experiment (not part of the suite): the oscillatory spectrum of the scaling models by the
+/// dense QR at a few speeds, sorted by real part (what a windowed eigen solver must find).
+#[test]
+#[ignore]
+fn experiment_dump_spectrum() {
+    let cache = TableCache::new();
+    for name in &experiment_models("rigid_frame_16 chain_16") {
+        let asm = model(name, &cache);
+        for v in [0.2, 1.0, 10.0, 30.0, 60.0, 100.0] {
+            let a = state_matrix(&asm, v);
+            let mut e = spectrum(&a, &EigenSettings::default()).unwrap().eigenvalues;
+            e.retain(|z| z.im > 2.0 * std::f64::consts::PI * 1e-3);
+            e.sort_by(|x, y| y.re.total_cmp(&x.re));
+            println!("{name} at {v} m/s ({} states):", a.nrows());
+            for z in e.iter().take(24) {
+                println!(
+                    "  {:>14.6} {:>12.6} Hz",
+                    z.re,
+                    z.im / (2.0 * std::f64::consts::PI)
+                );
+            }
+        }
+    }
+}

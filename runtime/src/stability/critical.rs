@@ -60,6 +60,7 @@
 //! speed known to be stable (`stable_up_to_mps`: the lower end of the final Brent bracket, or
 //! `v_max` if no crossing was found) and the scan itself.
 
+use super::krylov::{SpectrumMethod, SpectrumWindow};
 use super::modes::{
     describe_shape, eigenvector, mac, refine_quadratic, spectrum, EigenSettings, EigenSolver,
     ModeComponent,
@@ -96,6 +97,11 @@ pub struct CriticalSpeedSettings {
     pub max_brent_iterations: usize,
     /// Eigenvalue settings.
     pub eigen: EigenSettings,
+    /// How the spectrum at each scan speed is computed: all eigenvalues of the dense state
+    /// matrix (the default), or those in a window by shift-and-invert Krylov–Schur on the
+    /// sparse pencil ([`super::krylov`], opt-in, for many-axle models; its window is named in
+    /// [`CriticalSpeedReport::spectrum_window`]).
+    pub spectrum: SpectrumMethod,
 }
 
 impl Default for CriticalSpeedSettings {
@@ -108,6 +114,7 @@ impl Default for CriticalSpeedSettings {
             speed_tol: 1e-9,
             max_brent_iterations: 200,
             eigen: EigenSettings::default(),
+            spectrum: SpectrumMethod::Dense,
         }
     }
 }
@@ -220,6 +227,11 @@ pub struct StabilityStatistics {
     /// Brent iterations at which the refined eigenpair did not match the tracked mode, so the
     /// full spectrum was computed instead.
     pub tracking_fallbacks: usize,
+    /// Of the eigenvalue computations, the windowed ones ([`SpectrumMethod::ShiftInvert`]).
+    pub windowed_spectra: usize,
+    /// Windowed computations whose window could not be covered, so that the dense spectrum was
+    /// computed instead.
+    pub window_fallbacks: usize,
 }
 
 /// Result of [`critical_speed`].
@@ -239,6 +251,10 @@ pub struct CriticalSpeedReport<E = StabilityError> {
     pub scan: Vec<ScanPoint>,
     /// Work counters.
     pub statistics: StabilityStatistics,
+    /// With [`SpectrumMethod::ShiftInvert`], the part of the complex plane searched at every
+    /// windowed scan speed (the least left edge reached by all of them; `None` for the dense
+    /// spectrum or if no windowed spectrum answered): eigenvalues outside it were not seen.
+    pub spectrum_window: Option<SpectrumWindow>,
 }
 
 /// An oscillatory eigenpair: eigenvalue and unit position part `phi` of the eigenvector.
@@ -279,6 +295,10 @@ struct Analyser<'s, F> {
     settings: &'s CriticalSpeedSettings,
     stats: StabilityStatistics,
     names: Arc<[String]>,
+    /// The last windowed spectrum's rightmost oscillatory real part, and the window searched by
+    /// all windowed spectra.
+    hint: Option<f64>,
+    window: Option<SpectrumWindow>,
 }
 
 impl<F, E> Analyser<'_, F>
@@ -304,6 +324,30 @@ where
 
     /// Oscillatory eigenvalues (`Im λ > 2π f_min`) of `sys` (Schur form of its state matrix).
     fn spectrum(&mut self, v: f64, sys: LinearSystem) -> Result<Sample, CriticalSpeedStatus<E>> {
+        if let SpectrumMethod::ShiftInvert(k) = &self.settings.spectrum {
+            let wmin = self.wmin();
+            let w = super::krylov::rightmost(&sys, k, self.settings.min_frequency_hz, self.hint);
+            if let Ok(super::krylov::WindowedSpectrum {
+                eigenvalues,
+                window: Some(window),
+                ..
+            }) = w
+            {
+                let osc: Vec<_> = eigenvalues.into_iter().filter(|z| z.im > wmin).collect();
+                self.hint = osc.iter().map(|z| z.re).reduce(f64::max);
+                self.window = Some(match self.window {
+                    Some(w) => SpectrumWindow {
+                        real_from: w.real_from.max(window.real_from),
+                        ..window
+                    },
+                    None => window,
+                });
+                self.stats.eigen_solves += 1;
+                self.stats.windowed_spectra += 1;
+                return Ok(Sample { v, sys, osc });
+            }
+            self.stats.window_fallbacks += 1;
+        }
         let a = sys
             .state_matrix()
             .map_err(|error| CriticalSpeedStatus::StateMatrixFailed {
@@ -594,12 +638,17 @@ where
         });
     }
     settings.eigen.validate()?;
+    if let SpectrumMethod::ShiftInvert(k) = &settings.spectrum {
+        k.validate()?;
+    }
 
     let mut an = Analyser {
         build: system_at,
         settings,
         stats: StabilityStatistics::default(),
         names: Arc::from(Vec::new()),
+        hint: None,
+        window: None,
     };
     let mut report = CriticalSpeedReport {
         status: CriticalSpeedStatus::StableThroughout,
@@ -609,11 +658,13 @@ where
         stable_up_to_mps: None,
         scan: Vec::new(),
         statistics: StabilityStatistics::default(),
+        spectrum_window: None,
     };
     macro_rules! bail {
         ($status:expr) => {{
             report.status = $status;
             report.statistics = an.stats;
+            report.spectrum_window = an.window;
             return Ok(report);
         }};
     }
@@ -789,6 +840,7 @@ where
         report.status = CriticalSpeedStatus::Found;
     }
     report.statistics = an.stats;
+    report.spectrum_window = an.window;
     Ok(report)
 }
 

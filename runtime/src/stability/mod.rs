@@ -43,6 +43,7 @@
 
 pub mod critical;
 mod hqr;
+pub mod krylov;
 pub mod modes;
 pub mod tracking;
 
@@ -50,6 +51,7 @@ pub use critical::{
     critical_speed, CriticalSpeedReport, CriticalSpeedSettings, CriticalSpeedStatus, ScanPoint,
     StabilityStatistics,
 };
+pub use krylov::{ShiftInvertSettings, SpectrumMethod, SpectrumWindow, WindowedSpectrum};
 pub use modes::{
     eigenvalues, mac, modes, spectrum, EigenSettings, EigenSolver, ModalAnalysis, Mode,
     ModeComponent, Spectrum, NORMWISE_TOLERANCES,
