@@ -18,7 +18,11 @@
 //! * `steady_solve`: the cold steady solve of a 1° curve at its balance speed (the library's
 //!   default settings; its iterations are printed), and `steady_dense` the same with the dense
 //!   LU (`LinearSolver::Dense`);
-//! * `critical_speed`: the linear critical speed on tangent track, 1–100 m/s (default settings).
+//! * `critical_speed`: the linear critical speed on tangent track, 1–100 m/s (default settings:
+//!   the dense spectrum at every scan speed), and `critical_window` the same with the windowed
+//!   spectrum (`SpectrumMethod::ShiftInvert` at its defaults: shift-and-invert Krylov–Schur on
+//!   the sparse pencil, `railcurve_runtime::stability::krylov`), with its crossover: the fewest
+//!   states from which it is faster than the dense spectrum on every larger model measured.
 //!
 //! After the criterion groups, each quantity is timed once more (median of repeated runs, the
 //! quantities of one model interleaved so that they see the same load: the light ones among
@@ -40,6 +44,7 @@ use railcurve::runtime::solve::{
     steady as newton_steady, CscMatrix, LinearSolver, NewtonSettings, Problem, SparseLu,
     SteadyProblem, SPARSE_MIN_DIM,
 };
+use railcurve::runtime::stability::{ShiftInvertSettings, SpectrumMethod};
 use railcurve::setup::{Assembly, SetupSpec, TableCache};
 use railcurve::steady::{inputs, solve, CurveCase, SteadySettings};
 use railcurve::studies::balanced_case;
@@ -214,7 +219,7 @@ fn steady_dense(c: &Case) {
     steady_with(c, &s);
 }
 
-fn critical(c: &Case) {
+fn critical_with(c: &Case, settings: &LinearSettings) {
     let lc = LinearContact::local(&c.asm.contact);
     let r = critical_speed(
         c.asm.model.as_ref(),
@@ -222,13 +227,23 @@ fn critical(c: &Case) {
         Equilibrium::Tangent,
         1.0,
         100.0,
-        &LinearSettings::default(),
+        settings,
     )
     .unwrap();
     assert!(r.status.is_result(), "{} {}: {:?}", c.family, c.n, r.status);
 }
 
-const OPS: [(&str, Op); 11] = [
+fn critical(c: &Case) {
+    critical_with(c, &LinearSettings::default());
+}
+
+fn critical_window(c: &Case) {
+    let mut s = LinearSettings::default();
+    s.critical.spectrum = SpectrumMethod::ShiftInvert(ShiftInvertSettings::default());
+    critical_with(c, &s);
+}
+
+const OPS: [(&str, Op); 12] = [
     ("forces", forces),
     ("jacobian", jacobian),
     ("dense_lu", dense_lu),
@@ -240,6 +255,7 @@ const OPS: [(&str, Op); 11] = [
     ("steady_dense", steady_dense),
     ("steady_solve", steady_solve),
     ("critical_speed", critical),
+    ("critical_window", critical_window),
 ];
 
 /// Median times of every op on `c`, the ops interleaved (one run of each in turn, so that all
@@ -303,7 +319,10 @@ fn bench(c: &mut Criterion<Clock>) {
         .collect();
     for (name, op) in &OPS {
         let mut g = c.benchmark_group(format!("scaling_{name}"));
-        if matches!(*name, "steady_dense" | "steady_solve" | "critical_speed") {
+        if matches!(
+            *name,
+            "steady_dense" | "steady_solve" | "critical_speed" | "critical_window"
+        ) {
             g.sample_size(10);
         }
         for case in &cases {
@@ -348,7 +367,12 @@ fn bench(c: &mut Criterion<Clock>) {
         // The light quantities interleaved among themselves, the whole solves among
         // themselves (a solve of milliseconds between two microsecond runs would evict their
         // data from the caches).
-        let heavy = |n: &str| matches!(n, "steady_dense" | "steady_solve" | "critical_speed");
+        let heavy = |n: &str| {
+            matches!(
+                n,
+                "steady_dense" | "steady_solve" | "critical_speed" | "critical_window"
+            )
+        };
         let (light_ops, heavy_ops): (Vec<Named>, Vec<Named>) =
             ops.iter().copied().partition(|(n, _)| !heavy(n));
         let per_case: Vec<Vec<f64>> = fam
@@ -390,14 +414,25 @@ fn bench(c: &mut Criterion<Clock>) {
             all.push((a.n(), rows.iter().map(|r| r[k]).collect()));
         }
     }
-    let needed = ["sparse_lu", "dense_lu", "newton_sparse", "newton_dense"];
-    if !needed.iter().all(|q| ops.iter().any(|(n, _)| n == q)) {
-        return;
-    }
     let col = |name: &str| ops.iter().position(|(n, _)| *n == name).unwrap();
     let dims: Vec<usize> = all.iter().map(|(d, _)| *d).collect();
     let pick = |name: &str| -> Vec<f64> { all.iter().map(|(_, t)| t[col(name)]).collect() };
     let show = |x: Option<usize>| x.map_or("none".to_string(), |d| format!("{d} unknowns"));
+    let has = |names: &[&str]| names.iter().all(|q| ops.iter().any(|(n, _)| n == q));
+    if has(&["critical_speed", "critical_window"]) {
+        println!(
+            "\ncrossover (the windowed spectrum's critical speed faster on every model from): {} \
+             (the state has twice as many)",
+            show(crossover(
+                &dims,
+                &pick("critical_window"),
+                &pick("critical_speed")
+            ))
+        );
+    }
+    if !has(&["sparse_lu", "dense_lu", "newton_sparse", "newton_dense"]) {
+        return;
+    }
     println!(
         "\ncrossover (sparse faster on every model from): LU {}, Newton iteration {} \
          (LinearSolver::Auto: sparse from {SPARSE_MIN_DIM} unknowns)",

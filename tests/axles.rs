@@ -18,7 +18,9 @@ use nalgebra::{Complex, DMatrix};
 use railcurve::linear::{
     critical_speed, eigen_at, system_at, EigenSolver, Equilibrium, LinearContact, LinearSettings,
 };
-use railcurve::runtime::stability::{spectrum, EigenSettings};
+use railcurve::runtime::stability::{
+    krylov, spectrum, EigenSettings, ShiftInvertSettings, SpectrumMethod,
+};
 use railcurve::setup::{Assembly, SetupSpec, TableCache};
 use railcurve::steady::{solve, SteadySettings};
 use railcurve::studies::balanced_case;
@@ -548,27 +550,239 @@ fn experiment_cold_start_displaced() {
     }
 }
 
-/// Experiment (not part of the suite): the oscillatory spectrum of the scaling models by the
-/// dense QR at a few speeds, sorted by real part (what a windowed eigen solver must find).
+/// The linear settings with the windowed spectrum (shift-and-invert Krylov–Schur on the sparse
+/// pencil, `railcurve_runtime::stability::krylov`) at its defaults.
+fn windowed_settings() -> LinearSettings {
+    let mut s = LinearSettings::default();
+    let mut k = ShiftInvertSettings::default();
+    // Experiments only: `KWANTED`, `KSUBSPACE`, `KTOL` override the defaults.
+    let env = |name: &str| std::env::var(name).ok().and_then(|v| v.parse::<f64>().ok());
+    if let Some(x) = env("KWANTED") {
+        k.wanted = x as usize;
+    }
+    if let Some(x) = env("KSUBSPACE") {
+        k.subspace = x as usize;
+    }
+    if let Some(x) = env("KTOL") {
+        k.tolerance = x;
+    }
+    if let Some(x) = env("KMAXWANTED") {
+        k.max_wanted = x as usize;
+    }
+    s.critical.spectrum = SpectrumMethod::ShiftInvert(k);
+    s
+}
+
+/// The windowed spectrum on 8 and 16 axles (rigid frame and chain of trucks) at 0.2–100 m/s:
+/// where it covers its window, every eigenvalue of the dense spectrum in the window is found and
+/// every eigenvalue found is one of the dense spectrum's, to 1e-9 relative, and the rightmost
+/// oscillatory eigenvalue is the dense one's; where it cannot (walking speed, a dense cluster
+/// of creep modes near the origin), it says so. Prints what it did.
 #[test]
-#[ignore]
-fn experiment_dump_spectrum() {
+fn windowed_spectrum_matches_the_dense_one_on_many_axles() {
     let cache = TableCache::new();
-    for name in &experiment_models("rigid_frame_16 chain_16") {
+    let ks = ShiftInvertSettings::default();
+    let wmin = 2.0 * std::f64::consts::PI * 1e-3;
+    let mut covered = 0;
+    for name in ["rigid_frame_8", "rigid_frame_16", "chain_8", "chain_16"] {
         let asm = model(name, &cache);
-        for v in [0.2, 1.0, 10.0, 30.0, 60.0, 100.0] {
-            let a = state_matrix(&asm, v);
-            let mut e = spectrum(&a, &EigenSettings::default()).unwrap().eigenvalues;
-            e.retain(|z| z.im > 2.0 * std::f64::consts::PI * 1e-3);
-            e.sort_by(|x, y| y.re.total_cmp(&x.re));
-            println!("{name} at {v} m/s ({} states):", a.nrows());
-            for z in e.iter().take(24) {
-                println!(
-                    "  {:>14.6} {:>12.6} Hz",
-                    z.re,
-                    z.im / (2.0 * std::f64::consts::PI)
+        let lc = LinearContact::local(&asm.contact);
+        for v in [0.2, 1.0, 5.0, 10.0, 30.0, 60.0, 100.0] {
+            let (sys, _) = system_at(
+                asm.model.as_ref(),
+                &lc,
+                Equilibrium::Tangent,
+                v,
+                None,
+                &LinearSettings::default(),
+            )
+            .unwrap();
+            let a = sys.state_matrix().unwrap();
+            let sp = spectrum(&a, &EigenSettings::default()).unwrap();
+            // 1e-9 against the fast QR; a fallback's backward error is up to 1e-10 ‖A‖ (the
+            // normwise QR on the nearly defective clusters at walking speed), and its
+            // eigenvalues there are good to about 1e-6 only.
+            let tol = if sp.solver == EigenSolver::FastQr {
+                1e-9
+            } else {
+                1e-6
+            };
+            let dense: Vec<Complex<f64>> =
+                sp.eigenvalues.into_iter().filter(|z| z.im >= 0.0).collect();
+            let w = krylov::rightmost(&sys, &ks, 1e-3, None).unwrap();
+            let near = |z: Complex<f64>, set: &[Complex<f64>]| {
+                set.iter().any(|x| (x - z).norm() <= tol * z.norm() + 1e-12)
+            };
+            // The oscillatory ones (the real ones near the origin at walking speed sit in
+            // nearly defective clusters that neither solver resolves to 1e-9, and the
+            // critical-speed search does not use them). One that differs from the dense
+            // spectrum's by more lies in a cluster of nearly equal modes (the identical trucks
+            // of the chain, whose eigenvalues are ill-conditioned): it must then be an
+            // eigenvalue to the backward error of the QR itself, σ_min(A − λI) ≤ 1e-12 ‖A‖,
+            // and a dense eigenvalue lie within 1e-6 of it.
+            let mut by_residual = 0;
+            for z in w.eigenvalues.iter().filter(|z| z.im > wmin) {
+                if !near(*z, &dense) {
+                    let r = eigen_residual(&a, *z);
+                    assert!(
+                        r <= 1e-12 && dense.iter().any(|x| (x - z).norm() <= 1e-6 * z.norm()),
+                        "{name} at {v} m/s: {z} is not an eigenvalue (residual {r:e})"
+                    );
+                    by_residual += 1;
+                }
+            }
+            // Those outside the window converge at the square root of the tolerance only.
+            for z in w.outside.iter().filter(|z| z.im > wmin) {
+                assert!(
+                    dense.iter().any(|x| (x - z).norm() <= 1e-4 * z.norm()),
+                    "{name} at {v} m/s: {z} (outside) is not an eigenvalue"
                 );
             }
+            let Some(window) = w.window else {
+                println!(
+                    "{name} at {v} m/s: window not covered ({} shifts)",
+                    w.shifts
+                );
+                continue;
+            };
+            covered += 1;
+            let inside: Vec<Complex<f64>> = dense
+                .iter()
+                .copied()
+                .filter(|z| window.contains(*z) && z.im > wmin)
+                .collect();
+            for z in &inside {
+                let found = near(*z, &w.eigenvalues)
+                    || (by_residual > 0
+                        && w.eigenvalues
+                            .iter()
+                            .any(|x| (x - z).norm() <= 1e-6 * z.norm()));
+                assert!(found, "{name} at {v} m/s: {z} missed");
+            }
+            let top = |set: &[Complex<f64>]| {
+                set.iter()
+                    .copied()
+                    .filter(|z| z.im > wmin && window.contains(*z))
+                    .max_by(|x, y| x.re.total_cmp(&y.re))
+                    .unwrap()
+            };
+            let (tw, td) = (top(&w.eigenvalues), top(&dense));
+            assert!(
+                (tw - td).norm() <= tol * td.norm(),
+                "{name} at {v} m/s: rightmost {tw} vs {td}"
+            );
+            // The window holds the rightmost oscillatory eigenvalue below its frequency cap.
+            let all_top = dense
+                .iter()
+                .copied()
+                .filter(|z| {
+                    z.im > wmin && z.im <= 2.0 * std::f64::consts::PI * window.max_frequency_hz
+                })
+                .max_by(|x, y| x.re.total_cmp(&y.re))
+                .unwrap();
+            assert_eq!(all_top, td, "{name} at {v} m/s");
+            println!(
+                "{name} at {v} m/s: rightmost {tw:.6}, {} eigenvalues in Re [{:.2}, {:.2}] × [0, {} Hz] ({by_residual} checked by residual), {} shifts, {} solves",
+                w.eigenvalues.len(),
+                window.real_from,
+                window.real_to,
+                window.max_frequency_hz,
+                w.shifts,
+                w.solves
+            );
         }
+    }
+    assert!(covered >= 20, "only {covered} of 28 windows covered");
+}
+
+/// The critical speed by the windowed spectrum equals the dense one to 1e-8 m/s on 8 and 16
+/// axles (rigid frame and chain of trucks, 0.2–100 m/s and 1–100 m/s), with the same outcome,
+/// and the report names the window searched.
+#[test]
+fn windowed_critical_speed_equals_the_dense_one() {
+    let cache = TableCache::new();
+    for name in ["rigid_frame_8", "rigid_frame_16", "chain_8", "chain_16"] {
+        let asm = model(name, &cache);
+        let lc = LinearContact::local(&asm.contact);
+        for v_min in [0.2, 1.0] {
+            let run = |s: &LinearSettings| {
+                critical_speed(
+                    asm.model.as_ref(),
+                    &lc,
+                    Equilibrium::Tangent,
+                    v_min,
+                    100.0,
+                    s,
+                )
+                .unwrap()
+            };
+            let (d, w) = (run(&LinearSettings::default()), run(&windowed_settings()));
+            println!(
+                "{name} from {v_min} m/s: dense {:?} {:?} ({} spectra); windowed {:?} {:?} ({} spectra, {} windowed, {} fell back), window {:?}",
+                d.status,
+                d.critical_speed_mps,
+                d.statistics.eigen_solves,
+                w.status,
+                w.critical_speed_mps,
+                w.statistics.eigen_solves,
+                w.statistics.windowed_spectra,
+                w.statistics.window_fallbacks,
+                w.spectrum_window
+            );
+            assert_eq!(d.status, w.status, "{name} from {v_min} m/s");
+            match (d.critical_speed_mps, w.critical_speed_mps) {
+                (Some(a), Some(b)) => assert!((a - b).abs() <= 1e-8, "{name}: {a} vs {b}"),
+                (None, None) => {}
+                other => panic!("{name} from {v_min} m/s: {other:?}"),
+            }
+            assert!(
+                w.statistics.windowed_spectra > 0,
+                "{name}: {:?}",
+                w.statistics
+            );
+            let window = w.spectrum_window.expect("a window");
+            assert_eq!(window.max_frequency_hz, 20.0);
+            assert_eq!(d.spectrum_window, None);
+        }
+    }
+}
+
+/// Experiment (not part of the suite): the critical-speed time by the dense and the windowed
+/// spectrum per model, alternating (the benches' `critical_speed` rows are the measurement).
+#[test]
+#[ignore]
+fn experiment_windowed_critical_speed_time() {
+    let cache = TableCache::new();
+    for name in
+        &experiment_models("rigid_frame_4 rigid_frame_8 rigid_frame_16 chain_4 chain_8 chain_16")
+    {
+        // A path (`….rcm`) for a model written elsewhere by `gen.sh` (N = 32, 64).
+        let asm = if name.ends_with(".rcm") {
+            SetupSpec::file(PathBuf::from(name)).build(&cache).unwrap()
+        } else {
+            model(name, &cache)
+        };
+        let lc = LinearContact::local(&asm.contact);
+        let mut times = [Vec::new(), Vec::new()];
+        for _ in 0..15 {
+            for (k, s) in [LinearSettings::default(), windowed_settings()]
+                .iter()
+                .enumerate()
+            {
+                let t = std::time::Instant::now();
+                let r =
+                    critical_speed(asm.model.as_ref(), &lc, Equilibrium::Tangent, 1.0, 100.0, s)
+                        .unwrap();
+                times[k].push(t.elapsed().as_secs_f64() * 1e3);
+                assert!(r.status.is_result());
+            }
+        }
+        for t in &mut times {
+            t.sort_by(f64::total_cmp);
+        }
+        println!(
+            "{name}: dense {:.3} ms, windowed {:.3} ms",
+            times[0][7], times[1][7]
+        );
     }
 }

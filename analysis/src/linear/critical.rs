@@ -8,7 +8,7 @@ use super::{
 };
 use crate::units::MPS_PER_MPH;
 use railcurve_runtime::stability::{
-    self as rs, CriticalSpeedStatus, LinearSystem, ScanPoint, StabilityStatistics,
+    self as rs, CriticalSpeedStatus, LinearSystem, ScanPoint, SpectrumWindow, StabilityStatistics,
 };
 use railcurve_runtime::Model;
 use serde::Serialize;
@@ -42,6 +42,10 @@ pub struct CriticalSpeedResult {
     pub scan: Vec<ScanPoint>,
     /// Work of the eigen analysis.
     pub statistics: StabilityStatistics,
+    /// The part of the complex plane searched with the windowed spectrum
+    /// ([`railcurve_runtime::stability::SpectrumMethod::ShiftInvert`]; `None` with the dense
+    /// one): eigenvalues outside it were not seen.
+    pub spectrum_window: Option<SpectrumWindow>,
     /// Steady (equilibrium) solves.
     pub equilibrium_solves: usize,
     /// Newton iterations of all equilibrium solves.
@@ -152,6 +156,7 @@ pub fn critical_speed(
         speed_range_mps: [v_min, v_max],
         scan: report.scan,
         statistics: report.statistics,
+        spectrum_window: report.spectrum_window,
         equilibrium_solves: solved.len(),
         equilibrium_iterations: iterations,
         elapsed_s: start.elapsed().as_secs_f64(),

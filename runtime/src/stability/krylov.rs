@@ -75,17 +75,22 @@ pub struct ShiftInvertSettings {
     /// looked for (the window is widened to the right past an eigenvalue found beyond it).
     /// Default `1`.
     pub right_bound: f64,
-    /// Eigenvalues converged per shift (the nearest the shift). Default `8`.
+    /// Eigenvalues converged per shift (the nearest the shift). Default `4`.
     pub wanted: usize,
-    /// Krylov subspace dimension (at least `wanted + 4`). Default `20`.
+    /// Krylov subspace dimension (at least `wanted + 4`). Default `12`.
     pub subspace: usize,
+    /// Where the eigenvalues nearest a shift are too close together for `wanted` of them to
+    /// span the window's band of real parts, the shift is repeated with twice as many wanted
+    /// (and the subspace larger by as many), up to this many. Default `16`.
+    pub max_wanted: usize,
     /// Restarts per shift. Default `40`.
     pub max_restarts: usize,
     /// Shifts per window before giving up (the caller then falls back to the dense spectrum).
     /// Default `24`.
     pub max_shifts: usize,
-    /// Relative residual of a converged Ritz pair of the shift-inverted operator. Default
-    /// `1e-12`.
+    /// Relative residual of a converged Ritz pair of the shift-inverted operator whose
+    /// eigenvalue lies in the window's band (those outside it, which only mark how far a disk
+    /// reaches, converge at its square root). Default `1e-12`.
     pub tolerance: f64,
 }
 
@@ -94,8 +99,9 @@ impl Default for ShiftInvertSettings {
         Self {
             max_frequency_hz: 20.0,
             right_bound: 1.0,
-            wanted: 8,
-            subspace: 20,
+            wanted: 4,
+            subspace: 12,
+            max_wanted: 16,
             max_restarts: 40,
             max_shifts: 24,
             tolerance: 1e-12,
@@ -178,7 +184,8 @@ pub struct WindowedSpectrum {
     /// eigenvalues, but others may lie between them).
     pub window: Option<SpectrumWindow>,
     /// Converged eigenvalues found outside the window (`Im λ ≥ 0`), for what they are worth:
-    /// eigenvalues, but not all of those outside.
+    /// eigenvalues (converged to the square root of the tolerance only), but not all of those
+    /// outside.
     pub outside: Vec<Complex<f64>>,
     /// Shifts used (sparse factorisations).
     pub shifts: usize,
@@ -310,8 +317,10 @@ fn norm(a: &[C64]) -> f64 {
 
 /// `(c, s)` of the unitary `G = [[c, s], [−s̄, c]]` (c real) with `G [x; y] = [r; 0]`.
 fn givens(x: C64, y: C64) -> (f64, C64) {
-    let ax = x.norm();
-    let nrm = ax.hypot(y.norm());
+    // Square roots of sums of squares, not `hypot` (these are the inner loops of the small
+    // Schur forms; the entries are far from overflow).
+    let ax = x.norm_sqr().sqrt();
+    let nrm = (x.norm_sqr() + y.norm_sqr()).sqrt();
     if nrm == 0.0 {
         (1.0, ZERO)
     } else if ax == 0.0 {
@@ -481,7 +490,7 @@ fn sort_schur(t: &mut Small, z: &mut Small) {
     let n = t.n;
     for i in 0..n {
         let best = (i..n)
-            .max_by(|&p, &q| t.at(p, p).norm().total_cmp(&t.at(q, q).norm()))
+            .max_by(|&p, &q| t.at(p, p).norm_sqr().total_cmp(&t.at(q, q).norm_sqr()))
             .unwrap_or(i);
         for k in (i..best).rev() {
             let (a, b) = (t.at(k, k), t.at(k + 1, k + 1));
@@ -527,8 +536,15 @@ struct ShiftResult {
 }
 
 /// Krylov–Schur for the `wanted` eigenvalues of `S` of largest modulus at the shift already
-/// factorised in `p`; `None` if a solve failed.
-fn krylov_schur(p: &mut Pencil, settings: &ShiftInvertSettings, seed: u64) -> Option<ShiftResult> {
+/// factorised in `p`; `None` if a solve failed. A Ritz pair whose eigenvalue lies in the band of
+/// real parts `band` converges at `settings.tolerance`, one outside it (it only marks how far
+/// the disk reaches) at its square root.
+fn krylov_schur(
+    p: &mut Pencil,
+    settings: &ShiftInvertSettings,
+    band: (f64, f64),
+    seed: u64,
+) -> Option<ShiftResult> {
     let dim = 2 * p.n;
     let m = settings.subspace.min(dim);
     let wanted = settings.wanted.min(m.saturating_sub(2)).max(1);
@@ -609,7 +625,13 @@ fn krylov_schur(p: &mut Pencil, settings: &ShiftInvertSettings, seed: u64) -> Op
         for i in 0..want {
             let y = triangular_eigenvector(&t, i);
             let r: C64 = y.iter().zip(&brow).map(|(a, c)| a * c).sum();
-            if r.norm() <= settings.tolerance * t.at(i, i).norm() {
+            let lambda = sigma + t.at(i, i).inv();
+            let tol = if lambda.re >= band.0 && lambda.re <= band.1 {
+                settings.tolerance
+            } else {
+                settings.tolerance.sqrt()
+            };
+            if r.norm() <= tol * t.at(i, i).norm() {
                 converged += 1;
             } else {
                 break;
@@ -697,8 +719,20 @@ fn cover(
         if !ok {
             return false;
         }
-        let Some(r) = krylov_schur(p, settings, 0x9e37_79b9_7f4a_7c15 ^ *shifts as u64) else {
-            return false;
+        let band = (s - c, s + c);
+        // A disk too small to span the band (a cluster of eigenvalues near the shift): the
+        // same shift again with twice the eigenvalues wanted, up to `max_wanted`.
+        let mut local = settings.clone();
+        let r = loop {
+            let seed = 0x9e37_79b9_7f4a_7c15 ^ *shifts as u64;
+            let Some(r) = krylov_schur(p, &local, band, seed) else {
+                return false;
+            };
+            if r.radius > c || 2 * local.wanted > settings.max_wanted.max(settings.wanted) {
+                break r;
+            }
+            local.subspace += local.wanted;
+            local.wanted *= 2;
         };
         found.extend(
             r.eigenvalues
@@ -719,6 +753,11 @@ fn cover(
                 guess = half;
                 continue;
             }
+        }
+        if r.radius <= c {
+            // The eigenvalues nearest the shift are too close together for `wanted` of them
+            // to span the band (a cluster): no shift will cover it.
+            return false;
         }
         // The disk did not reach down to the covered part: the next shift nearer.
         guess *= 0.5;
@@ -901,7 +940,7 @@ mod tests {
                 assert!(matches(*z, &inside, 1e-9), "n = {n}: {z} not an eigenvalue");
             }
             for z in &w.outside {
-                assert!(matches(*z, &all, 1e-9), "n = {n}: {z} not an eigenvalue");
+                assert!(matches(*z, &all, 1e-5), "n = {n}: {z} not an eigenvalue");
             }
             let top = |v: &[C64]| {
                 v.iter()
