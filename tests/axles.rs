@@ -581,7 +581,11 @@ fn windowed_settings() -> LinearSettings {
 #[test]
 fn windowed_spectrum_matches_the_dense_one_on_many_axles() {
     let cache = TableCache::new();
-    let ks = ShiftInvertSettings::default();
+    // Shifts repeated with up to 16 eigenvalues wanted, so that the clusters are covered.
+    let ks = ShiftInvertSettings {
+        max_wanted: 16,
+        ..ShiftInvertSettings::default()
+    };
     let wmin = 2.0 * std::f64::consts::PI * 1e-3;
     let mut covered = 0;
     for name in ["rigid_frame_8", "rigid_frame_16", "chain_8", "chain_16"] {

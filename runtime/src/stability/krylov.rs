@@ -51,8 +51,24 @@
 //!
 //! The cost per shift is one sparse factorisation and `O(subspace)` sparse solves and
 //! orthogonalisations on vectors of length `2n`: linear in `n` for a banded or arrowhead
-//! pattern, times the number of shifts, which grows with the number of eigenvalues in the
-//! window.
+//! pattern, times the number of shifts and restarts, which grow with the number of eigenvalues
+//! in the window (a chain of identical trucks has a cluster of nearly equal modes per truck
+//! kind, as many as trucks).
+//!
+//! **Measured: slower than the dense spectrum on every model up to 16 axles.** The critical
+//! speed of `benches/scaling.rs` (`critical_window` against `critical_speed`, 1–100 m/s, thread
+//! CPU time, one run): the rigid frame on 2, 4, 8, 16 axles 3.6, 10.1, 14.1, 20.2 ms against
+//! 0.22, 0.42, 1.22, 5.8 ms (exponent 0.80 against 1.57), the chain of trucks on 4, 8, 16 axles
+//! 10.4, 19.7, 48.1 ms against 0.60, 2.52, 13.7 ms (1.10 against 2.26): 3.5× slower on both
+//! 16-axle models. A shift needs 25–100
+//! solves (restarts included) and a spectrum 4–15 shifts, about 10 µs per solve on 16 axles with
+//! the orthogonalisation and the small Schur forms, where one dense spectrum of the 128 states
+//! takes about 1.2 ms. On models written by `gen.sh` for 32 and 64 axles (not kept), in one
+//! experiment (`tests/axles.rs::experiment_windowed_critical_speed_time`, medians of 15
+//! alternating runs on a loaded machine): the frame on 32 axles 59 against 48 ms, on 64 axles
+//! 180 against 310 ms (faster from about 40 axles, 244 states, interpolated); the chain of trucks on 32 axles
+//! 305 against 183 ms, on 64 axles 1.42 against 1.22 s (its clusters make most windows fall
+//! back to the dense spectrum or need many shifts). It is therefore opt-in, never the default.
 
 use super::{LinearSystem, StabilityError};
 use crate::solve::{CscMatrix, SparseLu};
@@ -81,7 +97,10 @@ pub struct ShiftInvertSettings {
     pub subspace: usize,
     /// Where the eigenvalues nearest a shift are too close together for `wanted` of them to
     /// span the window's band of real parts, the shift is repeated with twice as many wanted
-    /// (and the subspace larger by as many), up to this many. Default `16`.
+    /// (and the subspace larger by as many), up to this many. Default `4`, no repetition: on
+    /// the 16-axle chain of trucks a critical speed with repetitions up to 16 (which cover the
+    /// window at walking speed instead of falling back to the dense spectrum) took 1.8×, on
+    /// the 64-axle rigid frame 1.2× as long as without (`tests/axles.rs`, experiment).
     pub max_wanted: usize,
     /// Restarts per shift. Default `40`.
     pub max_restarts: usize,
@@ -101,7 +120,7 @@ impl Default for ShiftInvertSettings {
             right_bound: 1.0,
             wanted: 4,
             subspace: 12,
-            max_wanted: 16,
+            max_wanted: 4,
             max_restarts: 40,
             max_shifts: 24,
             tolerance: 1e-12,
