@@ -940,8 +940,12 @@ mod tests {
         for (n, g, seed) in [(20, 3e3, 1), (60, 5e3, 2), (60, 0.0, 3)] {
             let sys = chain(n, g, seed);
             let all = dense(&sys);
+            // Eight eigenvalues per shift, repeated with up to 16: the chain's modes are dense.
             let settings = ShiftInvertSettings {
                 max_frequency_hz: 6.0,
+                wanted: 8,
+                subspace: 20,
+                max_wanted: 16,
                 ..ShiftInvertSettings::default()
             };
             let w = rightmost(&sys, &settings, 1e-3, None).unwrap();
@@ -1048,6 +1052,35 @@ mod tests {
         let all = dense(&sys);
         for z in &w.eigenvalues {
             assert!(matches(*z, &all, 1e-9), "{z} not an eigenvalue");
+        }
+    }
+
+    /// Invalid settings are typed errors, not panics.
+    #[test]
+    fn invalid_settings_are_errors() {
+        let sys = chain(4, 0.0, 6);
+        for bad in [
+            ShiftInvertSettings {
+                subspace: 5,
+                ..Default::default()
+            },
+            ShiftInvertSettings {
+                max_frequency_hz: f64::NAN,
+                ..Default::default()
+            },
+            ShiftInvertSettings {
+                right_bound: -1.0,
+                ..Default::default()
+            },
+            ShiftInvertSettings {
+                max_shifts: 0,
+                ..Default::default()
+            },
+        ] {
+            assert!(matches!(
+                rightmost(&sys, &bad, 1e-3, None),
+                Err(StabilityError::InvalidSetting { .. })
+            ));
         }
     }
 
