@@ -19,7 +19,7 @@ use railcurve::linear::{
     critical_speed, eigen_at, system_at, EigenSolver, Equilibrium, LinearContact, LinearSettings,
 };
 use railcurve::runtime::stability::{
-    krylov, spectrum, EigenSettings, ShiftInvertSettings, SpectrumMethod,
+    krylov, spectrum, EigenSettings, LinearSystem, ShiftInvertSettings, SpectrumMethod,
 };
 use railcurve::setup::{Assembly, SetupSpec, TableCache};
 use railcurve::steady::{solve, SteadySettings};
@@ -46,7 +46,8 @@ fn eigen_residual(a: &DMatrix<f64>, l: Complex<f64>) -> f64 {
     s.iter().copied().fold(f64::INFINITY, f64::min) / a.norm()
 }
 
-fn state_matrix(asm: &Assembly, v: f64) -> DMatrix<f64> {
+/// The linear system on tangent track at `v` (the default settings).
+fn linear_system(asm: &Assembly, v: f64) -> LinearSystem {
     let lc = LinearContact::local(&asm.contact);
     let (sys, _) = system_at(
         asm.model.as_ref(),
@@ -57,7 +58,11 @@ fn state_matrix(asm: &Assembly, v: f64) -> DMatrix<f64> {
         &LinearSettings::default(),
     )
     .unwrap();
-    sys.state_matrix().unwrap()
+    sys
+}
+
+fn state_matrix(asm: &Assembly, v: f64) -> DMatrix<f64> {
+    linear_system(asm, v).state_matrix().unwrap()
 }
 
 /// The fast QR alone, without fallbacks.
@@ -590,17 +595,8 @@ fn windowed_spectrum_matches_the_dense_one_on_many_axles() {
     let mut covered = 0;
     for name in ["rigid_frame_8", "rigid_frame_16", "chain_8", "chain_16"] {
         let asm = model(name, &cache);
-        let lc = LinearContact::local(&asm.contact);
         for v in [0.2, 1.0, 5.0, 10.0, 30.0, 60.0, 100.0] {
-            let (sys, _) = system_at(
-                asm.model.as_ref(),
-                &lc,
-                Equilibrium::Tangent,
-                v,
-                None,
-                &LinearSettings::default(),
-            )
-            .unwrap();
+            let sys = linear_system(&asm, v);
             let a = sys.state_matrix().unwrap();
             let sp = spectrum(&a, &EigenSettings::default()).unwrap();
             // 1e-9 against the fast QR; a fallback's backward error is up to 1e-10 ‖A‖ (the

@@ -208,10 +208,19 @@ pub fn critical_speed(model: &str, r: &CriticalSpeedResult) -> String {
         );
     }
     let st = &r.statistics;
+    if let Some(w) = &r.spectrum_window {
+        w!(s, "\n{} of the eigen solves windowed (shift-and-invert Krylov–Schur; eigenvalues looked for in Re λ ∈ [{:.3}, {:.3}] 1/s and 0–{} Hz only), {} fell back to the dense spectrum",
+            st.windowed_spectra,
+            w.real_from,
+            w.real_to,
+            w.max_frequency_hz,
+            st.window_fallbacks
+        );
+    }
     w!(s, "\n{} linear systems, {} eigen solves ({} by the fast QR, {} by a fallback), {} eigenvectors, {} Brent iterations, {} equilibrium solves ({} Newton iterations), {:.3} s",
         st.system_evals,
         st.eigen_solves,
-        st.eigen_solves - st.eigen_fallbacks,
+        st.eigen_solves - st.windowed_spectra - st.eigen_fallbacks,
         st.eigen_fallbacks,
         st.eigenvectors,
         st.brent_iterations,
