@@ -362,7 +362,11 @@ where
         }
         let eig = sp.eigenvalues;
         let wmin = self.wmin();
-        let osc = eig.into_iter().filter(|z| z.im > wmin).collect();
+        let osc: Vec<Complex<f64>> = eig.into_iter().filter(|z| z.im > wmin).collect();
+        if matches!(self.settings.spectrum, SpectrumMethod::ShiftInvert(_)) {
+            // A dense spectrum in place of a window: the next window starts from its top.
+            self.hint = osc.iter().map(|z| z.re).reduce(f64::max);
+        }
         Ok(Sample { v, sys, osc })
     }
 
