@@ -57,10 +57,10 @@
 //!
 //! **Measured: slower than the dense spectrum on every model up to 16 axles.** The critical
 //! speed of `benches/scaling.rs` (`critical_window` against `critical_speed`, 1–100 m/s, thread
-//! CPU time, one run): the rigid frame on 2, 4, 8, 16 axles 3.6, 10.1, 14.1, 20.2 ms against
-//! 0.22, 0.42, 1.22, 5.8 ms (exponent 0.80 against 1.57), the chain of trucks on 4, 8, 16 axles
-//! 10.4, 19.7, 48.1 ms against 0.60, 2.52, 13.7 ms (1.10 against 2.26): 3.5× slower on both
-//! 16-axle models. A shift needs 25–100
+//! CPU time, one run): the rigid frame on 2, 4, 8, 16 axles 3.6, 10.0, 14.2, 20.0 ms against
+//! 0.22, 0.43, 1.23, 5.9 ms (exponent 0.80 against 1.57), the chain of trucks on 4, 8, 16 axles
+//! 10.2, 19.2, 40.9 ms against 0.60, 2.49, 13.5 ms (1.00 against 2.25): 3.4× and 3.0× slower
+//! on the 16-axle models. A shift needs 25–100
 //! solves (restarts included) and a spectrum 4–15 shifts, about 10 µs per solve on 16 axles with
 //! the orthogonalisation and the small Schur forms, where one dense spectrum of the 128 states
 //! takes about 1.2 ms. On models written by `gen.sh` for 32 and 64 axles (not kept), in one
