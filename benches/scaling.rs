@@ -307,6 +307,17 @@ const OPS: [(&str, Op); 14] = [
     ("critical_window", critical_window),
 ];
 
+/// The ops that are whole solves (milliseconds): fewer criterion samples, and timed among
+/// themselves in the printed medians.
+const HEAVY: [&str; 6] = [
+    "steady_dense",
+    "steady_solve",
+    "steady_newton",
+    "steady_pseudo",
+    "critical_speed",
+    "critical_window",
+];
+
 /// Median times of every op on `c`, the ops interleaved (one run of each in turn, so that all
 /// see the same load of a shared machine), at least 3 runs each and about `budget` of wall-clock
 /// time in all, each run timed on `clock` (s).
@@ -368,15 +379,7 @@ fn bench(c: &mut Criterion<Clock>) {
         .collect();
     for (name, op) in &OPS {
         let mut g = c.benchmark_group(format!("scaling_{name}"));
-        if matches!(
-            *name,
-            "steady_dense"
-                | "steady_solve"
-                | "steady_newton"
-                | "steady_pseudo"
-                | "critical_speed"
-                | "critical_window"
-        ) {
+        if HEAVY.contains(name) {
             g.sample_size(10);
         }
         for case in &cases {
@@ -421,17 +424,7 @@ fn bench(c: &mut Criterion<Clock>) {
         // The light quantities interleaved among themselves, the whole solves among
         // themselves (a solve of milliseconds between two microsecond runs would evict their
         // data from the caches).
-        let heavy = |n: &str| {
-            matches!(
-                n,
-                "steady_dense"
-                    | "steady_solve"
-                    | "steady_newton"
-                    | "steady_pseudo"
-                    | "critical_speed"
-                    | "critical_window"
-            )
-        };
+        let heavy = |n: &str| HEAVY.contains(&n);
         let (light_ops, heavy_ops): (Vec<Named>, Vec<Named>) =
             ops.iter().copied().partition(|(n, _)| !heavy(n));
         let per_case: Vec<Vec<f64>> = fam
