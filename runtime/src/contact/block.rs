@@ -1761,6 +1761,27 @@ mod tests {
             block.eval(&x[..12], &mut y, None),
             Err(BlockError::Failed { .. })
         ));
+        // The column mask and the slices of `eval_columns` must have the block's lengths; a
+        // non-finite input is refused there as in `eval`.
+        let good = inputs(0.0, 0.0, 0.0, 0.0, 20.0, 0.0);
+        let (mut y7, mut jac) = ([0.0; N_OUT], [0.0; N_OUT * N_IN]);
+        let short = [true; N_IN - 1];
+        match block.eval_columns(&good, &mut y7, &mut jac, &short) {
+            Err(BlockError::Failed { reason, .. }) => {
+                assert!(reason.contains("column mask"), "{reason}")
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(matches!(
+            block.eval_columns(&good, &mut y7, &mut jac[..90], &[true; N_IN]),
+            Err(BlockError::Failed { .. })
+        ));
+        let mut nan = good;
+        nan[input::YAW] = f64::NAN;
+        assert!(matches!(
+            block.eval_columns(&nan, &mut y7, &mut jac, &[true; N_IN]),
+            Err(BlockError::NotFinite { input: "yaw", .. })
+        ));
         let bad = WheelRailOptions {
             friction: -0.1,
             ..Default::default()
